@@ -6,6 +6,7 @@
 use clap::{Parser, Subcommand};
 
 mod bench_coupler;
+mod bench_near;
 mod config_cmd;
 mod config_file;
 mod export_cmd;
@@ -47,6 +48,9 @@ enum Command {
 enum BenchCmd {
     /// Coupler throughput and latency against memcpy.
     Coupler(bench_coupler::BenchCouplerArgs),
+    /// Near-field solver throughput against memory bandwidth, thread and
+    /// size scaling, local against global time stepping.
+    Near(bench_near::BenchNearArgs),
 }
 
 fn main() {
@@ -57,6 +61,7 @@ fn main() {
         Command::Export(a) => export_cmd::run(a),
         Command::Scale(a) => scale_cmd::run(a),
         Command::Bench(BenchCmd::Coupler(a)) => bench_coupler::run(a),
+        Command::Bench(BenchCmd::Near(a)) => bench_near::run(a),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");

@@ -231,6 +231,34 @@ pub struct TimeConfig {
     /// this (optional; default 0.5: a healthy run stays below 1e-2).
     #[serde(default = "default_energy_error_limit")]
     pub energy_error_limit: f64,
+    /// `local` (multi-rate: elements step in power-of-two levels of their
+    /// own stable step, see `multi_rate`) or `global` (one step for all, the
+    /// smallest; for comparison). Optional, default `local`; `local` needs
+    /// `target.mode = "discrete"`.
+    #[serde(default = "default_stepping")]
+    pub stepping: Stepping,
+    /// Highest level of the local stepping: the largest element step is at
+    /// most `2^max_level` times the smallest (optional, default 8, at most 15).
+    #[serde(default = "default_max_level")]
+    pub max_level: usize,
+}
+
+/// Time stepping scheme.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum Stepping {
+    /// Multi-rate local time stepping.
+    Local,
+    /// One global step.
+    Global,
+}
+
+fn default_stepping() -> Stepping {
+    Stepping::Local
+}
+
+fn default_max_level() -> usize {
+    8
 }
 
 fn default_energy_error_limit() -> f64 {
@@ -445,6 +473,22 @@ impl NearFieldConfig {
         }
         let tm = &self.time;
         positive("time.end", tm.end, "s")?;
+        if tm.max_level > crate::multi_rate::MAX_LEVELS - 1 {
+            return Err(err(
+                "time.max_level",
+                format!(
+                    "must be at most {}, got {}",
+                    crate::multi_rate::MAX_LEVELS - 1,
+                    tm.max_level
+                ),
+            ));
+        }
+        if tm.stepping == Stepping::Local && self.target.mode == TargetMode::Continuum {
+            return Err(err(
+                "time.stepping",
+                "\"local\" needs target.mode = \"discrete\" (continuum nodes are shared between levels); use stepping = \"global\" with the continuum target".to_string(),
+            ));
+        }
         if !(tm.safety > 0.0 && tm.safety < 1.0) {
             return Err(err(
                 "time.safety",

@@ -61,6 +61,7 @@ fn from_mat(m: &Matrix3<f64>) -> [f64; 6] {
 }
 
 /// Everything one element needs that is not its own state.
+#[derive(Clone, Copy)]
 struct ElemInput<'a> {
     x: &'a [[f64; 3]],
     v: &'a [[f64; 3]],
@@ -286,6 +287,92 @@ pub fn element_stage(model: &mut Model, dt: f64) -> ElementStageSums {
                 sums
             },
         )
+        .collect();
+    let mut out = ElementStageSums::default();
+    for p in parts {
+        out.internal_work += p.0;
+        out.viscous_work += p.1;
+        out.eroded += p.2;
+    }
+    out
+}
+
+/// The element stage on the listed elements only (no repeats), element `e`
+/// with the strain increment over `dt_of(e)` (the time since its previous
+/// evaluation), velocities from `v` (the model's when `None`). Used by the
+/// local time stepping.
+pub fn element_stage_list(
+    model: &mut Model,
+    list: &[u32],
+    dt_of: &(dyn Fn(usize) -> f64 + Sync),
+    v: Option<&[[f64; 3]]>,
+) -> ElementStageSums {
+    use crate::disjoint::DisjointSlice as D;
+    let base = ElemInput {
+        x: &model.nodes.x,
+        v: v.unwrap_or(&model.nodes.v),
+        mat: &model.mat,
+        dt: 0.0,
+        rigid_impactor: model.impactor.model == crate::config::ImpactorModel::Rigid,
+    };
+    let e = &mut model.elems;
+    let (nodes, body, volume0, density0, grad0) =
+        (&e.nodes, &e.body, &e.volume0, &e.density0, &e.grad0);
+    let dev = D::new(&mut e.dev);
+    let pressure = D::new(&mut e.pressure);
+    let q = D::new(&mut e.q);
+    let eps_max = D::new(&mut e.eps_max);
+    let peak = D::new(&mut e.peak_pressure);
+    let yielded = D::new(&mut e.yielded);
+    let active = D::new(&mut e.active);
+    let h = D::new(&mut e.h);
+    let p_modulus = D::new(&mut e.p_modulus);
+    let shape = D::new(&mut e.shape);
+    let force = D::new(&mut e.force);
+    let dt_stable = D::new(&mut e.dt_stable);
+    let parts: Vec<(f64, f64, usize)> = list
+        .par_chunks(CHUNK)
+        .map(|chunk| {
+            let mut sums = (0.0, 0.0, 0usize);
+            for &el in chunk {
+                let el = el as usize;
+                let inp = ElemInput {
+                    dt: dt_of(el),
+                    ..base
+                };
+                // SAFETY: the list has no repeats: element `el`'s entries are
+                // written by this thread only.
+                let o = unsafe {
+                    ElemOut {
+                        dev: dev.get(el),
+                        pressure: pressure.get(el),
+                        q: q.get(el),
+                        eps_max: eps_max.get(el),
+                        peak: peak.get(el),
+                        yielded: yielded.get(el),
+                        active: active.get(el),
+                        h: h.get(el),
+                        p_modulus: p_modulus.get(el),
+                        shape: shape.get(el),
+                        force: force.get(el),
+                        dt_stable: dt_stable.get(el),
+                    }
+                };
+                let (w, wv, er) = element_update(
+                    &inp,
+                    nodes[el],
+                    body[el],
+                    volume0[el],
+                    density0[el],
+                    &grad0[el],
+                    o,
+                );
+                sums.0 += w;
+                sums.1 += wv;
+                sums.2 += er as usize;
+            }
+            sums
+        })
         .collect();
     let mut out = ElementStageSums::default();
     for p in parts {

@@ -9,12 +9,14 @@
 pub mod config;
 pub mod contact;
 pub mod coupling_surface;
+pub mod disjoint;
 pub mod element_stage;
 pub mod energy;
 pub mod gravity_preload;
 pub mod material;
 pub mod mesh;
 pub mod model;
+pub mod multi_rate;
 pub mod probes;
 pub mod run;
 pub mod sensors;

@@ -39,6 +39,11 @@ pub struct Nodes {
     pub inertia: Vec<f64>,
     /// Boundary tag bits (see [`crate::mesh::tags`]).
     pub tags: Vec<u8>,
+    /// Half the last step of every node, s (global step); see `half_step`.
+    pub half_step_all: f64,
+    /// Per node, half its last step, s (local time stepping: each level has
+    /// its own step); empty under the global step.
+    pub half_step: Vec<f64>,
 }
 
 /// Element arrays (structure of arrays).
@@ -184,6 +189,31 @@ pub struct Model {
 }
 
 impl Model {
+    /// Velocity of node `n` at the integer step, `v(n - 1/2) + dt/2 a(n)`,
+    /// with the roller components of the increment removed: what a sensor
+    /// reads (the stored velocity is the half-step one, late by `dt/2`,
+    /// which under local time stepping is up to half a cycle).
+    pub fn velocity_now(&self, n: usize) -> [f64; 3] {
+        let nd = &self.nodes;
+        let v = nd.v[n];
+        if n >= self.impactor.first_node && self.impactor.model == ImpactorModel::Rigid {
+            return v;
+        }
+        let h = nd.half_step.get(n).copied().unwrap_or(nd.half_step_all);
+        let mi = nd.inertia[n];
+        let f = nd.f[n];
+        let mut dv = [h * f[0] / mi, h * f[1] / mi, h * f[2] / mi];
+        for c in &self.constraints
+            [self.constraint_start[n] as usize..self.constraint_start[n + 1] as usize]
+        {
+            let dn = dv[0] * c.n[0] + dv[1] * c.n[1] + dv[2] * c.n[2];
+            for d in 0..3 {
+                dv[d] -= dn * c.n[d];
+            }
+        }
+        [v[0] + dv[0], v[1] + dv[1], v[2] + dv[2]]
+    }
+
     /// Build the model from a config and the two meshes (target, impactor).
     /// The impactor mesh is given in its initial position (touching z = 0).
     pub fn build(cfg: &NearFieldConfig, target: &TetMesh, impactor: &TetMesh) -> Model {

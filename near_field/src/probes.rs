@@ -187,7 +187,7 @@ pub fn probe_values(model: &Model, p: &Probe) -> ProbeValues {
         let w = p.weights[a];
         let x = model.nodes.x[n];
         let x0 = model.nodes.x0[n];
-        let v = model.nodes.v[n];
+        let v = model.velocity_now(n);
         let f = model.nodes.f[n];
         let m = model.nodes.inertia[n];
         for k in 0..3 {

@@ -179,6 +179,22 @@ pub struct RunStats {
     pub rebuilds: usize,
     /// Seconds in each stage.
     pub stage_seconds: std::collections::BTreeMap<String, f64>,
+    /// `local` or `global`.
+    pub stepping: String,
+    /// Element evaluations done in the time loop.
+    pub element_updates: u64,
+    /// Local stepping: substeps of the base step, cycles, cycles cut short.
+    pub substeps: u64,
+    /// Local stepping: cycles completed.
+    pub cycles: u64,
+    /// Local stepping: elements moved to a finer level within a cycle.
+    pub demotions: u64,
+    /// Local stepping: base step halvings within a cycle.
+    pub base_splits: u64,
+    /// Local stepping: contact pair evaluations.
+    pub pair_updates: u64,
+    /// Local stepping: element evaluations per level.
+    pub element_updates_by_level: Vec<u64>,
     /// Preload.
     pub preload: PreloadInfo,
 }
@@ -243,6 +259,16 @@ pub fn run(
         }
     };
     solver.launch_impactor(cfg.impactor.velocity, cfg.impactor.radius);
+    if cfg.time.stepping == crate::config::Stepping::Local {
+        // Observers only see synchronised states: a cycle is no longer
+        // than their sampling intervals.
+        let cap = cfg
+            .output
+            .sensor_interval
+            .min(cfg.coupling.interval)
+            .min(cfg.output.energy_interval);
+        solver.enable_local_stepping(cfg.time.max_level, cap);
+    }
     let locator = Locator::new(&solver.model);
     // Sensors.
     let mut sensors = Vec::new();
@@ -310,7 +336,6 @@ pub fn run(
         preload: pre,
         ..Default::default()
     };
-    let n_el = solver.model.n_elems() as f64;
     let t_wall = Instant::now();
     let mut last_progress = Instant::now();
     let mut blow_up = None;
@@ -392,7 +417,7 @@ pub fn run(
                 time: solver.time,
                 end,
                 steps: solver.step,
-                element_steps_per_s: solver.step as f64 * n_el / wall.max(1e-9),
+                element_steps_per_s: solver.element_updates() as f64 / wall.max(1e-9),
                 eta_s: (end - solver.time) / rate.max(1e-300),
                 dt: solver.dt,
             });
@@ -401,7 +426,26 @@ pub fn run(
     let wall = t_wall.elapsed().as_secs_f64();
     stats.steps = solver.step;
     stats.wall_s = wall;
-    stats.element_steps_per_s = solver.step as f64 * n_el / wall.max(1e-9);
+    stats.element_updates = solver.element_updates();
+    stats.element_steps_per_s = stats.element_updates as f64 / wall.max(1e-9);
+    stats.stepping = match &solver.local {
+        Some(mr) => {
+            stats.substeps = mr.stats.substeps;
+            stats.cycles = mr.stats.cycles;
+            stats.demotions = mr.stats.demotions;
+            stats.base_splits = mr.stats.base_splits;
+            stats.pair_updates = mr.stats.pair_updates;
+            stats.element_updates_by_level = mr.stats.element_updates_by_level[..=mr
+                .stats
+                .element_updates_by_level
+                .iter()
+                .rposition(|&c| c > 0)
+                .unwrap_or(0)]
+                .to_vec();
+            "local".into()
+        }
+        None => "global".into(),
+    };
     stats.eroded = solver.eroded;
     stats.rebuilds = solver.contact.rebuilds;
     stats.stage_seconds = timers_map(&solver.timers);

@@ -116,6 +116,9 @@ pub struct Solver {
     pub dt_max: f64,
     /// Contact force per node at the last evaluation, N (for the contact work).
     pub contact_force: Vec<[f64; 3]>,
+    /// Local time stepping, when switched on ([`Solver::enable_local_stepping`]):
+    /// then a step is one cycle of [`crate::multi_rate`].
+    pub local: Option<Box<crate::multi_rate::MultiRate>>,
 }
 
 impl Solver {
@@ -149,6 +152,7 @@ impl Solver {
             contact_points: 0,
             dt_max: f64::INFINITY,
             contact_force: Vec::new(),
+            local: None,
         };
         s.evaluate_forces(0.0);
         s.update_dt();
@@ -307,8 +311,31 @@ impl Solver {
         parts.iter().sum()
     }
 
-    /// Advance one step.
+    /// Switch to multi-rate local time stepping from the current integer
+    /// step: elements in power-of-two levels up to `max_level`, a cycle no
+    /// longer than `cycle_cap` s. Not for relaxation (no damping, impactor
+    /// free) and only for the discrete target (see [`crate::multi_rate`]).
+    pub fn enable_local_stepping(&mut self, max_level: usize, cycle_cap: f64) {
+        assert!(
+            self.damping == 0.0 && !self.impactor_frozen,
+            "local time stepping is for the free run, not the relaxation"
+        );
+        assert!(
+            self.model.mode == crate::config::TargetMode::Discrete,
+            "local time stepping needs the discrete target"
+        );
+        self.local = Some(Box::new(crate::multi_rate::MultiRate::new(
+            self, max_level, cycle_cap,
+        )));
+    }
+
+    /// Advance one step (one cycle under local time stepping).
     pub fn step(&mut self) -> Result<(), BlowUp> {
+        if let Some(mut mr) = self.local.take() {
+            let r = crate::multi_rate::step_cycle(self, &mut mr);
+            self.local = Some(mr);
+            return r;
+        }
         let t0 = Instant::now();
         let dt = self.dt;
         let dt_avg = if self.step == 0 {
@@ -410,6 +437,7 @@ impl Solver {
         self.evaluate_forces(dt);
         self.time += dt;
         self.step += 1;
+        self.model.nodes.half_step_all = 0.5 * dt;
         self.energy.kinetic = self.kinetic_energy();
         self.update_dt();
         if !self.limiting.dt.is_finite() || self.limiting.dt <= 0.0 {
@@ -420,6 +448,15 @@ impl Solver {
             return Err(self.blow_up(e, format!("stable time step is {}", self.limiting.dt)));
         }
         Ok(())
+    }
+
+    /// Element evaluations so far in the time loop (all elements every step
+    /// under the global step; the due levels only under local stepping).
+    pub fn element_updates(&self) -> u64 {
+        match &self.local {
+            Some(mr) => mr.stats.element_updates,
+            None => self.step * self.model.n_elems() as u64,
+        }
     }
 
     /// Restart the clock at t = 0 from the current positions and stresses:

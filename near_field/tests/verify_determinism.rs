@@ -18,7 +18,7 @@ use near_field::config::TargetMode;
 use near_field::mesh::{generate_sector, generate_sphere_wedge, SectorMeshSpec};
 use near_field::solver::Solver;
 
-fn run(threads: usize) -> Solver {
+fn run(threads: usize, local: bool) -> Solver {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -39,7 +39,15 @@ fn run(threads: usize) -> Solver {
         let r = cfg.impactor.radius;
         let bead = generate_sphere_wedge(r, 30.0, cfg.impactor.h, [0.0, 0.0, r]).expect("bead");
         let mut s = solver(&cfg, &target, &bead, [0.0, 0.0, -cfg.gravity.g]);
-        for _ in 0..60 {
+        // Local stepping: 12 cycles of up to 2^8 substeps each, with level
+        // changes, demotions and broad-phase rebuilds inside cycles.
+        let steps = if local {
+            s.enable_local_stepping(8, 2.0e-6);
+            12
+        } else {
+            60
+        };
+        for _ in 0..steps {
             s.step().expect("stable");
         }
         s
@@ -52,8 +60,27 @@ fn bits3(v: &[[f64; 3]]) -> Vec<[u64; 3]> {
 
 #[test]
 fn one_and_two_threads_give_identical_state() {
-    let a = run(1);
-    let b = run(2);
+    compare(run(1, false), run(2, false));
+}
+
+#[test]
+fn local_time_stepping_is_deterministic_too() {
+    let a = run(1, true);
+    let mr = a.local.as_ref().expect("local stepping");
+    println!(
+        "local stepping: {} substeps, {} element updates, levels {:?}",
+        mr.stats.substeps,
+        mr.stats.element_updates,
+        near_field::multi_rate::level_counts(mr)
+    );
+    assert!(
+        mr.top >= 1,
+        "a single level does not test the multi-rate path"
+    );
+    compare(a, run(2, true));
+}
+
+fn compare(a: Solver, b: Solver) {
     let m = &a.model;
     println!(
         "determinism: {} elements, {} nodes, {} contact pairs, {} active contact points, t = {:.3e} s after {} steps",

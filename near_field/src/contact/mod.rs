@@ -5,7 +5,9 @@ pub mod broad_phase;
 pub mod penalty;
 
 pub use broad_phase::{overlapping_pairs, Aabb};
-pub use penalty::{contact_stage, ContactSums, SLOTS_PER_SIDE};
+pub use penalty::{
+    contact_stage, contact_stage_list, ContactSums, CurrentNodes, NodeView, SLOTS_PER_SIDE,
+};
 
 use crate::config::{ContactConfig, TargetMode};
 use crate::model::{Body, Model};
@@ -65,6 +67,9 @@ pub struct ContactState {
     pub half_buffer: Vec<f64>,
     /// Number of rebuilds so far.
     pub rebuilds: usize,
+    /// Per pair of the last rebuild, its index before that rebuild
+    /// (`u32::MAX` for a new pair): per-pair state kept elsewhere follows it.
+    pub prev_index: Vec<u32>,
     /// Which element pairs are excluded (same continuous body).
     pub mode: TargetMode,
 }
@@ -138,6 +143,7 @@ impl ContactState {
             x_build: Vec::new(),
             half_buffer: vec![0.0; nn],
             rebuilds: 0,
+            prev_index: Vec::new(),
             mode: model.mode,
         }
     }
@@ -203,16 +209,38 @@ impl ContactState {
         // signed distance to the face planes is a lower bound of the
         // distance to a convex tet, so the test is conservative.
         use rayon::prelude::*;
-        let lower_bound_distance = |p: [f64; 3], el: usize| -> f64 {
-            let sh = &e.shape[el];
-            let lam = sh.barycentric(x[e.nodes[el][0] as usize], p);
-            let mut d = f64::NEG_INFINITY;
-            for k in 0..4 {
-                let g = crate::tet_geometry::norm(sh.grad[k]);
-                d = d.max(-lam[k] / g);
-            }
-            d
-        };
+        // Per element once: its face planes (outward unit normal and offset,
+        // signed distance `n . p - c`) and its face quadrature points.
+        let view = CurrentNodes { x, v };
+        let planes: Vec<[[f64; 4]; 4]> = (0..ne)
+            .into_par_iter()
+            .map(|el| {
+                let sh = &e.shape[el];
+                let en = e.nodes[el];
+                let mut pl = [[0.0; 4]; 4];
+                for k in 0..4 {
+                    let g = sh.grad[k];
+                    let gl = crate::tet_geometry::norm(g).max(1e-300);
+                    let n = [-g[0] / gl, -g[1] / gl, -g[2] / gl];
+                    let on = x[en[(k + 1) % 4] as usize];
+                    pl[k] = [n[0], n[1], n[2], crate::tet_geometry::dot(n, on)];
+                }
+                pl
+            })
+            .collect();
+        let points: Vec<[[f64; 3]; SLOTS_PER_SIDE]> = (0..ne)
+            .into_par_iter()
+            .map(|el| {
+                let mut q = [[0.0; 3]; SLOTS_PER_SIDE];
+                for f in 0..4 {
+                    for qk in 0..penalty::POINTS_PER_FACE {
+                        q[f * penalty::POINTS_PER_FACE + qk] =
+                            penalty::face_point(model, &view, el, f, qk).0;
+                    }
+                }
+                q
+            })
+            .collect();
         let exterior = &self.exterior;
         let masks: Vec<u32> = candidates
             .par_iter()
@@ -224,15 +252,22 @@ impl ContactState {
                     if !e.active[dst] {
                         continue;
                     }
+                    let pl = &planes[dst];
                     for f in 0..4 {
                         if exterior[src] & (1 << f) == 0 {
                             continue;
                         }
                         for qk in 0..penalty::POINTS_PER_FACE {
-                            let (q, ..) = penalty::face_point(model, src, f, qk);
-                            if lower_bound_distance(q, dst) <= reach {
-                                m |= 1
-                                    << (side * SLOTS_PER_SIDE + f * penalty::POINTS_PER_FACE + qk);
+                            let slot = f * penalty::POINTS_PER_FACE + qk;
+                            let q = points[src][slot];
+                            // The largest signed distance to the face planes
+                            // bounds the distance to the (convex) tet below.
+                            let mut d = f64::NEG_INFINITY;
+                            for p in pl {
+                                d = d.max(p[0] * q[0] + p[1] * q[1] + p[2] * q[2] - p[3]);
+                            }
+                            if d <= reach {
+                                m |= 1 << (side * SLOTS_PER_SIDE + slot);
                             }
                         }
                     }
@@ -250,6 +285,7 @@ impl ContactState {
         }
         // Keep stick histories of persisting pairs (both lists are sorted).
         let mut tang = vec![[[0.0; 3]; 2 * SLOTS_PER_SIDE]; new_pairs.len()];
+        let mut prev_index = vec![u32::MAX; new_pairs.len()];
         let mut j = 0;
         for (i, p) in new_pairs.iter().enumerate() {
             while j < self.pairs.len() && self.pairs[j] < *p {
@@ -257,6 +293,7 @@ impl ContactState {
             }
             if j < self.pairs.len() && self.pairs[j] == *p {
                 tang[i] = self.tangential[j];
+                prev_index[i] = j as u32;
             }
         }
         // Element -> pair CSR.
@@ -286,6 +323,7 @@ impl ContactState {
         self.pairs = new_pairs;
         self.live = live;
         self.tangential = tang;
+        self.prev_index = prev_index;
         self.elem_pair_start = start;
         self.elem_pair_entries = entries;
         self.x_build = x.clone();

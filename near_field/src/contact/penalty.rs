@@ -69,11 +69,42 @@ pub struct ContactSums {
     pub active_points: usize,
 }
 
+/// Where the contact stage reads node positions and velocities: the
+/// current arrays for the global step; under local time stepping, nodes of
+/// slower levels are read on their straight path at the evaluation time
+/// (see [`crate::multi_rate`]).
+pub trait NodeView: Sync {
+    /// Position of node `n` at the evaluation time, m.
+    fn x(&self, n: usize) -> [f64; 3];
+    /// Velocity of node `n`, m/s.
+    fn v(&self, n: usize) -> [f64; 3];
+}
+
+/// The node arrays as they are (every node at the evaluation time).
+pub struct CurrentNodes<'a> {
+    /// Positions, m.
+    pub x: &'a [[f64; 3]],
+    /// Velocities, m/s.
+    pub v: &'a [[f64; 3]],
+}
+
+impl NodeView for CurrentNodes<'_> {
+    #[inline]
+    fn x(&self, n: usize) -> [f64; 3] {
+        self.x[n]
+    }
+    #[inline]
+    fn v(&self, n: usize) -> [f64; 3] {
+        self.v[n]
+    }
+}
+
 /// Position, velocity and outward unit normal of quadrature point `k` of
 /// face `f` of element `a`, and the face area.
 #[inline]
-pub fn face_point(
+pub fn face_point<V: NodeView>(
     model: &Model,
+    view: &V,
     a: usize,
     f: usize,
     k: usize,
@@ -85,8 +116,8 @@ pub fn face_point(
     let mut vq = [0.0; 3];
     for m in 0..3 {
         let n = en[fv[m]] as usize;
-        let x = model.nodes.x[n];
-        let v = model.nodes.v[n];
+        let x = view.x(n);
+        let v = view.v(n);
         for c in 0..3 {
             q[c] += w[m] * x[c];
             vq[c] += w[m] * v[c];
@@ -107,8 +138,9 @@ pub fn face_point(
 /// and the reactions into `out_b`; returns (elastic energy, friction, in contact).
 #[allow(clippy::too_many_arguments)]
 #[inline]
-fn point_in_tet(
+fn point_in_tet<V: NodeView>(
     model: &Model,
+    view: &V,
     st: &ContactParams,
     exits: u8,
     mirror: u8,
@@ -126,7 +158,7 @@ fn point_in_tet(
     let e = &model.elems;
     let sb = &e.shape[b];
     let bn = e.nodes[b];
-    let x0 = model.nodes.x[bn[0] as usize];
+    let x0 = view.x(bn[0] as usize);
     let lam = sb.barycentric(x0, q);
     // Inside: strictly inside every face but the mirror faces, on whose
     // plane a point may lie (within round-off).
@@ -188,7 +220,7 @@ fn point_in_tet(
     }
     let mut vb = [0.0; 3];
     for m in 0..4 {
-        let vm = model.nodes.v[bn[m] as usize];
+        let vm = view.v(bn[m] as usize);
         for c in 0..3 {
             vb[c] += w[m] * vm[c];
         }
@@ -241,8 +273,114 @@ fn point_in_tet(
     (elastic, friction, true)
 }
 
-/// The contact stage: forces of every candidate pair into `st.forces`.
+/// The read-only part of the contact state that a pair evaluation needs.
+struct PairContext<'a, V: NodeView> {
+    model: &'a Model,
+    view: &'a V,
+    params: &'a ContactParams,
+    exterior: &'a [u8],
+    mirror: &'a [u8],
+}
+
+/// Forces of pair `(a, b)` with live mask `mask` into `out` (0-3 on A's
+/// vertices, 4-7 on B's), stick histories in `tang`; `dt` is the time since
+/// the pair's previous evaluation (the tangential increment is `v_t dt`).
+#[inline]
+fn pair_forces<V: NodeView>(
+    cx: &PairContext<V>,
+    (a, b): (usize, usize),
+    mask: u32,
+    dt: f64,
+    out: &mut [[f64; 3]; 8],
+    tang: &mut [[f64; 3]; 2 * SLOTS_PER_SIDE],
+    sums: &mut ContactSums,
+) {
+    let (model, params, exterior, mirror) = (cx.model, cx.params, cx.exterior, cx.mirror);
+    let e = &model.elems;
+    *out = [[0.0; 3]; 8];
+    if mask == 0 {
+        return;
+    }
+    let ka = e.p_modulus[a] / e.h[a];
+    let kb = e.p_modulus[b] / e.h[b];
+    let k_area = 0.5 * params.penalty_factor * ka.min(kb);
+    for side in 0..2 {
+        let (src, dst) = if side == 0 { (a, b) } else { (b, a) };
+        let side_mask = (mask >> (side * SLOTS_PER_SIDE)) & ((1 << SLOTS_PER_SIDE) - 1);
+        if side_mask == 0 {
+            continue;
+        }
+        if !e.active[dst] || !e.active[src] {
+            for s in 0..SLOTS_PER_SIDE {
+                tang[side * SLOTS_PER_SIDE + s] = [0.0; 3];
+            }
+            continue;
+        }
+        let exits = exterior[dst] & !mirror[dst];
+        let (lo, hi) = out.split_at_mut(4);
+        let (src_out, dst_out) = if side == 0 { (lo, hi) } else { (hi, lo) };
+        let dst_arr: &mut [[f64; 3]; 4] = dst_out.try_into().expect("4 vertices");
+        for f in 0..4 {
+            if exterior[src] & (1 << f) == 0 {
+                continue;
+            }
+            for qk in 0..POINTS_PER_FACE {
+                let slot = f * POINTS_PER_FACE + qk;
+                if side_mask & (1 << slot) == 0 {
+                    continue;
+                }
+                let (q, vq, nf, area, fv) = face_point(model, cx.view, src, f, qk);
+                let mut fq = [0.0; 3];
+                let (el, fr, act) = point_in_tet(
+                    model,
+                    cx.view,
+                    params,
+                    exits,
+                    mirror[dst],
+                    q,
+                    vq,
+                    nf,
+                    area / POINTS_PER_FACE as f64,
+                    dst,
+                    k_area,
+                    &mut tang[side * SLOTS_PER_SIDE + slot],
+                    dt,
+                    &mut fq,
+                    dst_arr,
+                );
+                if act {
+                    let w = FACE_POINTS[qk];
+                    for m in 0..3 {
+                        for c in 0..3 {
+                            src_out[fv[m]][c] += w[m] * fq[c];
+                        }
+                    }
+                }
+                sums.elastic += el;
+                sums.friction += fr;
+                sums.active_points += act as usize;
+            }
+        }
+    }
+}
+
+fn add_sums(parts: Vec<ContactSums>) -> ContactSums {
+    let mut s = ContactSums::default();
+    for p in parts {
+        s.elastic += p.elastic;
+        s.friction += p.friction;
+        s.active_points += p.active_points;
+    }
+    s
+}
+
+/// The contact stage: forces of every candidate pair into `st.forces`, all
+/// nodes read at the current time.
 pub fn contact_stage(model: &Model, st: &mut ContactState, dt: f64) -> ContactSums {
+    let view = CurrentNodes {
+        x: &model.nodes.x,
+        v: &model.nodes.v,
+    };
     let ContactState {
         params,
         exterior,
@@ -256,93 +394,92 @@ pub fn contact_stage(model: &Model, st: &mut ContactState, dt: f64) -> ContactSu
     if pairs.is_empty() {
         return ContactSums::default();
     }
-    let params: &ContactParams = params;
-    let (exterior, pairs, mirror, live) = (&exterior[..], &pairs[..], &mirror[..], &live[..]);
+    let cx = PairContext {
+        model,
+        view: &view,
+        params,
+        exterior,
+        mirror,
+    };
+    let (pairs, live) = (&pairs[..], &live[..]);
     let parts: Vec<ContactSums> = forces
         .par_chunks_mut(super::CHUNK)
         .zip(tangential.par_chunks_mut(super::CHUNK))
         .enumerate()
         .map(|(ci, (forces, tang))| {
             let mut sums = ContactSums::default();
-            let e = &model.elems;
             for k in 0..forces.len() {
                 let pi = ci * super::CHUNK + k;
-                let (a, b) = (pairs[pi].0 as usize, pairs[pi].1 as usize);
-                let out = &mut forces[k];
-                *out = [[0.0; 3]; 8];
-                let mask = live[pi];
-                if mask == 0 {
-                    continue;
-                }
-                let ka = e.p_modulus[a] / e.h[a];
-                let kb = e.p_modulus[b] / e.h[b];
-                let k_area = 0.5 * params.penalty_factor * ka.min(kb);
-                for side in 0..2 {
-                    let (src, dst) = if side == 0 { (a, b) } else { (b, a) };
-                    let side_mask = (mask >> (side * SLOTS_PER_SIDE)) & ((1 << SLOTS_PER_SIDE) - 1);
-                    if side_mask == 0 {
-                        continue;
-                    }
-                    if !e.active[dst] || !e.active[src] {
-                        for s in 0..SLOTS_PER_SIDE {
-                            tang[k][side * SLOTS_PER_SIDE + s] = [0.0; 3];
-                        }
-                        continue;
-                    }
-                    let exits = exterior[dst] & !mirror[dst];
-                    let (lo, hi) = out.split_at_mut(4);
-                    let (src_out, dst_out) = if side == 0 { (lo, hi) } else { (hi, lo) };
-                    let dst_arr: &mut [[f64; 3]; 4] = dst_out.try_into().expect("4 vertices");
-                    for f in 0..4 {
-                        if exterior[src] & (1 << f) == 0 {
-                            continue;
-                        }
-                        for qk in 0..POINTS_PER_FACE {
-                            let slot = f * POINTS_PER_FACE + qk;
-                            if side_mask & (1 << slot) == 0 {
-                                continue;
-                            }
-                            let (q, vq, nf, area, fv) = face_point(model, src, f, qk);
-                            let mut fq = [0.0; 3];
-                            let (el, fr, act) = point_in_tet(
-                                model,
-                                params,
-                                exits,
-                                mirror[dst],
-                                q,
-                                vq,
-                                nf,
-                                area / POINTS_PER_FACE as f64,
-                                dst,
-                                k_area,
-                                &mut tang[k][side * SLOTS_PER_SIDE + slot],
-                                dt,
-                                &mut fq,
-                                dst_arr,
-                            );
-                            if act {
-                                let w = FACE_POINTS[qk];
-                                for m in 0..3 {
-                                    for c in 0..3 {
-                                        src_out[fv[m]][c] += w[m] * fq[c];
-                                    }
-                                }
-                            }
-                            sums.elastic += el;
-                            sums.friction += fr;
-                            sums.active_points += act as usize;
-                        }
-                    }
-                }
+                let ab = (pairs[pi].0 as usize, pairs[pi].1 as usize);
+                pair_forces(
+                    &cx,
+                    ab,
+                    live[pi],
+                    dt,
+                    &mut forces[k],
+                    &mut tang[k],
+                    &mut sums,
+                );
             }
             sums
         })
         .collect();
-    let mut s = ContactSums::default();
-    for p in parts {
-        s.elastic += p.elastic;
-        s.friction += p.friction;
-        s.active_points += p.active_points;
-    }
-    s
+    add_sums(parts)
+}
+
+/// The contact stage on the listed pairs only (no repeats), nodes read
+/// through `view`; `dt_of(pair)` is the time since that pair's previous
+/// evaluation. Per-pair elastic energies go into `elastic` (indexed by
+/// pair), so that the stored energy of pairs not evaluated is still known.
+pub fn contact_stage_list<V: NodeView>(
+    model: &Model,
+    st: &mut ContactState,
+    view: &V,
+    list: &[u32],
+    dt_of: &(dyn Fn(usize) -> f64 + Sync),
+    elastic: &mut [f64],
+) -> ContactSums {
+    let ContactState {
+        params,
+        exterior,
+        mirror,
+        pairs,
+        live,
+        tangential,
+        forces,
+        ..
+    } = st;
+    let cx = PairContext {
+        model,
+        view,
+        params,
+        exterior,
+        mirror,
+    };
+    let (pairs, live) = (&pairs[..], &live[..]);
+    let forces = crate::disjoint::DisjointSlice::new(forces);
+    let tangential = crate::disjoint::DisjointSlice::new(tangential);
+    let elastic = crate::disjoint::DisjointSlice::new(elastic);
+    let parts: Vec<ContactSums> = list
+        .par_chunks(super::CHUNK)
+        .map(|chunk| {
+            let mut sums = ContactSums::default();
+            for &p in chunk {
+                let pi = p as usize;
+                let ab = (pairs[pi].0 as usize, pairs[pi].1 as usize);
+                // SAFETY: the list has no repeats, so each pair's entries are
+                // written by one thread only.
+                let (out, tang, el) =
+                    unsafe { (forces.get(pi), tangential.get(pi), elastic.get(pi)) };
+                let mut one = ContactSums::default();
+                pair_forces(&cx, ab, live[pi], dt_of(pi), out, tang, &mut one);
+                *el = one.elastic;
+                sums.elastic += one.elastic;
+                sums.friction += one.friction;
+                sums.active_points += one.active_points;
+            }
+            sums
+        })
+        .collect();
+    add_sums(parts)
 }
