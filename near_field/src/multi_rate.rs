@@ -66,8 +66,8 @@ pub const LEVEL_SLACK: f64 = 1.5;
 /// Grade the levels across touching contact pairs (see `relevel`).
 pub const GRADE_CONTACT: bool = true;
 
-/// Grade across every candidate pair, not only those in contact.
-pub const GRADE_ALL_PAIRS: bool = true;
+/// Grade across every candidate contact pair, not only those touching.
+pub const GRADE_CANDIDATES: bool = true;
 
 /// Never step an element with more than this fraction of its stable step.
 pub const HARD_LIMIT: f64 = 0.95;
@@ -219,6 +219,8 @@ pub struct MultiRate {
     pub v_eff: Vec<[f64; 3]>,
     /// Scratch: the items due at a substep.
     due: Vec<u32>,
+    /// Pairs of target elements that share a vertex in the initial heap.
+    pub vertex_neighbours: Vec<(u32, u32)>,
     /// Per node, its dashpots (CSR start).
     pub dashpot_start: Vec<u32>,
     /// CSR entries: dashpot indices.
@@ -299,6 +301,34 @@ impl NodeView for LaggedNodes<'_> {
     }
 }
 
+/// Pairs of target elements that share a vertex in the reference
+/// configuration (in the discrete target each tet has its own nodes; shared
+/// vertices are found by their positions), sorted.
+fn vertex_neighbours(m: &Model) -> Vec<(u32, u32)> {
+    use std::collections::HashMap;
+    let mut at: HashMap<[u64; 3], Vec<u32>> = HashMap::new();
+    for e in 0..m.n_target_elems {
+        for &n in &m.elems.nodes[e] {
+            at.entry(m.nodes.x0[n as usize].map(f64::to_bits))
+                .or_default()
+                .push(e as u32);
+        }
+    }
+    let mut out = Vec::new();
+    for list in at.values() {
+        for (k, &a) in list.iter().enumerate() {
+            for &b in &list[k + 1..] {
+                if a != b {
+                    out.push((a.min(b), a.max(b)));
+                }
+            }
+        }
+    }
+    out.sort_unstable();
+    out.dedup();
+    out
+}
+
 /// First node of the rigid impactor (`usize::MAX` when it is elastic).
 fn rigid_from(m: &Model) -> usize {
     if m.impactor.model == crate::config::ImpactorModel::Rigid {
@@ -368,6 +398,7 @@ impl MultiRate {
             x_eval: solver.model.nodes.x.clone(),
             node_t_eval: vec![solver.time; nn],
             v_eff: solver.model.nodes.v.clone(),
+            vertex_neighbours: vertex_neighbours(m),
             dashpot_start: dstart,
             dashpot_entries: dentries,
             stats: MultiRateStats::default(),
@@ -476,16 +507,24 @@ impl MultiRate {
         // can answer (without this the impactor penetrates the target's
         // first layer far deeper than with the global step).
         if GRADE_CONTACT {
+            // The heap's vertex neighbours (fixed) and the pairs in contact now
+            // (the impactor, new contacts): a set that does not depend on the
+            // broad phase's history.
             let c = &solver.contact;
-            let touching: Vec<(usize, usize)> = c
+            let mut touching: Vec<(usize, usize)> = c
                 .pairs
                 .iter()
                 .zip(&c.forces)
                 .filter(|(_, f)| {
-                    GRADE_ALL_PAIRS || f.iter().any(|v| v[0] != 0.0 || v[1] != 0.0 || v[2] != 0.0)
+                    GRADE_CANDIDATES || f.iter().any(|v| v[0] != 0.0 || v[1] != 0.0 || v[2] != 0.0)
                 })
                 .map(|(&(a, b), _)| (a as usize, b as usize))
                 .collect();
+            touching.extend(
+                self.vertex_neighbours
+                    .iter()
+                    .map(|&(a, b)| (a as usize, b as usize)),
+            );
             for _ in 0..MAX_LEVELS {
                 let mut changed = false;
                 for &(a, b) in &touching {
@@ -958,7 +997,23 @@ fn evaluate_pairs(s: &mut Solver, mr: &mut MultiRate, l: usize, k: u64, t: f64) 
 
 fn rebuild_contact(s: &mut Solver, mr: &mut MultiRate, t: f64) {
     let t0 = Instant::now();
-    s.contact.rebuild(&s.model, mr.dt0);
+    // How far behind its stored (next-due) position each node is read now.
+    let k = ((t - mr.t_start) / mr.dt0).round() as u64;
+    let mut lag = [0.0; MAX_LEVELS];
+    for (l, g) in lag.iter_mut().enumerate() {
+        let p = 1u64 << l;
+        *g = (k.div_ceil(p) * p - k) as f64 * mr.dt0;
+    }
+    let mut behind = std::mem::take(&mut s.contact.behind);
+    behind.resize(s.model.n_nodes(), 0.0);
+    {
+        let (v, lv) = (&s.model.nodes.v, &mr.node_level);
+        behind.par_iter_mut().enumerate().for_each(|(n, b)| {
+            *b = lag[lv[n] as usize] * crate::tet_geometry::norm(v[n]);
+        });
+    }
+    s.contact.behind = behind;
+    s.contact.refresh(&s.model, mr.dt0);
     mr.follow_rebuild(s, t);
     s.timers.broad_phase += t0.elapsed();
 }

@@ -175,8 +175,10 @@ pub struct RunStats {
     pub max_energy_error: f64,
     /// Eroded elements.
     pub eroded: usize,
-    /// Broad-phase rebuilds.
+    /// Broad-phase rebuilds from scratch.
     pub rebuilds: usize,
+    /// Incremental broad-phase updates (only the elements that moved).
+    pub partial_rebuilds: usize,
     /// Seconds in each stage.
     pub stage_seconds: std::collections::BTreeMap<String, f64>,
     /// `local` or `global`.
@@ -448,6 +450,7 @@ pub fn run(
     };
     stats.eroded = solver.eroded;
     stats.rebuilds = solver.contact.rebuilds;
+    stats.partial_rebuilds = solver.contact.partial_rebuilds;
     stats.stage_seconds = timers_map(&solver.timers);
     let Recording {
         sensors,

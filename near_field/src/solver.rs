@@ -176,7 +176,7 @@ impl Solver {
         self.energy.viscous += es.viscous_work;
         self.eroded += es.eroded;
         if self.contact.needs_rebuild(&self.model) {
-            self.contact.rebuild(&self.model, self.dt.max(dt));
+            self.contact.refresh(&self.model, self.dt.max(dt));
         }
         let t2 = Instant::now();
         self.timers.broad_phase += t2 - t1;
@@ -565,10 +565,10 @@ impl Solver {
             _ => "target",
         };
         format!(
-            "step {:>8}  t = {:.4e} s  dt = {:.3e} s (element {le}, {body})  KE = {:.4e} J  energy error = {:+.2e}  contacts = {}/{} slots in {} pairs  rebuilds = {}  eroded = {}  impactor vz = {:.1} m/s",
+            "step {:>8}  t = {:.4e} s  dt = {:.3e} s (element {le}, {body})  KE = {:.4e} J  energy error = {:+.2e}  contacts = {}/{} slots in {} pairs  rebuilds = {}+{}  eroded = {}  impactor vz = {:.1} m/s",
             self.step, self.time, self.dt, en.kinetic, err, self.contact_points,
             self.contact.live.iter().map(|m| m.count_ones() as usize).sum::<usize>(),
-            self.contact.pairs.len(), self.contact.rebuilds, self.eroded, self.impactor_vz
+            self.contact.pairs.len(), self.contact.rebuilds, self.contact.partial_rebuilds, self.eroded, self.impactor_vz
         )
     }
 }

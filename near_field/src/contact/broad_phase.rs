@@ -59,23 +59,48 @@ impl std::hash::Hasher for CellHasher {
 
 type BuildCellHasher = std::hash::BuildHasherDefault<CellHasher>;
 
-/// Find all pairs `(a, b)`, `a < b`, of overlapping boxes for which
-/// `keep(a, b)` is true. Sorted.
-pub fn overlapping_pairs<F>(boxes: &[Aabb], keep: F) -> Vec<(u32, u32)>
-where
-    F: Fn(usize, usize) -> bool + Sync + Send,
-{
-    if boxes.is_empty() {
-        return Vec::new();
+/// The hierarchy of hashed grids over a set of boxes, kept between broad
+/// phases so that moved boxes can be re-inserted and queried alone.
+#[derive(Clone, Debug, Default)]
+pub struct Grid {
+    /// Cell size of level 0 (the smallest box at build time), m.
+    base: f64,
+    /// Level of each box.
+    levels: Vec<u8>,
+    /// Levels in use, sorted.
+    used: Vec<u8>,
+    /// Cell -> boxes registered there (entries of moved boxes stay behind;
+    /// queries test the current boxes, so they only cost time).
+    cells: HashMap<CellKey, Vec<u32>, BuildCellHasher>,
+}
+
+#[inline]
+fn box_size(b: &Aabb) -> f64 {
+    (0..3).map(|k| b.hi[k] - b.lo[k]).fold(0.0f64, f64::max)
+}
+
+impl Grid {
+    /// Register every box.
+    pub fn build(boxes: &[Aabb]) -> Grid {
+        let base = boxes
+            .iter()
+            .map(box_size)
+            .fold(f64::INFINITY, f64::min)
+            .max(1e-12);
+        let mut g = Grid {
+            base,
+            levels: vec![0; boxes.len()],
+            used: Vec::new(),
+            cells: HashMap::default(),
+        };
+        for (i, b) in boxes.iter().enumerate() {
+            g.insert(i, b);
+        }
+        g
     }
-    let size = |b: &Aabb| (0..3).map(|k| b.hi[k] - b.lo[k]).fold(0.0f64, f64::max);
-    let base = boxes
-        .iter()
-        .map(size)
-        .fold(f64::INFINITY, f64::min)
-        .max(1e-12);
-    let level_of = |b: &Aabb| -> u8 {
-        let s = size(b) / base;
+
+    fn level_of(&self, b: &Aabb) -> u8 {
+        let s = box_size(b) / self.base;
         let mut l = 0u8;
         let mut c = 1.0;
         while c < s && l < 30 {
@@ -83,69 +108,109 @@ where
             l += 1;
         }
         l
-    };
-    let levels: Vec<u8> = boxes.iter().map(level_of).collect();
-    let cell = |l: u8| base * (1u64 << l) as f64;
-    let range = |b: &Aabb, l: u8| -> ([i32; 3], [i32; 3]) {
-        let c = cell(l);
+    }
+
+    #[inline]
+    fn range(&self, b: &Aabb, l: u8) -> ([i32; 3], [i32; 3]) {
+        let c = self.base * (1u64 << l) as f64;
         let lo = [0, 1, 2].map(|k| (b.lo[k] / c).floor() as i32);
         let hi = [0, 1, 2].map(|k| (b.hi[k] / c).floor() as i32);
         (lo, hi)
-    };
-    let mut grid: HashMap<CellKey, Vec<u32>, BuildCellHasher> = HashMap::default();
-    for (i, b) in boxes.iter().enumerate() {
-        let l = levels[i];
-        let (lo, hi) = range(b, l);
+    }
+
+    /// Register box `i` (anew, after it moved or grew).
+    pub fn insert(&mut self, i: usize, b: &Aabb) {
+        let l = self.level_of(b);
+        self.levels[i] = l;
+        if let Err(p) = self.used.binary_search(&l) {
+            self.used.insert(p, l);
+        }
+        let (lo, hi) = self.range(b, l);
         for x in lo[0]..=hi[0] {
             for y in lo[1]..=hi[1] {
                 for z in lo[2]..=hi[2] {
-                    grid.entry((l, x, y, z)).or_default().push(i as u32);
+                    let v = self.cells.entry((l, x, y, z)).or_default();
+                    if v.last() != Some(&(i as u32)) {
+                        v.push(i as u32);
+                    }
                 }
             }
         }
     }
-    let used_levels: Vec<u8> = {
-        let mut u: Vec<u8> = levels.clone();
-        u.sort_unstable();
-        u.dedup();
-        u
-    };
-    // A box queries only its own level and the coarser ones, where it
-    // touches at most a few cells; a pair of boxes on different levels is
-    // found by the finer one, a pair on the same level by the lower index.
-    let mut pairs: Vec<(u32, u32)> = (0..boxes.len())
-        .into_par_iter()
-        .flat_map_iter(|i| {
-            let b = boxes[i];
-            let li = levels[i];
-            let mut found: Vec<u32> = Vec::new();
-            for &l in used_levels.iter().filter(|&&l| l >= li) {
-                let (lo, hi) = range(&b, l);
-                for x in lo[0]..=hi[0] {
-                    for y in lo[1]..=hi[1] {
-                        for z in lo[2]..=hi[2] {
-                            if let Some(list) = grid.get(&(l, x, y, z)) {
-                                for &j in list {
-                                    let ju = j as usize;
-                                    if ju != i && (l > li || ju > i) && b.overlaps(&boxes[ju]) {
-                                        found.push(j);
-                                    }
+
+    /// Boxes registered at levels `>= min_level` in the cells `b` touches
+    /// there whose current box overlaps `b`, into `out` (sorted, no repeats,
+    /// without `me`). `None` when a finer level would need more than
+    /// `max_cells` cells (the caller then rebuilds from scratch).
+    pub fn query(
+        &self,
+        me: usize,
+        b: &Aabb,
+        min_level: u8,
+        boxes: &[Aabb],
+        max_cells: usize,
+        out: &mut Vec<u32>,
+    ) -> Option<()> {
+        out.clear();
+        for &l in self.used.iter().filter(|&&l| l >= min_level) {
+            let (lo, hi) = self.range(b, l);
+            let n = (0..3)
+                .map(|k| (hi[k] - lo[k] + 1) as usize)
+                .product::<usize>();
+            if n > max_cells {
+                return None;
+            }
+            for x in lo[0]..=hi[0] {
+                for y in lo[1]..=hi[1] {
+                    for z in lo[2]..=hi[2] {
+                        if let Some(list) = self.cells.get(&(l, x, y, z)) {
+                            for &j in list {
+                                let ju = j as usize;
+                                if ju != me && self.levels[ju] == l && b.overlaps(&boxes[ju]) {
+                                    out.push(j);
                                 }
                             }
                         }
                     }
                 }
             }
-            found.sort_unstable();
-            found.dedup();
-            found.retain(|&j| keep(i.min(j as usize), i.max(j as usize)));
+        }
+        out.sort_unstable();
+        out.dedup();
+        Some(())
+    }
+}
+
+/// All pairs `(i, j)`, `i < j`, of overlapping boxes for which `keep(i, j)`,
+/// sorted; also returns the grid, for later incremental queries.
+pub fn overlapping_pairs<F>(boxes: &[Aabb], keep: F) -> (Vec<(u32, u32)>, Grid)
+where
+    F: Fn(usize, usize) -> bool + Sync + Send,
+{
+    if boxes.is_empty() {
+        return (Vec::new(), Grid::default());
+    }
+    let grid = Grid::build(boxes);
+    let mut pairs: Vec<(u32, u32)> = (0..boxes.len())
+        .into_par_iter()
+        .flat_map_iter(|i| {
+            let li = grid.levels[i];
+            let mut found: Vec<u32> = Vec::new();
+            grid.query(i, &boxes[i], li, boxes, usize::MAX, &mut found);
+            // Each pair once: from the finer box, or from the lower index
+            // at equal levels.
+            found.retain(|&j| {
+                let lj = grid.levels[j as usize];
+                (lj > li || (lj == li && j as usize > i))
+                    && keep(i.min(j as usize), i.max(j as usize))
+            });
             found
                 .into_iter()
                 .map(move |j| (i.min(j as usize) as u32, i.max(j as usize) as u32))
         })
         .collect();
     pairs.par_sort_unstable();
-    pairs
+    (pairs, grid)
 }
 
 #[cfg(test)]
@@ -183,6 +248,6 @@ mod tests {
                 hi: [c[0] + h, c[1] + h, c[2] + h],
             });
         }
-        assert_eq!(overlapping_pairs(&boxes, |_, _| true), brute(&boxes));
+        assert_eq!(overlapping_pairs(&boxes, |_, _| true).0, brute(&boxes));
     }
 }

@@ -4,7 +4,7 @@
 pub mod broad_phase;
 pub mod penalty;
 
-pub use broad_phase::{overlapping_pairs, Aabb};
+pub use broad_phase::{overlapping_pairs, Aabb, Grid};
 pub use penalty::{
     contact_stage, contact_stage_list, ContactSums, CurrentNodes, NodeView, SLOTS_PER_SIDE,
 };
@@ -17,6 +17,43 @@ use std::collections::HashMap;
 /// their motion, so that the broad phase is rebuilt about every
 /// `FAST_BUFFER_STEPS / 2` steps at the most.
 pub const FAST_BUFFER_STEPS: f64 = 300.0;
+
+/// Rebuild from scratch when more than one element in this many is dirty.
+pub const INCREMENTAL_FRACTION: usize = 4;
+
+/// An incremental query may visit at most this many grid cells per level.
+pub const INCREMENTAL_MAX_CELLS: usize = 4096;
+
+/// Face planes of element `el` (outward unit normal and offset: the signed
+/// distance of `p` is `n . p - c`), from its current shape.
+pub fn element_planes(model: &Model, el: usize) -> [[f64; 4]; 4] {
+    let sh = &model.elems.shape[el];
+    let en = model.elems.nodes[el];
+    let mut pl = [[0.0; 4]; 4];
+    for k in 0..4 {
+        let g = sh.grad[k];
+        let gl = crate::tet_geometry::norm(g).max(1e-300);
+        let n = [-g[0] / gl, -g[1] / gl, -g[2] / gl];
+        let on = model.nodes.x[en[(k + 1) % 4] as usize];
+        pl[k] = [n[0], n[1], n[2], crate::tet_geometry::dot(n, on)];
+    }
+    pl
+}
+
+/// The face quadrature points of element `el`, slot order.
+pub fn element_points<V: NodeView>(
+    model: &Model,
+    view: &V,
+    el: usize,
+) -> [[f64; 3]; SLOTS_PER_SIDE] {
+    let mut q = [[0.0; 3]; SLOTS_PER_SIDE];
+    for f in 0..4 {
+        for qk in 0..penalty::POINTS_PER_FACE {
+            q[f * penalty::POINTS_PER_FACE + qk] = penalty::face_point(model, view, el, f, qk).0;
+        }
+    }
+    q
+}
 
 /// Chunk size of the contact loops (fixed: reductions independent of threads).
 pub const CHUNK: usize = 1024;
@@ -65,8 +102,21 @@ pub struct ContactState {
     pub x_build: Vec<[f64; 3]>,
     /// Per node, half the smallest search buffer of its elements, m.
     pub half_buffer: Vec<f64>,
-    /// Number of rebuilds so far.
+    /// Number of rebuilds from scratch so far.
     pub rebuilds: usize,
+    /// Number of incremental updates so far.
+    pub partial_rebuilds: usize,
+    /// Search box of each element at its last (re)build.
+    pub boxes: Vec<Aabb>,
+    /// Search buffer of each element, m.
+    pub buf: Vec<f64>,
+    /// Per node, how far short of its stored position the contact stage may
+    /// read it before its next move, m (local time stepping: nodes are
+    /// stored at their next due time); empty means zero. Set before a
+    /// refresh.
+    pub behind: Vec<f64>,
+    /// The broad-phase grid of the last rebuild (boxes re-inserted since).
+    pub grid: Option<broad_phase::Grid>,
     /// Per pair of the last rebuild, its index before that rebuild
     /// (`u32::MAX` for a new pair): per-pair state kept elsewhere follows it.
     pub prev_index: Vec<u32>,
@@ -143,6 +193,11 @@ impl ContactState {
             x_build: Vec::new(),
             half_buffer: vec![0.0; nn],
             rebuilds: 0,
+            partial_rebuilds: 0,
+            boxes: Vec::new(),
+            buf: Vec::new(),
+            grid: None,
+            behind: Vec::new(),
             prev_index: Vec::new(),
             mode: model.mode,
         }
@@ -166,113 +221,268 @@ impl ContactState {
             })
     }
 
-    /// Rebuild the candidate list; `dt` is the current step (fast elements,
-    /// the impactor, get a buffer of at least [`FAST_BUFFER_STEPS`] steps of their motion so that
-    /// rebuilds stay rare). Stick histories of pairs that persist are kept.
+    /// The search box of element `el` and its buffer, m: a fraction of its
+    /// size, or [`FAST_BUFFER_STEPS`] steps of `dt` of its fastest node (at
+    /// most 40 sizes) for fast elements such as the impactor, so that
+    /// rebuilds stay rare.
+    fn element_box(&self, model: &Model, el: usize, dt: f64) -> (Aabb, f64) {
+        let e = &model.elems;
+        let (x, v) = (&model.nodes.x, &model.nodes.v);
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        let mut vmax = 0.0f64;
+        for &n in &e.nodes[el] {
+            let p = x[n as usize];
+            for c in 0..3 {
+                lo[c] = lo[c].min(p[c]);
+                hi[c] = hi[c].max(p[c]);
+            }
+            vmax = vmax.max(crate::tet_geometry::norm(v[n as usize]));
+        }
+        let mut b =
+            (self.params.buffer * e.h[el]).max((FAST_BUFFER_STEPS * dt * vmax).min(40.0 * e.h[el]));
+        if !self.behind.is_empty() {
+            // The contact reads a node up to `behind` short of its stored
+            // position (local time stepping): its ball must hold both.
+            let lag = e.nodes[el]
+                .iter()
+                .map(|&n| self.behind[n as usize])
+                .fold(0.0, f64::max);
+            b += 2.0 * lag;
+        }
+        for c in 0..3 {
+            lo[c] -= 0.5 * b;
+            hi[c] += 0.5 * b;
+        }
+        (Aabb { lo, hi }, b)
+    }
+
+    /// Live-slot mask of pair `(a, b)`: the slots whose face point can reach
+    /// the other element before the next rebuild. Nodes and elements each
+    /// move less than half their buffer from where they were at their last
+    /// rebuild (at most a whole buffer from now), so a point whose distance
+    /// from the other element exceeds the sum of the two buffers stays
+    /// outside. The largest signed distance to the face planes is a lower
+    /// bound of the distance to a convex tet, so the test is conservative.
+    fn pair_mask(
+        &self,
+        model: &Model,
+        (a, b): (usize, usize),
+        planes: &dyn Fn(usize) -> [[f64; 4]; 4],
+        points: &dyn Fn(usize) -> [[f64; 3]; SLOTS_PER_SIDE],
+    ) -> u32 {
+        let e = &model.elems;
+        let reach = self.buf[a] + self.buf[b];
+        let mut m = 0u32;
+        for (side, (src, dst)) in [(a, b), (b, a)].into_iter().enumerate() {
+            if !e.active[dst] {
+                continue;
+            }
+            let pl = planes(dst);
+            let pts = points(src);
+            for f in 0..4 {
+                if self.exterior[src] & (1 << f) == 0 {
+                    continue;
+                }
+                for qk in 0..penalty::POINTS_PER_FACE {
+                    let slot = f * penalty::POINTS_PER_FACE + qk;
+                    let q = pts[slot];
+                    let mut d = f64::NEG_INFINITY;
+                    for p in &pl {
+                        d = d.max(p[0] * q[0] + p[1] * q[1] + p[2] * q[2] - p[3]);
+                    }
+                    if d <= reach {
+                        m |= 1 << (side * SLOTS_PER_SIDE + slot);
+                    }
+                }
+            }
+        }
+        m
+    }
+
+    /// Bring the candidate list up to date after nodes moved: elements one of
+    /// whose nodes moved more than half its buffer since its last rebuild
+    /// ("dirty") get new boxes and their pairs are found anew; pairs between
+    /// two clean elements are kept as they are (neither can have come within
+    /// reach of something new). Falls back to [`ContactState::rebuild`] when
+    /// many elements are dirty or the grid cannot answer cheaply.
+    pub fn refresh(&mut self, model: &Model, dt: f64) {
+        let ne = model.n_elems();
+        if self.x_build.len() != model.n_nodes() || self.boxes.len() != ne || self.grid.is_none() {
+            self.rebuild(model, dt);
+            return;
+        }
+        use rayon::prelude::*;
+        let e = &model.elems;
+        let (x, xb, hb) = (&model.nodes.x, &self.x_build, &self.half_buffer);
+        let dirty: Vec<u32> = (0..ne as u32)
+            .into_par_iter()
+            .filter(|&el| {
+                e.nodes[el as usize].iter().any(|&n| {
+                    let d = crate::tet_geometry::sub(x[n as usize], xb[n as usize]);
+                    crate::tet_geometry::dot(d, d) > hb[n as usize] * hb[n as usize]
+                })
+            })
+            .collect();
+        if dirty.is_empty() {
+            return;
+        }
+        // A node's build position is reset with its element, so every element
+        // sharing a node with a dirty one is dirty too (the impactor, whose
+        // elements share nodes, is refreshed as a whole).
+        let mut is_dirty = vec![false; ne];
+        let mut dirty = dirty;
+        for &d in &dirty {
+            is_dirty[d as usize] = true;
+        }
+        let mut k = 0;
+        while k < dirty.len() {
+            let d = dirty[k] as usize;
+            k += 1;
+            for &n in &e.nodes[d] {
+                let n = n as usize;
+                for &entry in &model.node_elem_entries
+                    [model.node_elem_start[n] as usize..model.node_elem_start[n + 1] as usize]
+                {
+                    let o = (entry / 4) as usize;
+                    if !is_dirty[o] {
+                        is_dirty[o] = true;
+                        dirty.push(o as u32);
+                    }
+                }
+            }
+        }
+        dirty.sort_unstable();
+        if dirty.len() * INCREMENTAL_FRACTION > ne {
+            self.rebuild(model, dt);
+            return;
+        }
+        // New boxes for the dirty elements, registered in the grid.
+        let mut grid = self.grid.take().expect("grid");
+        for &d in &dirty {
+            let (bx, b) = self.element_box(model, d as usize, dt);
+            self.boxes[d as usize] = bx;
+            self.buf[d as usize] = b;
+            grid.insert(d as usize, &bx);
+        }
+        // Their candidate pairs.
+        let boxes = &self.boxes;
+        let found: Vec<Option<Vec<(u32, u32)>>> = dirty
+            .par_iter()
+            .map(|&d| {
+                let d = d as usize;
+                let mut out = Vec::new();
+                grid.query(d, &boxes[d], 0, boxes, INCREMENTAL_MAX_CELLS, &mut out)?;
+                Some(
+                    out.into_iter()
+                        .map(|j| j as usize)
+                        .filter(|&j| may_touch(model, d, j) && (e.active[d] || e.active[j]))
+                        .map(|j| (d.min(j) as u32, d.max(j) as u32))
+                        .collect(),
+                )
+            })
+            .collect();
+        self.grid = Some(grid);
+        if found.iter().any(Option::is_none) {
+            self.rebuild(model, dt);
+            return;
+        }
+        let mut fresh: Vec<(u32, u32)> = found.into_iter().flatten().flatten().collect();
+        fresh.sort_unstable();
+        fresh.dedup();
+        let view = CurrentNodes {
+            x,
+            v: &model.nodes.v,
+        };
+        let planes = |el: usize| element_planes(model, el);
+        let points = |el: usize| element_points(model, &view, el);
+        let masks: Vec<u32> = fresh
+            .par_iter()
+            .map(|&(a, b)| self.pair_mask(model, (a as usize, b as usize), &planes, &points))
+            .collect();
+        // Merge the clean pairs with the fresh ones (both sorted).
+        let mut pairs = Vec::with_capacity(self.pairs.len() + fresh.len());
+        let mut live = Vec::with_capacity(self.pairs.len() + fresh.len());
+        let mut fi = fresh.iter().zip(&masks).filter(|(_, &m)| m != 0).peekable();
+        for (p, &m) in self.pairs.iter().zip(&self.live) {
+            if is_dirty[p.0 as usize] || is_dirty[p.1 as usize] {
+                continue;
+            }
+            while let Some((q, &mq)) = fi.peek() {
+                if *q < p {
+                    pairs.push(**q);
+                    live.push(mq);
+                    fi.next();
+                } else {
+                    break;
+                }
+            }
+            pairs.push(*p);
+            live.push(m);
+        }
+        for (q, &mq) in fi {
+            pairs.push(*q);
+            live.push(mq);
+        }
+        // Dirty elements' nodes start a new buffer from here.
+        for &d in &dirty {
+            for &n in &e.nodes[d as usize] {
+                self.x_build[n as usize] = x[n as usize];
+            }
+        }
+        for &d in &dirty {
+            for &n in &e.nodes[d as usize] {
+                let n = n as usize;
+                let s0 = model.node_elem_start[n] as usize;
+                let s1 = model.node_elem_start[n + 1] as usize;
+                self.half_buffer[n] = model.node_elem_entries[s0..s1]
+                    .iter()
+                    .map(|&k| 0.5 * self.buf[(k / 4) as usize])
+                    .fold(f64::INFINITY, f64::min);
+            }
+        }
+        self.install(ne, pairs, live);
+        self.partial_rebuilds += 1;
+    }
+
+    /// Rebuild the candidate list from scratch; `dt` is the current step
+    /// (see [`ContactState::element_box`]). Stick histories of pairs that
+    /// persist are kept.
     pub fn rebuild(&mut self, model: &Model, dt: f64) {
+        use rayon::prelude::*;
         let ne = model.n_elems();
         let nn = model.n_nodes();
         let e = &model.elems;
         let x = &model.nodes.x;
-        let v = &model.nodes.v;
-        let mut boxes = Vec::with_capacity(ne);
-        let mut buf = vec![0.0f64; ne];
-        for el in 0..ne {
-            let en = e.nodes[el];
-            let mut lo = [f64::INFINITY; 3];
-            let mut hi = [f64::NEG_INFINITY; 3];
-            let mut vmax = 0.0f64;
-            for &n in &en {
-                let p = x[n as usize];
-                for c in 0..3 {
-                    lo[c] = lo[c].min(p[c]);
-                    hi[c] = hi[c].max(p[c]);
-                }
-                vmax = vmax.max(crate::tet_geometry::norm(v[n as usize]));
-            }
-            let b = (self.params.buffer * e.h[el])
-                .max((FAST_BUFFER_STEPS * dt * vmax).min(40.0 * e.h[el]));
-            buf[el] = b;
-            for c in 0..3 {
-                lo[c] -= 0.5 * b;
-                hi[c] += 0.5 * b;
-            }
-            boxes.push(Aabb { lo, hi });
-        }
-        let candidates = overlapping_pairs(&boxes, |a, b| {
+        let (boxes, buf): (Vec<Aabb>, Vec<f64>) = (0..ne)
+            .into_par_iter()
+            .map(|el| self.element_box(model, el, dt))
+            .unzip();
+        let (candidates, grid) = overlapping_pairs(&boxes, |a, b| {
             may_touch(model, a, b) && (e.active[a] || e.active[b])
         });
-        // Keep only the slots whose node can reach the other element before
-        // the next rebuild: nodes and elements each move less than half
-        // their buffer, so a node whose distance from the other element
-        // exceeds the sum of the two buffers stays outside. The largest
-        // signed distance to the face planes is a lower bound of the
-        // distance to a convex tet, so the test is conservative.
-        use rayon::prelude::*;
-        // Per element once: its face planes (outward unit normal and offset,
-        // signed distance `n . p - c`) and its face quadrature points.
-        let view = CurrentNodes { x, v };
+        self.boxes = boxes;
+        self.buf = buf;
+        self.grid = Some(grid);
+        // Per element once: its face planes and its face quadrature points.
+        let view = CurrentNodes {
+            x,
+            v: &model.nodes.v,
+        };
         let planes: Vec<[[f64; 4]; 4]> = (0..ne)
             .into_par_iter()
-            .map(|el| {
-                let sh = &e.shape[el];
-                let en = e.nodes[el];
-                let mut pl = [[0.0; 4]; 4];
-                for k in 0..4 {
-                    let g = sh.grad[k];
-                    let gl = crate::tet_geometry::norm(g).max(1e-300);
-                    let n = [-g[0] / gl, -g[1] / gl, -g[2] / gl];
-                    let on = x[en[(k + 1) % 4] as usize];
-                    pl[k] = [n[0], n[1], n[2], crate::tet_geometry::dot(n, on)];
-                }
-                pl
-            })
+            .map(|el| element_planes(model, el))
             .collect();
         let points: Vec<[[f64; 3]; SLOTS_PER_SIDE]> = (0..ne)
             .into_par_iter()
-            .map(|el| {
-                let mut q = [[0.0; 3]; SLOTS_PER_SIDE];
-                for f in 0..4 {
-                    for qk in 0..penalty::POINTS_PER_FACE {
-                        q[f * penalty::POINTS_PER_FACE + qk] =
-                            penalty::face_point(model, &view, el, f, qk).0;
-                    }
-                }
-                q
-            })
+            .map(|el| element_points(model, &view, el))
             .collect();
-        let exterior = &self.exterior;
         let masks: Vec<u32> = candidates
             .par_iter()
             .map(|&(a, b)| {
-                let (a, b) = (a as usize, b as usize);
-                let reach = buf[a] + buf[b];
-                let mut m = 0u32;
-                for (side, (src, dst)) in [(a, b), (b, a)].into_iter().enumerate() {
-                    if !e.active[dst] {
-                        continue;
-                    }
-                    let pl = &planes[dst];
-                    for f in 0..4 {
-                        if exterior[src] & (1 << f) == 0 {
-                            continue;
-                        }
-                        for qk in 0..penalty::POINTS_PER_FACE {
-                            let slot = f * penalty::POINTS_PER_FACE + qk;
-                            let q = points[src][slot];
-                            // The largest signed distance to the face planes
-                            // bounds the distance to the (convex) tet below.
-                            let mut d = f64::NEG_INFINITY;
-                            for p in pl {
-                                d = d.max(p[0] * q[0] + p[1] * q[1] + p[2] * q[2] - p[3]);
-                            }
-                            if d <= reach {
-                                m |= 1 << (side * SLOTS_PER_SIDE + slot);
-                            }
-                        }
-                    }
-                }
-                m
+                self.pair_mask(model, (a as usize, b as usize), &|el| planes[el], &|el| {
+                    points[el]
+                })
             })
             .collect();
         let mut new_pairs = Vec::with_capacity(candidates.len());
@@ -283,8 +493,24 @@ impl ContactState {
                 live.push(m);
             }
         }
-        // Keep stick histories of persisting pairs (both lists are sorted).
+        let mut half = vec![f64::INFINITY; nn];
+        for el in 0..ne {
+            for &n in &e.nodes[el] {
+                half[n as usize] = half[n as usize].min(0.5 * self.buf[el]);
+            }
+        }
+        self.x_build = x.clone();
+        self.half_buffer = half;
+        self.install(ne, new_pairs, live);
+        self.rebuilds += 1;
+    }
+
+    /// Take `pairs` (sorted) with their live masks as the candidate list:
+    /// stick histories and last forces of pairs that persist are kept (new
+    /// pairs start from zero), and the element -> pair CSR is rebuilt.
+    fn install(&mut self, ne: usize, new_pairs: Vec<(u32, u32)>, live: Vec<u32>) {
         let mut tang = vec![[[0.0; 3]; 2 * SLOTS_PER_SIDE]; new_pairs.len()];
+        let mut forces = vec![[[0.0; 3]; 8]; new_pairs.len()];
         let mut prev_index = vec![u32::MAX; new_pairs.len()];
         let mut j = 0;
         for (i, p) in new_pairs.iter().enumerate() {
@@ -293,10 +519,10 @@ impl ContactState {
             }
             if j < self.pairs.len() && self.pairs[j] == *p {
                 tang[i] = self.tangential[j];
+                forces[i] = self.forces[j];
                 prev_index[i] = j as u32;
             }
         }
-        // Element -> pair CSR.
         let mut start = vec![0u32; ne + 1];
         for &(a, b) in &new_pairs {
             start[a as usize + 1] += 1;
@@ -313,22 +539,13 @@ impl ContactState {
             entries[fill[b as usize] as usize] = (8 * pi + 4) as u32;
             fill[b as usize] += 1;
         }
-        let mut half = vec![f64::INFINITY; nn];
-        for el in 0..ne {
-            for &n in &e.nodes[el] {
-                half[n as usize] = half[n as usize].min(0.5 * buf[el]);
-            }
-        }
-        self.forces = vec![[[0.0; 3]; 8]; new_pairs.len()];
+        self.forces = forces;
         self.pairs = new_pairs;
         self.live = live;
         self.tangential = tang;
         self.prev_index = prev_index;
         self.elem_pair_start = start;
         self.elem_pair_entries = entries;
-        self.x_build = x.clone();
-        self.half_buffer = half;
-        self.rebuilds += 1;
     }
 
     /// Contact force on local vertex `a` of element `el`, summed over its pairs

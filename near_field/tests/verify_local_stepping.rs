@@ -1,0 +1,144 @@
+//! Verification of the multi-rate local time stepping (`multi_rate.rs`).
+//!
+//! 1. Momentum: two elastic blocks of the discrete heap with a 4:1 ratio of
+//!    element sizes (so their elements sit on different levels) pressed
+//!    together by an initial velocity, no gravity, no walls: the total
+//!    momentum (node momenta plus the impulses gathered and not yet applied)
+//!    is conserved to round-off (reference: exact conservation, which the
+//!    scheme guarantees by construction; tolerance 1e-12 of the initial).
+//! 2. Against the global step: the quick example (discrete heap, rigid bead
+//!    at 980 m/s, no gravity) cut to 1.6 ms, run with both schemes. The
+//!    vertical velocity at every sensor beyond the crushed zone (15 cm and
+//!    out) that has received its pulse (peak above 1 % of the largest
+//!    sensor peak) agrees within 1 % relative L2 (the accuracy
+//!    target; the global step itself changes these traces by 0.2-1.0 %
+//!    when its step is halved). Both energy balances stay within the
+//!    healthy-run bound of 1e-2, and the local run is complete (no
+//!    blow-up, so the impactor region, the stiffest and smallest elements,
+//!    ran stably).
+
+mod common;
+
+use common::*;
+use near_field::config::{Stepping, TargetMode};
+use near_field::mesh::TetMesh;
+use near_field::run::{build_meshes, run, RunObserver};
+
+struct Quiet;
+impl RunObserver for Quiet {}
+
+fn two_blocks() -> TetMesh {
+    let fine = box_mesh([0.0, 0.0, 0.0], 0.005, [8, 8, 8]);
+    let coarse = box_mesh([0.04, 0.0, 0.0], 0.02, [4, 2, 2]);
+    let off = fine.nodes.len() as u32;
+    let mut m = fine;
+    m.nodes.extend(coarse.nodes);
+    m.node_tags.extend(coarse.node_tags);
+    m.tets
+        .extend(coarse.tets.iter().map(|t| t.map(|n| n + off)));
+    m
+}
+
+#[test]
+fn momentum_is_conserved_across_levels() {
+    let mut cfg = base_config();
+    make_elastic(&mut cfg);
+    cfg.target.mode = TargetMode::Discrete;
+    cfg.gravity.enabled = false;
+    let target = two_blocks();
+    let mut s = solver_with(&cfg, &target, &no_impactor(), [0.0; 3], |m| {
+        for n in 0..m.n_nodes() {
+            if m.nodes.x0[n][0] < 0.04 - 1e-9 {
+                m.nodes.v[n] = [2.0, 0.3, -0.1];
+            }
+        }
+    });
+    s.enable_local_stepping(8, 5.0e-5);
+    let momentum = |s: &near_field::solver::Solver| -> [f64; 3] {
+        let mr = s.local.as_ref().expect("local");
+        let mut p = [0.0; 3];
+        for n in 0..s.model.n_nodes() {
+            for d in 0..3 {
+                p[d] += s.model.nodes.mass[n] * s.model.nodes.v[n][d] + mr.impulse[n][d];
+            }
+        }
+        p
+    };
+    let p0 = momentum(&s);
+    let scale = p0.iter().map(|x| x.abs()).fold(0.0, f64::max);
+    let mut worst = 0.0f64;
+    for _ in 0..20 {
+        s.step().expect("stable");
+        let p = momentum(&s);
+        for d in 0..3 {
+            worst = worst.max((p[d] - p0[d]).abs() / scale);
+        }
+    }
+    let mr = s.local.as_ref().expect("local");
+    println!(
+        "momentum: {} substeps, levels {:?}, {} pairs, worst relative change {worst:.3e}",
+        mr.stats.substeps,
+        near_field::multi_rate::level_counts(mr),
+        s.contact.pairs.len()
+    );
+    assert!(mr.top >= 2, "the blocks should sit on different levels");
+    assert!(s.contact_points > 0, "the blocks never touched");
+    assert!(worst < 1e-12, "momentum changed by {worst:.3e} of its size");
+}
+
+#[test]
+fn local_stepping_matches_the_global_step() {
+    let mut cfg = base_config();
+    cfg.time.end = 1.6e-3;
+    cfg.output.snapshots.clear();
+    let meshes = build_meshes(&cfg, std::path::Path::new(".")).expect("meshes");
+    let mut outs = Vec::new();
+    for st in [Stepping::Global, Stepping::Local] {
+        cfg.time.stepping = st;
+        let out = run(&cfg, &meshes, &mut Quiet).expect("run");
+        assert!(
+            out.complete,
+            "{st:?} run did not complete: {:?}",
+            out.blow_up
+        );
+        println!(
+            "{st:?}: {} steps, {} element updates, wall {:.1} s, max energy error {:.2e}",
+            out.stats.steps,
+            out.stats.element_updates,
+            out.stats.wall_s,
+            out.stats.max_energy_error
+        );
+        assert!(out.stats.max_energy_error < 1e-2);
+        outs.push(out);
+    }
+    let (g, l) = (&outs[0], &outs[1]);
+    assert!(l.stats.element_updates * 4 < g.stats.element_updates);
+    let peak = |s: &near_field::sensors::SensorSeries| {
+        s.vel.iter().map(|v| v[2].abs()).fold(0.0, f64::max)
+    };
+    let largest = g.sensors.iter().map(peak).fold(0.0, f64::max);
+    let mut checked = 0;
+    for (a, b) in g.sensors.iter().zip(&l.sensors) {
+        let p = a.position;
+        let r = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+        let n = a.vel.len().min(b.vel.len());
+        let (mut d, mut s) = (0.0, 0.0);
+        for i in 0..n {
+            d += (a.vel[i][2] - b.vel[i][2]).powi(2);
+            s += a.vel[i][2].powi(2);
+        }
+        let l2 = (d / s.max(1e-300)).sqrt();
+        let counted = r >= 0.15 - 1e-9 && peak(a) >= 0.01 * largest;
+        println!(
+            "sensor {} at {r:.2} m: peak {:.3e} m/s, relative L2 {l2:.4}{}",
+            a.name,
+            peak(a),
+            if counted { "" } else { " (not checked)" }
+        );
+        if counted {
+            assert!(l2 <= 0.01, "sensor {}: relative L2 {l2:.4} > 1 %", a.name);
+            checked += 1;
+        }
+    }
+    assert!(checked >= 3, "only {checked} sensors checked");
+}
