@@ -147,10 +147,10 @@ fn sized_config(base: &NearFieldConfig, n: usize, mode: TargetMode) -> NearField
     c.mesh.radius = 0.2;
     c.mesh.depth = 0.2;
     c.mesh.growth = 0.0;
-    // Graded meshes are calibrated below by one trial; a uniform one has
-    // about 5.3 tets per h^3 (the generator's prisms split into three tets).
+    // A uniform sector mesh has about 13 tets per h^3 (measured on the
+    // generator; the counts printed are the actual ones).
     let vol = c.mesh.angle_deg.to_radians() / 2.0 * c.mesh.radius.powi(2) * c.mesh.depth;
-    let h = (5.3 * vol / n as f64).cbrt();
+    let h = (13.0 * vol / n as f64).cbrt();
     c.mesh.h_min = h;
     c.mesh.h_max = h;
     c
@@ -392,8 +392,17 @@ pub fn run(a: BenchNearArgs) -> anyhow::Result<()> {
         local_speedup = Some(sp);
         diffs = sensor_differences(&outs[1], &outs[0]);
         println!("local time stepping: {sp:.2}x faster than the global step");
-        for (n, d) in &diffs {
-            println!("  sensor {n}: vertical velocity relative L2 (local vs global) {d:.4}");
+        let peak = |s: &near_field::sensors::SensorSeries| {
+            s.vel.iter().map(|v| v[2].abs()).fold(0.0, f64::max)
+        };
+        let largest = outs[0].sensors.iter().map(peak).fold(0.0, f64::max);
+        for ((n, d), s) in diffs.iter().zip(&outs[0].sensors) {
+            let note = if peak(s) < 0.01 * largest {
+                " (pulse not arrived: below 1 % of the largest peak)"
+            } else {
+                ""
+            };
+            println!("  sensor {n}: vertical velocity relative L2 (local vs global) {d:.4}{note}");
         }
     }
     let report = Report {

@@ -1,51 +1,79 @@
-//! Multi-rate local time stepping (`time.stepping = "local"`).
+//! Multi-rate local time stepping (`time.stepping = "local"`, the default).
 //!
 //! Elements are grouped in power-of-two levels by their stable step: level
 //! `L` steps with `dt_L = 2^L dt0`, `dt0 = safety * min_e dt_e`, and an
-//! element goes to the highest level with `dt_L <= safety * dt_e` (at most
-//! `time.max_level`, and a cycle `2^top dt0` no longer than the sampling
-//! interval of the sensors and coupling surfaces, which only ever see
-//! synchronised states). A cycle is `2^top` substeps of `dt0`; at substep
-//! `k` the levels `L <= trailing_zeros(k)` are due.
+//! element goes to the highest level with `dt_L <= safety * dt_e`, at most
+//! `time.max_level`. A cycle is `2^top` substeps of `dt0`; at substep `k`
+//! the levels `L <= trailing_zeros(k)` are due. Cycles end on the sample
+//! times of the sensors and coupling surfaces (a cycle is shortened, and
+//! `dt0` shrunk by less than 2, to land on the next one), because observers
+//! only ever see synchronised states.
 //!
 //! Why this is sound in the discrete (FDEM) target: every tet owns its four
 //! nodes, so an element and its nodes form one unit on one level; the only
 //! coupling between units is contact. A contact pair is evaluated at the
-//! rate of its faster element (`min` of the two levels), reading the slower
-//! element's nodes on their straight path at the evaluation time (the exact
-//! position of the piecewise-linear central-difference trajectory). Each
-//! evaluation adds the impulse `f w` to an accumulator of every node of
-//! both elements, with `w = (dt_before + dt_after) / 2` the pair's own
-//! central-difference weight; a node applies what it has gathered at its own
-//! next kick. Pair forces are equal and opposite, every impulse is applied
-//! exactly once, so linear momentum is conserved exactly, whatever the
-//! levels. Element forces act on the element's own nodes at the element's
-//! own rate (the usual variable-step central difference). The rigid impactor
-//! and all elastic-impactor elements share one level (they share nodes).
+//! rate of its faster element (`min` of the two levels). Each evaluation
+//! adds the impulse `f w` to an accumulator of every node of both elements,
+//! with `w = (dt_before + dt_after) / 2` the pair's own central-difference
+//! weight; a node applies what it has gathered at its own next kick. Pair
+//! forces are equal and opposite and every impulse is applied exactly once,
+//! so linear momentum is conserved exactly whatever the levels
+//! (`tests/verify_local_stepping.rs`: 1.5e-13). Element forces act on the
+//! element's own nodes at the element's own rate (the usual variable-step
+//! central difference). The rigid impactor and all elastic-impactor
+//! elements share one level (they share nodes).
 //!
-//! Node kick and drift: `v += ((dt_prev + dt_L)/2 * (f_elem + m g + f_dash)
-//! + J) / m`, rollers, then `x += dt_L v` at once ("eager" drift: a node's
-//! stored position is the one at its next due time; a slower node is read at
-//! `x + (t - t_next) v`).
+//! Kick and drift of a node: `v += ((dt_prev + dt_L)/2 * (f_elem + m g +
+//! f_dash) + J) / m`, rollers, then `x += dt_L v` at once ("eager" drift: a
+//! node's stored position is the one at its next due time).
+//!
+//! A slower node seen by a faster partner is read on its straight path at the
+//! evaluation time, plus its response to the impulses it has gathered since
+//! its last kick: `x + (t - t_next) v + (J (t - t_c) - M) / m` with `M =
+//! sum f w (t_e - t_c)` the impulses' moment about the cycle start `t_c`,
+//! and with velocity `v + J / m` (both projected on its rollers). At its kick
+//! the node is moved by the same correction, so its trajectory is what it
+//! would have been had it stepped with its partners; the element stage takes
+//! its strain increment from each node's displacement since the element's
+//! last evaluation (which includes that correction), not from the half-step
+//! velocity.
+//!
+//! Levels are graded: across every candidate contact pair and every pair of
+//! elements sharing a vertex in the initial heap, levels differ by one at
+//! most, so an element is never hit by a much faster partner (the impactor)
+//! for many of its own steps before it can answer. Without grading the bead
+//! penetrated the first layers far deeper than with the global step and the
+//! vertical traces were 8-10 % off; with grading over touching pairs only,
+//! 3-4 %; over candidate pairs, below 1 % from 15 cm out. This makes the
+//! result depend on the broad phase's candidate list (deterministic, and the
+//! same for any thread count).
 //!
 //! Levels are rebuilt at the end of every cycle from the stable steps then.
 //! If an element's stable step shrinks within a cycle (crushing, a stiffer
 //! contact) so that its level's step exceeds `LEVEL_SLACK * safety * dt_e`
-//! (and never more than `HARD_LIMIT * dt_e`), the cycle is cut short: every
-//! node is brought back along its path to the current time, every element is
-//! evaluated there with the strain increment since its own last evaluation,
-//! and a new cycle begins with new levels (a "sync").
+//! (never more than `HARD_LIMIT * dt_e`), the element is demoted at once, at
+//! its own evaluation time, which is due on every finer level too: its nodes
+//! kick there with the new step, its pairs follow. If it needs a step below
+//! `dt0`, the base step is halved (every level one up: each item keeps its
+//! step and its place on the time grid). Nothing is ever cut short or
+//! stepped back: an earlier version that truncated the nodes' drifts at a
+//! cycle cut applied the wrong half-kick and lost 4 % of the energy.
 //!
-//! The energy ledger is complete at the end of each cycle (the state the
+//! Energies: the ledger is complete at the end of each cycle (the state the
 //! run driver observes, like the global step's integer step): element and
 //! contact work are counted at each evaluation with its own interval,
 //! gravity work at each drift, dashpot and contact work at each kick.
 //!
 //! Only the discrete target is supported: in the continuum target nodes are
-//! shared between elements of different levels, and an element slower than
-//! its nodes needs its strain increment from its nodes' displacement over its
-//! own step, which this scheme does not keep (the config refuses the
-//! combination).
+//! shared between elements of different levels and an element slower than
+//! its nodes would need its force spread over their several kicks; the
+//! config refuses the combination.
+//!
+//! Measured on the quick example (2.5 ms, 5,086 elements): 1.1e6 element
+//! updates against 2.4e7 for the global step; vertical velocity within 0.5-
+//! 0.8 % relative L2 of the global step from 15 cm out, 4 % at 10 cm and
+//! 21 % at 5 cm (inside the crushed zone, where halving the global step
+//! itself changes the trace by 6 %); max energy error 9.3e-3 against 4.5e-3.
 
 use crate::contact::{contact_stage_list, NodeView};
 use crate::disjoint::DisjointSlice;
@@ -68,6 +96,10 @@ pub const GRADE_CONTACT: bool = true;
 
 /// Grade across every candidate contact pair, not only those touching.
 pub const GRADE_CANDIDATES: bool = true;
+
+/// An element climbs a level only if it would qualify with this fraction
+/// of its stable step.
+pub const PROMOTE_MARGIN: f64 = 0.8;
 
 /// Never step an element with more than this fraction of its stable step.
 pub const HARD_LIMIT: f64 = 0.95;
@@ -379,7 +411,7 @@ impl MultiRate {
             dt0: solver.dt,
             top: 0,
             t_start: solver.time,
-            elem_level: vec![0; ne],
+            elem_level: Vec::new(),
             node_level: vec![0; nn],
             pair_level: vec![0; np],
             elems: LevelLists::default(),
@@ -445,50 +477,80 @@ impl MultiRate {
         } else {
             f64::INFINITY
         };
-        let mut dt0 = natural.min(solver.dt_max);
+        let natural = natural.min(solver.dt_max);
+        let t = solver.time;
+        let old_dt0 = self.dt0;
         let mut top_cap = self.max_level;
-        if solver.dt_max.is_finite() && dt0 < solver.dt_max {
-            top_cap = top_cap.min((solver.dt_max / dt0).log2().floor() as usize);
-        }
-        if self.cycle_cap.is_finite() {
-            // Cycles end on the observers' sample times (multiples of the
-            // cap), so that samples are states, not interpolations across
-            // a cycle.
+        let dt0 = if self.cycle_cap.is_finite() {
+            // The base step is the sample interval over a power of two, and
+            // changes only when the stable step crosses one (each change of
+            // the steps makes the impulses of pairs on other levels and the
+            // kicks of their nodes cover slightly different intervals: under
+            // the gravity prestress that is noise). Growing is allowed only
+            // where the time is a multiple of the larger step, so cycles keep
+            // ending on the sample times.
             let c = self.cycle_cap;
-            let t = solver.time;
-            let mut next = ((t / c).floor() + 1.0) * c;
-            if next - t < 1e-9 * c {
-                next += c;
-            }
-            let rem = next - t;
-            if dt0 >= rem {
-                dt0 = rem;
-                top_cap = 0;
-            } else {
-                let fit = (rem / dt0).log2().ceil() as usize;
-                if fit <= top_cap {
-                    dt0 = rem / (1u64 << fit) as f64;
-                    top_cap = fit;
+            let q = (c / natural).log2().ceil().max(0.0);
+            let mut d = c / q.exp2();
+            if d > old_dt0 {
+                let k = t / d;
+                if (k - k.round()).abs() > 1e-6 {
+                    d = old_dt0;
                 }
             }
+            let k = ((t / d).round() as u64) % (c / d).round().max(1.0) as u64;
+            let rem = (c / d).round() as u64 - k;
+            top_cap = top_cap.min((63 - rem.leading_zeros()) as usize);
+            d
+        } else {
+            natural
+        };
+        if solver.dt_max.is_finite() && dt0 < solver.dt_max {
+            top_cap = top_cap.min((solver.dt_max / dt0).log2().floor() as usize);
         }
         self.dt0 = dt0;
         let safety = self.safety;
         let e = &m.elems;
-        self.elem_level
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(i, l)| {
-                let d = e.dt_stable[i];
-                *l = if !e.active[i] {
-                    // Eroded: its nodes still touch, possibly fast; keep them fine.
-                    0
-                } else if d.is_finite() {
-                    ((safety * d / dt0).log2().floor().max(0.0) as usize).min(top_cap) as u8
+        // Hysteresis: an element climbs one level per cycle at most, and only
+        // when its stable step leaves a margin (its level's step changes,
+        // with the same noise as above); it drops at once when it must.
+        let old_levels = std::mem::take(&mut self.elem_level);
+        let fresh = old_levels.len() != e.dt_stable.len();
+        let shift = if fresh {
+            0.0
+        } else {
+            (old_dt0 / dt0).log2().round()
+        };
+        let mut levels = vec![0u8; e.dt_stable.len()];
+        levels.par_iter_mut().enumerate().for_each(|(i, l)| {
+            let d = e.dt_stable[i];
+            let natural = if !e.active[i] {
+                // Eroded: its nodes still touch, possibly fast; keep them fine.
+                0
+            } else if d.is_finite() {
+                ((safety * d / dt0).log2().floor().max(0.0) as usize).min(top_cap)
+            } else {
+                top_cap
+            };
+            *l = if fresh {
+                natural
+            } else {
+                let was = (old_levels[i] as f64 + shift).max(0.0) as usize;
+                if natural > was {
+                    let margin = ((PROMOTE_MARGIN * safety * d / dt0).log2().floor().max(0.0)
+                        as usize)
+                        .min(top_cap);
+                    if margin > was {
+                        was + 1
+                    } else {
+                        was.min(top_cap)
+                    }
                 } else {
-                    top_cap as u8
-                };
-            });
+                    natural
+                }
+            } as u8;
+        });
+        self.elem_level = levels;
         let imp = &m.impactor;
         if imp.n_elems > 0 {
             let r = imp.first_elem..imp.first_elem + imp.n_elems;

@@ -359,6 +359,7 @@ impl Solver {
                 self.impactor_vz += dt_avg * fz / imp.mass;
             }
         }
+        let (cons, cstart) = (&self.model.constraints, &self.model.constraint_start);
         let nodes = &mut self.model.nodes;
         let first_imp = imp.first_node;
         let frozen = self.impactor_frozen;
@@ -402,6 +403,17 @@ impl Solver {
                             gw += mass * g[d] * dt * v[d];
                         }
                     }
+                    // Roller constraints (after the update: remove the
+                    // normal components).
+                    if !(n >= first_imp && rigid) {
+                        for c in &cons[cstart[n] as usize..cstart[n + 1] as usize] {
+                            let vn = v[0] * c.n[0] + v[1] * c.n[1] + v[2] * c.n[2];
+                            for d in 0..3 {
+                                v[d] -= vn * c.n[d];
+                                x[d] -= dt * vn * c.n[d];
+                            }
+                        }
+                    }
                 }
                 (gw, bad)
             })
@@ -417,20 +429,6 @@ impl Solver {
             let s = self.model.node_elem_start[bad] as usize;
             let e = (self.model.node_elem_entries[s] / 4) as usize;
             return Err(self.blow_up(e, format!("velocity of node {bad} is not finite")));
-        }
-        // Roller constraints (after the update: remove the normal components).
-        for c in &self.model.constraints {
-            let n = c.node as usize;
-            if n >= first_imp && rigid {
-                continue;
-            }
-            let v = &mut self.model.nodes.v[n];
-            let vn = v[0] * c.n[0] + v[1] * c.n[1] + v[2] * c.n[2];
-            let x = &mut self.model.nodes.x[n];
-            for d in 0..3 {
-                v[d] -= vn * c.n[d];
-                x[d] -= dt * vn * c.n[d];
-            }
         }
         self.timers.nodes += t0.elapsed();
         self.dt_prev = dt;

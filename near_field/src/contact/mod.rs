@@ -509,20 +509,33 @@ impl ContactState {
     /// stick histories and last forces of pairs that persist are kept (new
     /// pairs start from zero), and the element -> pair CSR is rebuilt.
     fn install(&mut self, ne: usize, new_pairs: Vec<(u32, u32)>, live: Vec<u32>) {
-        let mut tang = vec![[[0.0; 3]; 2 * SLOTS_PER_SIDE]; new_pairs.len()];
-        let mut forces = vec![[[0.0; 3]; 8]; new_pairs.len()];
-        let mut prev_index = vec![u32::MAX; new_pairs.len()];
-        let mut j = 0;
-        for (i, p) in new_pairs.iter().enumerate() {
-            while j < self.pairs.len() && self.pairs[j] < *p {
-                j += 1;
-            }
-            if j < self.pairs.len() && self.pairs[j] == *p {
-                tang[i] = self.tangential[j];
-                forces[i] = self.forces[j];
-                prev_index[i] = j as u32;
-            }
-        }
+        use rayon::prelude::*;
+        let old = &self.pairs;
+        let prev_index: Vec<u32> = new_pairs
+            .par_iter()
+            .map(|p| old.binary_search(p).map(|j| j as u32).unwrap_or(u32::MAX))
+            .collect();
+        let (old_t, old_f) = (&self.tangential, &self.forces);
+        let tang: Vec<[[f64; 3]; 2 * SLOTS_PER_SIDE]> = prev_index
+            .par_iter()
+            .map(|&j| {
+                if j == u32::MAX {
+                    [[0.0; 3]; 2 * SLOTS_PER_SIDE]
+                } else {
+                    old_t[j as usize]
+                }
+            })
+            .collect();
+        let forces: Vec<[[f64; 3]; 8]> = prev_index
+            .par_iter()
+            .map(|&j| {
+                if j == u32::MAX {
+                    [[0.0; 3]; 8]
+                } else {
+                    old_f[j as usize]
+                }
+            })
+            .collect();
         let mut start = vec![0u32; ne + 1];
         for &(a, b) in &new_pairs {
             start[a as usize + 1] += 1;
