@@ -577,10 +577,13 @@ impl MultiRate {
                 .pairs
                 .iter()
                 .zip(&c.forces)
-                .filter(|(_, f)| {
-                    GRADE_CANDIDATES || f.iter().any(|v| v[0] != 0.0 || v[1] != 0.0 || v[2] != 0.0)
+                .zip(&c.live)
+                .filter(|((_, f), &m)| {
+                    m != 0
+                        && (GRADE_CANDIDATES
+                            || f.iter().any(|v| v[0] != 0.0 || v[1] != 0.0 || v[2] != 0.0))
                 })
-                .map(|(&(a, b), _)| (a as usize, b as usize))
+                .map(|((&(a, b), _), _)| (a as usize, b as usize))
                 .collect();
             touching.extend(
                 self.vertex_neighbours

@@ -83,7 +83,9 @@ pub struct ContactState {
     /// symmetry plane. A point can sit on such a face (impactor nodes on the
     /// planes slide along them) and cannot leave through it.
     pub mirror: Vec<u8>,
-    /// Candidate pairs `(a, b)`, `a < b`, sorted.
+    /// Candidate pairs `(a, b)`, `a < b`: sorted after a rebuild from
+    /// scratch; incremental updates reuse freed slots (`live` 0 marks a free
+    /// slot, whose `(a, b)` is stale).
     pub pairs: Vec<(u32, u32)>,
     /// Per pair, bit `s` set when slot `s` (a face quadrature point, 0-11 of
     /// A's faces in B, 12-23 of B's faces in A) can come into contact before
@@ -117,6 +119,8 @@ pub struct ContactState {
     pub behind: Vec<f64>,
     /// The broad-phase grid of the last rebuild (boxes re-inserted since).
     pub grid: Option<broad_phase::Grid>,
+    /// Free slots of the pair arrays (mask 0), reused by later updates.
+    pub dead: Vec<u32>,
     /// Per pair of the last rebuild, its index before that rebuild
     /// (`u32::MAX` for a new pair): per-pair state kept elsewhere follows it.
     pub prev_index: Vec<u32>,
@@ -199,6 +203,7 @@ impl ContactState {
             grid: None,
             behind: Vec::new(),
             prev_index: Vec::new(),
+            dead: Vec::new(),
             mode: model.mode,
         }
     }
@@ -400,30 +405,78 @@ impl ContactState {
             .par_iter()
             .map(|&(a, b)| self.pair_mask(model, (a as usize, b as usize), &planes, &points))
             .collect();
-        // Merge the clean pairs with the fresh ones (both sorted).
-        let mut pairs = Vec::with_capacity(self.pairs.len() + fresh.len());
-        let mut live = Vec::with_capacity(self.pairs.len() + fresh.len());
-        let mut fi = fresh.iter().zip(&masks).filter(|(_, &m)| m != 0).peekable();
-        for (p, &m) in self.pairs.iter().zip(&self.live) {
-            if is_dirty[p.0 as usize] || is_dirty[p.1 as usize] {
-                continue;
-            }
-            while let Some((q, &mq)) = fi.peek() {
-                if *q < p {
-                    pairs.push(**q);
-                    live.push(mq);
-                    fi.next();
-                } else {
-                    break;
+        // Update the list in place: the slots of the dirty elements' pairs
+        // are freed (mask 0), a fresh pair that existed before takes its old
+        // slot back (so its stick history and last force stay where they
+        // are), other fresh pairs fill freed slots in increasing order, then
+        // the end. Nothing is copied but the changed slots.
+        let mut removed: Vec<((u32, u32), u32)> = Vec::new();
+        for &d in &dirty {
+            let d = d as usize;
+            for &entry in
+                &self.elem_pair_entries[self.elem_pair_start[d] as usize..self.elem_pair_start[d + 1] as usize]
+            {
+                let pi = entry / 8;
+                if self.live[pi as usize] != 0 {
+                    removed.push((self.pairs[pi as usize], pi));
+                    self.live[pi as usize] = 0;
                 }
             }
-            pairs.push(*p);
-            live.push(m);
         }
-        for (q, &mq) in fi {
-            pairs.push(*q);
-            live.push(mq);
+        removed.sort_unstable();
+        let np_old = self.pairs.len();
+        let mut prev_index: Vec<u32> = (0..np_old as u32).collect();
+        let mut reused = vec![false; removed.len()];
+        let mut pending: Vec<((u32, u32), u32)> = Vec::new();
+        for (q, &mq) in fresh.iter().zip(&masks) {
+            if mq == 0 {
+                continue;
+            }
+            match removed.binary_search_by(|r| r.0.cmp(q)) {
+                Ok(k) => {
+                    let slot = removed[k].1 as usize;
+                    self.live[slot] = mq;
+                    reused[k] = true;
+                }
+                Err(_) => pending.push((*q, mq)),
+            }
         }
+        let mut free: Vec<u32> = removed
+            .iter()
+            .zip(&reused)
+            .filter(|(_, &r)| !r)
+            .map(|(r, _)| r.1)
+            .collect();
+        free.sort_unstable();
+        free.extend(self.dead.drain(..));
+        free.sort_unstable();
+        free.dedup();
+        let mut free = free.into_iter();
+        for (q, mq) in pending {
+            let slot = match free.next() {
+                Some(f) => f as usize,
+                None => {
+                    self.pairs.push(q);
+                    self.live.push(0);
+                    self.tangential.push([[0.0; 3]; 2 * SLOTS_PER_SIDE]);
+                    self.forces.push([[0.0; 3]; 8]);
+                    prev_index.push(u32::MAX);
+                    self.pairs.len() - 1
+                }
+            };
+            self.pairs[slot] = q;
+            self.live[slot] = mq;
+            self.tangential[slot] = [[0.0; 3]; 2 * SLOTS_PER_SIDE];
+            self.forces[slot] = [[0.0; 3]; 8];
+            prev_index[slot] = u32::MAX;
+        }
+        // Slots left free: no force, no mask; reused by later updates.
+        for f in free {
+            self.forces[f as usize] = [[0.0; 3]; 8];
+            self.tangential[f as usize] = [[0.0; 3]; 2 * SLOTS_PER_SIDE];
+            self.dead.push(f);
+        }
+        self.prev_index = prev_index;
         // Dirty elements' nodes start a new buffer from here.
         for &d in &dirty {
             for &n in &e.nodes[d as usize] {
@@ -441,7 +494,7 @@ impl ContactState {
                     .fold(f64::INFINITY, f64::min);
             }
         }
-        self.install(ne, pairs, live);
+        self.build_csr(ne);
         self.partial_rebuilds += 1;
     }
 
@@ -510,10 +563,24 @@ impl ContactState {
     /// pairs start from zero), and the element -> pair CSR is rebuilt.
     fn install(&mut self, ne: usize, new_pairs: Vec<(u32, u32)>, live: Vec<u32>) {
         use rayon::prelude::*;
-        let old = &self.pairs;
+        // The old list is not sorted after in-place updates: index its live
+        // pairs.
+        let mut old: Vec<((u32, u32), u32)> = self
+            .pairs
+            .iter()
+            .zip(&self.live)
+            .enumerate()
+            .filter(|(_, (_, &m))| m != 0)
+            .map(|(i, (&p, _))| (p, i as u32))
+            .collect();
+        old.par_sort_unstable();
         let prev_index: Vec<u32> = new_pairs
             .par_iter()
-            .map(|p| old.binary_search(p).map(|j| j as u32).unwrap_or(u32::MAX))
+            .map(|p| {
+                old.binary_search_by(|o| o.0.cmp(p))
+                    .map(|k| old[k].1)
+                    .unwrap_or(u32::MAX)
+            })
             .collect();
         let (old_t, old_f) = (&self.tangential, &self.forces);
         let tang: Vec<[[f64; 3]; 2 * SLOTS_PER_SIDE]> = prev_index
@@ -536,27 +603,38 @@ impl ContactState {
                 }
             })
             .collect();
+        self.forces = forces;
+        self.pairs = new_pairs;
+        self.live = live;
+        self.tangential = tang;
+        self.prev_index = prev_index;
+        self.dead.clear();
+        self.build_csr(ne);
+    }
+
+    /// The element -> pair CSR over the live pairs (in slot order).
+    fn build_csr(&mut self, ne: usize) {
         let mut start = vec![0u32; ne + 1];
-        for &(a, b) in &new_pairs {
-            start[a as usize + 1] += 1;
-            start[b as usize + 1] += 1;
+        for (&(a, b), &m) in self.pairs.iter().zip(&self.live) {
+            if m != 0 {
+                start[a as usize + 1] += 1;
+                start[b as usize + 1] += 1;
+            }
         }
         for i in 0..ne {
             start[i + 1] += start[i];
         }
         let mut fill = start.clone();
         let mut entries = vec![0u32; start[ne] as usize];
-        for (pi, &(a, b)) in new_pairs.iter().enumerate() {
+        for (pi, (&(a, b), &m)) in self.pairs.iter().zip(&self.live).enumerate() {
+            if m == 0 {
+                continue;
+            }
             entries[fill[a as usize] as usize] = (8 * pi) as u32;
             fill[a as usize] += 1;
             entries[fill[b as usize] as usize] = (8 * pi + 4) as u32;
             fill[b as usize] += 1;
         }
-        self.forces = forces;
-        self.pairs = new_pairs;
-        self.live = live;
-        self.tangential = tang;
-        self.prev_index = prev_index;
         self.elem_pair_start = start;
         self.elem_pair_entries = entries;
     }

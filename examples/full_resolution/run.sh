@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# The full-resolution case of the performance issue: the paper's 1 mm -> 1 cm
+# mesh in a 0.6 m sector. A short window of it with each time stepping
+# scheme (gravity off: the preload of this mesh alone takes longer than the
+# window), timed; see README.md for what was measured.
+#   bash examples/full_resolution/run.sh [END_LOCAL_S] [END_GLOBAL_S]
+set -euo pipefail
+cd "$(dirname "$0")"
+root=../..
+bin=$root/target/release/cosim
+[ -x "$bin" ] || (cd "$root" && cargo build --release)
+end_local=${1:-2.0e-4}
+end_global=${2:-2.0e-5}
+mkdir -p runs
+for scheme in local global; do
+  end=$end_local
+  [ "$scheme" = global ] && end=$end_global
+  sed -e "s/^end = .*/end = $end/" -e 's/^enabled = true/enabled = false/' \
+      -e 's/^snapshots = .*/snapshots = []/' -e "s/^stepping = .*/stepping = \"$scheme\"/" \
+      cosim.toml > runs/$scheme.toml
+  /usr/bin/time -v "$bin" run --stage near --config runs/$scheme.toml --out runs/$scheme 2> runs/$scheme.time
+  grep -E "Maximum resident|Elapsed" runs/$scheme.time
+done
