@@ -649,24 +649,52 @@ impl MultiRate {
         self.pairs = LevelLists::build(&self.pair_level);
     }
 
-    /// After a broad-phase rebuild at time `t`: per-pair state follows the
-    /// pairs that persist; new pairs count as evaluated one step ago.
+    /// After a broad-phase update at time `t`: per-pair state follows the
+    /// pairs that persist; new pairs count as evaluated one step ago. An
+    /// incremental update changed only the slots it lists (O(changes)); a
+    /// rebuild from scratch renumbered them all.
     fn follow_rebuild(&mut self, solver: &Solver, t: f64) {
         let c = &solver.contact;
         let np = c.pairs.len();
-        let mut t_eval = vec![0.0; np];
-        let mut elastic = vec![0.0; np];
-        self.relevel_pairs(solver);
-        for (i, &j) in c.prev_index.iter().enumerate() {
-            if j != u32::MAX {
-                t_eval[i] = self.pair_t_eval[j as usize];
-                elastic[i] = self.pair_elastic[j as usize];
-            } else {
-                t_eval[i] = t - self.level_dt(self.pair_level[i] as usize);
+        if c.last_full {
+            let mut t_eval = vec![0.0; np];
+            let mut elastic = vec![0.0; np];
+            self.relevel_pairs(solver);
+            for (i, &j) in c.prev_index.iter().enumerate() {
+                if j != u32::MAX {
+                    t_eval[i] = self.pair_t_eval[j as usize];
+                    elastic[i] = self.pair_elastic[j as usize];
+                } else {
+                    t_eval[i] = t - self.level_dt(self.pair_level[i] as usize);
+                }
             }
+            self.pair_t_eval = t_eval;
+            self.pair_elastic = elastic;
+            return;
         }
-        self.pair_t_eval = t_eval;
-        self.pair_elastic = elastic;
+        let el = &self.elem_level;
+        for &slot in &c.changed {
+            let s = slot as usize;
+            let (a, b) = c.pairs[s];
+            let l = el[a as usize].min(el[b as usize]);
+            if s >= self.pair_level.len() {
+                // Appended slots come in increasing order.
+                debug_assert_eq!(s, self.pair_level.len());
+                self.pair_level.push(l);
+                self.pair_t_eval.push(0.0);
+                self.pair_elastic.push(0.0);
+                self.pairs
+                    .pos
+                    .push(self.pairs.lists[l as usize].len() as u32);
+                self.pairs.lists[l as usize].push(slot);
+            } else {
+                let from = self.pair_level[s];
+                self.pair_level[s] = l;
+                self.pairs.relocate(s, from as usize, l as usize);
+            }
+            self.pair_t_eval[s] = t - self.level_dt(l as usize);
+            self.pair_elastic[s] = 0.0;
+        }
     }
 
     /// Add `f w` of the listed pairs to their nodes' impulses (fixed order);
@@ -999,9 +1027,7 @@ fn demote(s: &Solver, mr: &mut MultiRate, violated: &[u32]) -> u32 {
             }
         }
         let c = &s.contact;
-        for &entry in
-            &c.elem_pair_entries[c.elem_pair_start[e] as usize..c.elem_pair_start[e + 1] as usize]
-        {
+        for &entry in &c.elem_pairs[e] {
             let pi = (entry / 8) as usize;
             let pf = mr.pair_level[pi];
             if to < pf {

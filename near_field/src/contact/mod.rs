@@ -96,10 +96,9 @@ pub struct ContactState {
     pub tangential: Vec<[[f64; 3]; 2 * SLOTS_PER_SIDE]>,
     /// Forces of the last evaluation per pair and slot (0-3 on A's vertices, 4-7 on B's), N.
     pub forces: Vec<[[f64; 3]; 8]>,
-    /// Per element, its pairs (CSR start).
-    pub elem_pair_start: Vec<u32>,
-    /// CSR entries `8 * pair + slot offset of this element's side (0 or 4)`.
-    pub elem_pair_entries: Vec<u32>,
+    /// Per element, its live pairs: entries `8 * pair + offset of this
+    /// element's side (0 or 4)`, in a fixed order (the order of the updates).
+    pub elem_pairs: Vec<Vec<u32>>,
     /// Node positions at the last rebuild, m.
     pub x_build: Vec<[f64; 3]>,
     /// Per node, half the smallest search buffer of its elements, m.
@@ -119,6 +118,14 @@ pub struct ContactState {
     pub behind: Vec<f64>,
     /// The broad-phase grid of the last rebuild (boxes re-inserted since).
     pub grid: Option<broad_phase::Grid>,
+    /// Slots given to a new pair by the last incremental update (all others
+    /// kept their pair and index).
+    pub changed: Vec<u32>,
+    /// Was the last update a rebuild from scratch (then `prev_index` maps
+    /// the slots) rather than an incremental one (then `changed` lists them)?
+    pub last_full: bool,
+    /// Scratch: per element, dirty in the current update.
+    dirty_flag: Vec<bool>,
     /// Free slots of the pair arrays (mask 0), reused by later updates.
     pub dead: Vec<u32>,
     /// Per pair of the last rebuild, its index before that rebuild
@@ -192,8 +199,10 @@ impl ContactState {
             live: Vec::new(),
             tangential: Vec::new(),
             forces: Vec::new(),
-            elem_pair_start: vec![0; ne + 1],
-            elem_pair_entries: Vec::new(),
+            elem_pairs: vec![Vec::new(); ne],
+            changed: Vec::new(),
+            last_full: true,
+            dirty_flag: vec![false; ne],
             x_build: Vec::new(),
             half_buffer: vec![0.0; nn],
             rebuilds: 0,
@@ -335,7 +344,8 @@ impl ContactState {
         // A node's build position is reset with its element, so every element
         // sharing a node with a dirty one is dirty too (the impactor, whose
         // elements share nodes, is refreshed as a whole).
-        let mut is_dirty = vec![false; ne];
+        let mut is_dirty = std::mem::take(&mut self.dirty_flag);
+        is_dirty.resize(ne, false);
         let mut dirty = dirty;
         for &d in &dirty {
             is_dirty[d as usize] = true;
@@ -412,10 +422,7 @@ impl ContactState {
         // the end. Nothing is copied but the changed slots.
         let mut removed: Vec<((u32, u32), u32)> = Vec::new();
         for &d in &dirty {
-            let d = d as usize;
-            for &entry in
-                &self.elem_pair_entries[self.elem_pair_start[d] as usize..self.elem_pair_start[d + 1] as usize]
-            {
+            for &entry in &self.elem_pairs[d as usize] {
                 let pi = entry / 8;
                 if self.live[pi as usize] != 0 {
                     removed.push((self.pairs[pi as usize], pi));
@@ -423,9 +430,18 @@ impl ContactState {
                 }
             }
         }
+        // Out of both elements' lists (the dirty ones are emptied).
+        for &(p, pi) in &removed {
+            for (side, el) in [p.0, p.1].into_iter().enumerate() {
+                let entry = 8 * pi + 4 * side as u32;
+                let list = &mut self.elem_pairs[el as usize];
+                if let Some(k) = list.iter().position(|&x| x == entry) {
+                    list.remove(k);
+                }
+            }
+        }
         removed.sort_unstable();
-        let np_old = self.pairs.len();
-        let mut prev_index: Vec<u32> = (0..np_old as u32).collect();
+        let mut changed: Vec<u32> = Vec::new();
         let mut reused = vec![false; removed.len()];
         let mut pending: Vec<((u32, u32), u32)> = Vec::new();
         for (q, &mq) in fresh.iter().zip(&masks) {
@@ -434,9 +450,10 @@ impl ContactState {
             }
             match removed.binary_search_by(|r| r.0.cmp(q)) {
                 Ok(k) => {
-                    let slot = removed[k].1 as usize;
-                    self.live[slot] = mq;
+                    let slot = removed[k].1;
+                    self.live[slot as usize] = mq;
                     reused[k] = true;
+                    self.link(slot);
                 }
                 Err(_) => pending.push((*q, mq)),
             }
@@ -460,7 +477,6 @@ impl ContactState {
                     self.live.push(0);
                     self.tangential.push([[0.0; 3]; 2 * SLOTS_PER_SIDE]);
                     self.forces.push([[0.0; 3]; 8]);
-                    prev_index.push(u32::MAX);
                     self.pairs.len() - 1
                 }
             };
@@ -468,7 +484,8 @@ impl ContactState {
             self.live[slot] = mq;
             self.tangential[slot] = [[0.0; 3]; 2 * SLOTS_PER_SIDE];
             self.forces[slot] = [[0.0; 3]; 8];
-            prev_index[slot] = u32::MAX;
+            self.link(slot as u32);
+            changed.push(slot as u32);
         }
         // Slots left free: no force, no mask; reused by later updates.
         for f in free {
@@ -476,7 +493,12 @@ impl ContactState {
             self.tangential[f as usize] = [[0.0; 3]; 2 * SLOTS_PER_SIDE];
             self.dead.push(f);
         }
-        self.prev_index = prev_index;
+        self.changed = changed;
+        self.last_full = false;
+        for &d in &dirty {
+            is_dirty[d as usize] = false;
+        }
+        self.dirty_flag = is_dirty;
         // Dirty elements' nodes start a new buffer from here.
         for &d in &dirty {
             for &n in &e.nodes[d as usize] {
@@ -494,7 +516,6 @@ impl ContactState {
                     .fold(f64::INFINITY, f64::min);
             }
         }
-        self.build_csr(ne);
         self.partial_rebuilds += 1;
     }
 
@@ -609,44 +630,37 @@ impl ContactState {
         self.tangential = tang;
         self.prev_index = prev_index;
         self.dead.clear();
+        self.last_full = true;
+        self.changed.clear();
         self.build_csr(ne);
     }
 
-    /// The element -> pair CSR over the live pairs (in slot order).
+    /// Enter live pair `slot` in its two elements' lists.
+    fn link(&mut self, slot: u32) {
+        let (a, b) = self.pairs[slot as usize];
+        self.elem_pairs[a as usize].push(8 * slot);
+        self.elem_pairs[b as usize].push(8 * slot + 4);
+    }
+
+    /// Every element's list of live pairs, from scratch (slot order).
     fn build_csr(&mut self, ne: usize) {
-        let mut start = vec![0u32; ne + 1];
-        for (&(a, b), &m) in self.pairs.iter().zip(&self.live) {
-            if m != 0 {
-                start[a as usize + 1] += 1;
-                start[b as usize + 1] += 1;
+        for l in &mut self.elem_pairs {
+            l.clear();
+        }
+        self.elem_pairs.resize(ne, Vec::new());
+        for pi in 0..self.pairs.len() {
+            if self.live[pi] != 0 {
+                self.link(pi as u32);
             }
         }
-        for i in 0..ne {
-            start[i + 1] += start[i];
-        }
-        let mut fill = start.clone();
-        let mut entries = vec![0u32; start[ne] as usize];
-        for (pi, (&(a, b), &m)) in self.pairs.iter().zip(&self.live).enumerate() {
-            if m == 0 {
-                continue;
-            }
-            entries[fill[a as usize] as usize] = (8 * pi) as u32;
-            fill[a as usize] += 1;
-            entries[fill[b as usize] as usize] = (8 * pi + 4) as u32;
-            fill[b as usize] += 1;
-        }
-        self.elem_pair_start = start;
-        self.elem_pair_entries = entries;
     }
 
     /// Contact force on local vertex `a` of element `el`, summed over its pairs
     /// in a fixed order.
     #[inline]
     pub fn element_vertex_force(&self, el: usize, a: usize) -> [f64; 3] {
-        let s = self.elem_pair_start[el] as usize;
-        let t = self.elem_pair_start[el + 1] as usize;
         let mut f = [0.0; 3];
-        for &entry in &self.elem_pair_entries[s..t] {
+        for &entry in &self.elem_pairs[el] {
             let pi = (entry / 8) as usize;
             let off = (entry % 8) as usize;
             let g = self.forces[pi][off + a];
