@@ -465,7 +465,7 @@ impl ContactState {
             .map(|(r, _)| r.1)
             .collect();
         free.sort_unstable();
-        free.extend(self.dead.drain(..));
+        free.append(&mut self.dead);
         free.sort_unstable();
         free.dedup();
         let mut free = free.into_iter();
