@@ -342,6 +342,7 @@ pub fn run(
     let mut last_progress = Instant::now();
     let mut blow_up = None;
     let end = cfg.time.end;
+    let mut next_line_time = 0.02 * end;
     let observe = |solver: &Solver,
                    rec: &mut Recording,
                    obs: &mut dyn RunObserver|
@@ -408,8 +409,13 @@ pub fn run(
                 .map_err(NearFieldError::Observer)?;
             snap_i += 1;
         }
-        if solver.step.is_multiple_of(cfg.time.stability_every as u64) {
+        // A stability line every `stability_every` steps, and at least every
+        // 2 % of the simulated time (a local-stepping step is a whole cycle).
+        if solver.step.is_multiple_of(cfg.time.stability_every as u64)
+            || solver.time >= next_line_time
+        {
             obs.log(&solver.stability_line(e0));
+            next_line_time = solver.time + 0.02 * end;
         }
         if last_progress.elapsed().as_secs_f64() > 0.25 {
             last_progress = Instant::now();

@@ -562,11 +562,21 @@ impl Solver {
             Some(Body::Impactor) => "impactor",
             _ => "target",
         };
+        let live_pairs = self.contact.live.iter().filter(|&&m| m != 0).count();
+        let local = match &self.local {
+            Some(mr) => format!(
+                "  substeps = {}  element updates = {}  levels = {:?}",
+                mr.stats.substeps,
+                mr.stats.element_updates,
+                crate::multi_rate::level_counts(mr)
+            ),
+            None => String::new(),
+        };
         format!(
-            "step {:>8}  t = {:.4e} s  dt = {:.3e} s (element {le}, {body})  KE = {:.4e} J  energy error = {:+.2e}  contacts = {}/{} slots in {} pairs  rebuilds = {}+{}  eroded = {}  impactor vz = {:.1} m/s",
+            "step {:>8}  t = {:.4e} s  dt = {:.3e} s (element {le}, {body})  KE = {:.4e} J  energy error = {:+.2e}  contacts = {}/{} slots in {} pairs  rebuilds = {}+{}  eroded = {}  impactor vz = {:.1} m/s{local}",
             self.step, self.time, self.dt, en.kinetic, err, self.contact_points,
             self.contact.live.iter().map(|m| m.count_ones() as usize).sum::<usize>(),
-            self.contact.pairs.len(), self.contact.rebuilds, self.contact.partial_rebuilds, self.eroded, self.impactor_vz
+            live_pairs, self.contact.rebuilds, self.contact.partial_rebuilds, self.eroded, self.impactor_vz
         )
     }
 }
