@@ -72,8 +72,8 @@
 //! Measured on the quick example (2.5 ms, 5,086 elements, no gravity):
 //! 1.1e6 element updates against 2.4e7 for the global step; vertical
 //! velocity within 0.2-0.8 % relative L2 of the global step from 15 cm out,
-//! 3.6 % at 10 cm and 11 % at 5 cm (inside the crushed zone, where halving
-//! the global step itself changes the trace by 6 %); max energy error 5.2e-3
+//! 3.6 % at 10 cm and 11 % at 5 cm (inside the crushed zone, where a 10 %
+//! smaller global step changes the trace by 6 %); max energy error 5.2e-3
 //! against 4.5e-3. On the default (gravity on, 5 ms): 1-2 % in the main
 //! pulse, 3-10 % over the late coda, which the global step does not
 //! reproduce at 1 % either (safety 0.45 against 0.5: 2-10 %).

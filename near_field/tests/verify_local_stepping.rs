@@ -11,8 +11,8 @@
 //!    vertical velocity at every sensor beyond the crushed zone (15 cm and
 //!    out) that has received its pulse (peak above 1 % of the largest
 //!    sensor peak) agrees within 1 % relative L2 (the accuracy
-//!    target; the global step itself changes these traces by 0.2-1.0 %
-//!    when its step is halved). Both energy balances stay within the
+//!    target; the global step itself changes these traces by 0.3-2.7 %
+//!    over 2.5 ms when its step is halved). Both energy balances stay within the
 //!    healthy-run bound of 1e-2, and the local run is complete (no
 //!    blow-up, so the impactor region, the stiffest and smallest elements,
 //!    ran stably).
