@@ -25,6 +25,20 @@ fn base_config_is_valid() {
 }
 
 #[test]
+fn local_stepping_with_the_continuum_target_is_refused_with_the_reason() {
+    let mut c = base_config();
+    c.target.mode = near_field::config::TargetMode::Continuum;
+    c.time.stepping = near_field::config::Stepping::Local;
+    let msg = expect_key(&c, "time.stepping");
+    assert!(msg.contains("global"), "no way out offered: {msg}");
+    c.time.stepping = near_field::config::Stepping::Global;
+    c.validate().expect("continuum with the global step is valid");
+    let mut c = base_config();
+    c.time.max_level = 16;
+    expect_key(&c, "time.max_level");
+}
+
+#[test]
 fn negative_modulus_names_the_key() {
     let mut c = base_config();
     c.target.k_el = -10.0e6;
