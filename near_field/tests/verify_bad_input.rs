@@ -32,7 +32,8 @@ fn local_stepping_with_the_continuum_target_is_refused_with_the_reason() {
     let msg = expect_key(&c, "time.stepping");
     assert!(msg.contains("global"), "no way out offered: {msg}");
     c.time.stepping = near_field::config::Stepping::Global;
-    c.validate().expect("continuum with the global step is valid");
+    c.validate()
+        .expect("continuum with the global step is valid");
     let mut c = base_config();
     c.time.max_level = 16;
     expect_key(&c, "time.max_level");
