@@ -34,6 +34,19 @@ pub struct ElementStageSums {
     pub eroded: usize,
 }
 
+impl ElementStageSums {
+    /// Sum per-chunk `(internal, viscous, eroded)` in chunk order.
+    fn from_parts(parts: Vec<(f64, f64, usize)>) -> Self {
+        let mut out = ElementStageSums::default();
+        for p in parts {
+            out.internal_work += p.0;
+            out.viscous_work += p.1;
+            out.eroded += p.2;
+        }
+        out
+    }
+}
+
 /// Smallest stable element step and the element that sets it.
 #[derive(Clone, Copy, Debug)]
 pub struct StableStep {
@@ -288,13 +301,7 @@ pub fn element_stage(model: &mut Model, dt: f64) -> ElementStageSums {
             },
         )
         .collect();
-    let mut out = ElementStageSums::default();
-    for p in parts {
-        out.internal_work += p.0;
-        out.viscous_work += p.1;
-        out.eroded += p.2;
-    }
-    out
+    ElementStageSums::from_parts(parts)
 }
 
 /// The element stage on the listed elements only (no repeats), element `e`
@@ -374,13 +381,7 @@ pub fn element_stage_list(
             sums
         })
         .collect();
-    let mut out = ElementStageSums::default();
-    for p in parts {
-        out.internal_work += p.0;
-        out.viscous_work += p.1;
-        out.eroded += p.2;
-    }
-    out
+    ElementStageSums::from_parts(parts)
 }
 
 /// Largest fraction of its smallest altitude that an impactor element may

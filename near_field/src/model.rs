@@ -195,11 +195,18 @@ impl Model {
     /// which under local time stepping is up to half a cycle).
     pub fn velocity_now(&self, n: usize) -> [f64; 3] {
         let nd = &self.nodes;
+        let h = nd.half_step.get(n).copied().unwrap_or(nd.half_step_all);
+        self.velocity_after(n, h)
+    }
+
+    /// `v(n - 1/2) + h a(n)` of node `n`, roller components of the increment
+    /// removed (the rigid impactor's nodes as they are).
+    pub fn velocity_after(&self, n: usize, h: f64) -> [f64; 3] {
+        let nd = &self.nodes;
         let v = nd.v[n];
         if n >= self.impactor.first_node && self.impactor.model == ImpactorModel::Rigid {
             return v;
         }
-        let h = nd.half_step.get(n).copied().unwrap_or(nd.half_step_all);
         let mi = nd.inertia[n];
         let f = nd.f[n];
         let mut dv = [h * f[0] / mi, h * f[1] / mi, h * f[2] / mi];
@@ -212,6 +219,27 @@ impl Model {
             }
         }
         [v[0] + dv[0], v[1] + dv[1], v[2] + dv[2]]
+    }
+
+    /// Kinetic energy from every node's velocity after `half_step(n)` of its
+    /// acceleration ([`Model::velocity_after`]), summed over fixed chunks
+    /// (the same for any thread count).
+    pub fn kinetic_energy(&self, half_step: &(dyn Fn(usize) -> f64 + Sync)) -> f64 {
+        use rayon::prelude::*;
+        const CHUNK: usize = crate::element_stage::CHUNK;
+        let nn = self.n_nodes();
+        let parts: Vec<f64> = (0..nn.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|ci| {
+                let mut s = 0.0;
+                for n in ci * CHUNK..((ci + 1) * CHUNK).min(nn) {
+                    let w = self.velocity_after(n, half_step(n));
+                    s += 0.5 * self.nodes.mass[n] * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+                }
+                s
+            })
+            .collect();
+        parts.iter().sum()
     }
 
     /// Build the model from a config and the two meshes (target, impactor).

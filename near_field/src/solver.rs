@@ -274,41 +274,8 @@ impl Solver {
     /// with the constrained (roller) components of the increment removed, so
     /// that nodes held by a wall do not show the wall's reaction as motion.
     pub fn kinetic_energy(&self) -> f64 {
-        let m = &self.model;
         let h = 0.5 * self.dt_prev;
-        let rigid = m.impactor.model == ImpactorModel::Rigid;
-        let first_imp = m.impactor.first_node;
-        let parts: Vec<f64> = m
-            .nodes
-            .v
-            .par_chunks(CHUNK)
-            .enumerate()
-            .map(|(ci, vc)| {
-                let mut s = 0.0;
-                for (k, v) in vc.iter().enumerate() {
-                    let n = ci * CHUNK + k;
-                    let w = if rigid && n >= first_imp {
-                        *v
-                    } else {
-                        let mi = m.nodes.inertia[n];
-                        let f = m.nodes.f[n];
-                        let mut dv = [h * f[0] / mi, h * f[1] / mi, h * f[2] / mi];
-                        let c0 = m.constraint_start[n] as usize;
-                        let c1 = m.constraint_start[n + 1] as usize;
-                        for c in &m.constraints[c0..c1] {
-                            let dn = dv[0] * c.n[0] + dv[1] * c.n[1] + dv[2] * c.n[2];
-                            for d in 0..3 {
-                                dv[d] -= dn * c.n[d];
-                            }
-                        }
-                        [v[0] + dv[0], v[1] + dv[1], v[2] + dv[2]]
-                    };
-                    s += 0.5 * m.nodes.mass[n] * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
-                }
-                s
-            })
-            .collect();
-        parts.iter().sum()
+        self.model.kinetic_energy(&|_| h)
     }
 
     /// Switch to multi-rate local time stepping from the current integer

@@ -12,27 +12,11 @@
 mod common;
 
 use common::*;
-use near_field::config::TargetMode;
 use near_field::contact::contact_stage;
-use near_field::mesh::{generate_sector, generate_sphere_wedge, SectorMeshSpec};
 
 #[test]
 fn incremental_updates_find_every_contact() {
-    let mut cfg = base_config();
-    cfg.target.mode = TargetMode::Discrete;
-    cfg.gravity.enabled = false;
-    let spec = SectorMeshSpec {
-        radius: 0.06,
-        depth: 0.06,
-        angle_deg: 30.0,
-        h_min: 0.004,
-        h_max: 0.008,
-        growth: 0.2,
-    };
-    let target = generate_sector(&spec).expect("sector mesh");
-    let r = cfg.impactor.radius;
-    let bead = generate_sphere_wedge(r, 30.0, cfg.impactor.h, [0.0, 0.0, r]).expect("bead");
-    let mut s = solver(&cfg, &target, &bead, [0.0, 0.0, 0.0]);
+    let mut s = discrete_impact(0.06, [0.0; 3]);
     let mut checked = 0;
     for step in 0..400 {
         s.step().expect("stable");

@@ -14,8 +14,6 @@
 mod common;
 
 use common::*;
-use near_field::config::TargetMode;
-use near_field::mesh::{generate_sector, generate_sphere_wedge, SectorMeshSpec};
 use near_field::solver::Solver;
 
 fn run(threads: usize, local: bool) -> Solver {
@@ -24,21 +22,8 @@ fn run(threads: usize, local: bool) -> Solver {
         .build()
         .expect("thread pool");
     pool.install(|| {
-        let mut cfg = base_config();
-        cfg.target.mode = TargetMode::Discrete;
-        cfg.gravity.enabled = false;
-        let spec = SectorMeshSpec {
-            radius: 0.1,
-            depth: 0.1,
-            angle_deg: 30.0,
-            h_min: 0.004,
-            h_max: 0.008,
-            growth: 0.2,
-        };
-        let target = generate_sector(&spec).expect("sector mesh");
-        let r = cfg.impactor.radius;
-        let bead = generate_sphere_wedge(r, 30.0, cfg.impactor.h, [0.0, 0.0, r]).expect("bead");
-        let mut s = solver(&cfg, &target, &bead, [0.0, 0.0, -cfg.gravity.g]);
+        let g = base_config().gravity.g;
+        let mut s = discrete_impact(0.1, [0.0, 0.0, -g]);
         // Local stepping: 12 cycles of up to 2^8 substeps each, with level
         // changes, demotions and broad-phase rebuilds inside cycles.
         let steps = if local {

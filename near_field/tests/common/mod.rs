@@ -267,3 +267,26 @@ pub fn report_json(name: &str, value: &serde_json::Value) {
         let _ = std::fs::write(dir.join(format!("{name}.json")), text);
     }
 }
+
+/// A small discrete impact: a 30 degree sector of `radius` (and as deep)
+/// graded 4 -> 8 mm with the quick config's paper material, and the rigid
+/// bead at its impact speed touching the surface; no gravity preload,
+/// gravity vector `g` (m/s^2).
+pub fn discrete_impact(radius: f64, g: [f64; 3]) -> Solver {
+    use near_field::mesh::{generate_sector, generate_sphere_wedge, SectorMeshSpec};
+    let mut cfg = base_config();
+    cfg.target.mode = TargetMode::Discrete;
+    cfg.gravity.enabled = false;
+    let spec = SectorMeshSpec {
+        radius,
+        depth: radius,
+        angle_deg: 30.0,
+        h_min: 0.004,
+        h_max: 0.008,
+        growth: 0.2,
+    };
+    let target = generate_sector(&spec).expect("sector mesh");
+    let r = cfg.impactor.radius;
+    let bead = generate_sphere_wedge(r, 30.0, cfg.impactor.h, [0.0, 0.0, r]).expect("bead");
+    solver(&cfg, &target, &bead, g)
+}
