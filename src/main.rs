@@ -17,6 +17,7 @@ mod near_stage;
 mod run_cmd;
 mod runfile;
 mod scale_cmd;
+mod study;
 mod vtu;
 
 /// Co-simulation of hypervelocity impacts into granular regolith and the
@@ -39,6 +40,9 @@ enum Command {
     Export(export_cmd::ExportArgs),
     /// Scale a lab source to a Mars-scale impact.
     Scale(scale_cmd::ScaleArgs),
+    /// The paper's studies: Table 1, the elastic-plastic transition, yield, gravity.
+    #[command(subcommand)]
+    Study(study::StudyCmd),
     /// Benchmarks that print ratios measured in one run.
     #[command(subcommand)]
     Bench(BenchCmd),
@@ -60,6 +64,7 @@ fn main() {
         Command::Config(c) => config_cmd::run(c),
         Command::Export(a) => export_cmd::run(a),
         Command::Scale(a) => scale_cmd::run(a),
+        Command::Study(c) => study::run(c),
         Command::Bench(BenchCmd::Coupler(a)) => bench_coupler::run(a),
         Command::Bench(BenchCmd::Near(a)) => bench_near::run(a),
     };

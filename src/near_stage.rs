@@ -142,13 +142,27 @@ impl RunObserver for Observer<'_> {
     }
 }
 
-/// Run the near field; returns the run file's path. A blow-up is reported as
-/// an error after the run file has been closed and marked incomplete.
+/// What a finished near-field run gives back besides its run file.
+#[derive(Debug)]
+pub struct NearOutcome {
+    /// The run file.
+    pub path: PathBuf,
+    /// Sensor series (displacements from the pre-impact state).
+    pub sensors: Vec<near_field::sensors::SensorSeries>,
+    /// Peak pressure per target element.
+    pub peak: near_field::run::PeakRecord,
+    /// Summary figures.
+    pub stats: near_field::run::RunStats,
+}
+
+/// Run the near field; returns the run file's path and what it recorded. A
+/// blow-up is reported as an error after the run file has been closed and
+/// marked incomplete.
 pub fn run_near(
     cfg: &LoadedConfig,
     out: &Path,
     sink: Option<&mut dyn CouplingSink>,
-) -> anyhow::Result<PathBuf> {
+) -> anyhow::Result<NearOutcome> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let c = &cfg.config;
     let tty = std::io::stderr().is_terminal();
@@ -264,5 +278,10 @@ pub fn run_near(
     if let Some(e) = sink_failed {
         anyhow::bail!("the near field finished but the far-field stream failed: {e}; replay with `cosim run --stage far --replay {}`", path.display());
     }
-    Ok(path)
+    Ok(NearOutcome {
+        path,
+        sensors: out_run.sensors,
+        peak: out_run.peak,
+        stats: out_run.stats,
+    })
 }

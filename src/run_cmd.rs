@@ -178,7 +178,7 @@ fn run_both(cfg: &LoadedConfig, config: Option<&Path>, out: &Path, id: &str) -> 
             eprintln!(
                 "warning: {e:#}; running the near field alone, then the far field on its recording"
             );
-            let path = crate::near_stage::run_near(cfg, out, None)?;
+            let path = crate::near_stage::run_near(cfg, out, None)?.path;
             return crate::far_stage::run_replay(&path, out);
         }
     };

@@ -149,6 +149,47 @@ pub struct ContactConfig {
     /// Search buffer as a fraction of the local element size; the broad phase
     /// is rebuilt when a node has moved by half of it.
     pub buffer: f64,
+    /// Optional. Penalty of impactor-target pairs: `"softer"` (the default:
+    /// the target element's M / h, as between target elements) or
+    /// `"stiffer"` (the bead's). See [`ImpactorPenalty`].
+    #[serde(default)]
+    pub impactor_penalty: ImpactorPenalty,
+}
+
+/// Which partner sets the penalty of an impactor-target contact pair.
+///
+/// Between target elements the softer partner's `M / h` sets the penalty:
+/// that keeps the heap's wave speed calibrated (`penalty_factor`). Against
+/// the bead neither choice is right on meshes whose elements at the impact
+/// are not much smaller than the bead, and the paper does not say which
+/// its code uses:
+/// - `softer` (the default, the behaviour every calibration and test of this
+///   code was made with): the impact's dynamic pressure `rho v^2` (0.85 GPa
+///   at 0.98 km/s in 880 kg/m^3) needs an overlap `rho v^2 / k_n` of ~4 cm
+///   for a fresh 6 mm element, more than the element, so the bead's
+///   quadrature points cross elements and the bead drills down the axis:
+///   measured 21 cm of penetration in 0.5 ms on a 6 mm mesh (a drag
+///   e-folding length `2 m / (rho A)` would be ~2 cm), with a channel of
+///   elements above 1 MPa along the axis to ~27 cm;
+/// - `stiffer`: overlaps of micrometres, the bead stops within an element
+///   (~3 us) and rebounds at 30-90 m/s, and the elements it hits are thrown
+///   off elastically (the fully compacted state is stiff and the unloading
+///   returns its energy): on the 7 mm default mesh the kinetic energy is
+///   still 8.4 J of 10.9 J at 0.5 ms (0.3 J with `softer`), and the base
+///   step falls to 6e-10 s. Target elements with a candidate pair with the
+///   impactor take a stable step for the stiffer springs
+///   ([`crate::contact::ContactState::mark_against_impactor`]).
+///
+/// A bead resolved by several elements (the paper's 1 mm mesh) is where the
+/// two should meet; that comparison has not been run here.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum ImpactorPenalty {
+    /// The softer partner's `M / h` (the target element's).
+    #[default]
+    Softer,
+    /// The stiffer partner's (the bead's).
+    Stiffer,
 }
 
 /// Impactor model.

@@ -81,6 +81,8 @@ struct ElemInput<'a> {
     mat: &'a MaterialSet,
     dt: f64,
     rigid_impactor: bool,
+    against_impactor: &'a [bool],
+    impactor_stiffness: f64,
 }
 
 /// Mutable per-element state, bundled so that the parallel loop zips it.
@@ -102,6 +104,7 @@ struct ElemOut<'a> {
 #[inline]
 fn element_update(
     inp: &ElemInput,
+    el: usize,
     nodes: [u32; 4],
     body: Body,
     volume0: f64,
@@ -207,7 +210,15 @@ fn element_update(
         0.0
     };
     let factor = if body == Body::Target {
-        inp.mat.contact_dt_factor
+        if inp.against_impactor[el] {
+            // Its springs against the impactor are stiffer by the ratio of
+            // the impactor's M / h to its own (the frequency of a node held
+            // by them scales with the square root).
+            let ratio = (inp.impactor_stiffness * h / o.p_modulus.max(1e-300)).max(1.0);
+            1.0 / (1.0 + 2.0 * inp.mat.penalty_factor * ratio).sqrt()
+        } else {
+            inp.mat.contact_dt_factor
+        }
     } else {
         1.0
     };
@@ -248,6 +259,8 @@ pub fn element_stage(model: &mut Model, dt: f64) -> ElementStageSums {
         mat: &model.mat,
         dt,
         rigid_impactor: model.impactor.model == crate::config::ImpactorModel::Rigid,
+        against_impactor: &model.against_impactor,
+        impactor_stiffness: model.impactor_stiffness,
     };
     let e = &mut model.elems;
     // One tuple per element; results are reduced in fixed chunks.
@@ -273,6 +286,7 @@ pub fn element_stage(model: &mut Model, dt: f64) -> ElementStageSums {
                     let el = ci * CHUNK + k;
                     let (w, wv, er) = element_update(
                         &inp,
+                        el,
                         e.nodes[el],
                         e.body[el],
                         e.volume0[el],
@@ -321,6 +335,8 @@ pub fn element_stage_list(
         mat: &model.mat,
         dt: 0.0,
         rigid_impactor: model.impactor.model == crate::config::ImpactorModel::Rigid,
+        against_impactor: &model.against_impactor,
+        impactor_stiffness: model.impactor_stiffness,
     };
     let e = &mut model.elems;
     let (nodes, body, volume0, density0, grad0) =
@@ -367,6 +383,7 @@ pub fn element_stage_list(
                 };
                 let (w, wv, er) = element_update(
                     &inp,
+                    el,
                     nodes[el],
                     body[el],
                     volume0[el],

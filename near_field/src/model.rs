@@ -133,6 +133,9 @@ pub struct MaterialSet {
     /// penalty spring `k_n A / 3` with `k_n = p_f M / h` on each side has the
     /// frequency `sqrt(2 p_f) c / h` on top of the element's own `c / h`.
     pub contact_dt_factor: f64,
+    /// The contact penalty factor `p_f` (for the stable step of target
+    /// elements against the impactor's stiffer penalty).
+    pub penalty_factor: f64,
 }
 
 /// The impactor's rigid-body bookkeeping.
@@ -186,6 +189,14 @@ pub struct Model {
     pub node_elem_entries: Vec<u32>,
     /// Sector angle, rad.
     pub angle: f64,
+    /// Per element: a target element with a candidate contact pair with the
+    /// impactor (set after each broad-phase update by
+    /// [`crate::contact::ContactState::mark_against_impactor`]); its stable
+    /// step allows for the impactor's stiffer penalty.
+    pub against_impactor: Vec<bool>,
+    /// Largest `M / h` of the impactor's elements at the last broad-phase
+    /// update, Pa/m (the penalty scale of impactor-target pairs).
+    pub impactor_stiffness: f64,
 }
 
 impl Model {
@@ -278,6 +289,7 @@ impl Model {
             unloading: t.unloading,
             stress_rate: t.stress_rate,
             contact_dt_factor: 1.0 / (1.0 + 2.0 * cfg.contact.penalty_factor).sqrt(),
+            penalty_factor: cfg.contact.penalty_factor,
         };
         let mut nodes = Nodes::default();
         let mut elems = Elements::default();
@@ -412,6 +424,8 @@ impl Model {
             node_elem_start: count,
             node_elem_entries: entries,
             angle,
+            against_impactor: vec![false; ne],
+            impactor_stiffness: 0.0,
         };
         model.build_boundaries(cfg.boundary.walls, t.density);
         model

@@ -154,6 +154,7 @@ impl Solver {
             contact_force: Vec::new(),
             local: None,
         };
+        s.contact.mark_against_impactor(&mut s.model);
         s.evaluate_forces(0.0);
         s.update_dt();
         s.energy.kinetic = s.kinetic_energy();
@@ -177,6 +178,7 @@ impl Solver {
         self.eroded += es.eroded;
         if self.contact.needs_rebuild(&self.model) {
             self.contact.refresh(&self.model, self.dt.max(dt));
+            self.contact.mark_against_impactor(&mut self.model);
         }
         let t2 = Instant::now();
         self.timers.broad_phase += t2 - t1;

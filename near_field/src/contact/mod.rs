@@ -69,6 +69,8 @@ pub struct ContactParams {
     pub friction: f64,
     /// Search buffer as a fraction of the element size.
     pub buffer: f64,
+    /// Impactor-target pairs take the stiffer partner's penalty.
+    pub impactor_stiffer: bool,
 }
 
 /// The contact state.
@@ -192,6 +194,7 @@ impl ContactState {
                 tangential_ratio: cfg.tangential_ratio,
                 friction: cfg.friction,
                 buffer: cfg.buffer,
+                impactor_stiffer: cfg.impactor_penalty == crate::config::ImpactorPenalty::Stiffer,
             },
             exterior,
             mirror,
@@ -312,6 +315,34 @@ impl ContactState {
             }
         }
         m
+    }
+
+    /// Flag the target elements that have a candidate pair with an impactor
+    /// element (`Model::against_impactor`) and record the impactor's
+    /// largest `M / h` (`Model::impactor_stiffness`), when impactor-target
+    /// pairs take the stiffer partner's penalty; call after every broad-phase
+    /// update. O(elements) to clear, O(impactor pairs) to set.
+    pub fn mark_against_impactor(&self, model: &mut Model) {
+        if !self.params.impactor_stiffer {
+            // Never set: nothing to clear.
+            return;
+        }
+        model.against_impactor.fill(false);
+        let mut kmax = 0.0f64;
+        for el in 0..model.n_elems() {
+            if model.elems.body[el] != Body::Impactor {
+                continue;
+            }
+            kmax = kmax.max(model.elems.p_modulus[el] / model.elems.h[el].max(1e-300));
+            for &entry in &self.elem_pairs[el] {
+                let (a, b) = self.pairs[(entry / 8) as usize];
+                let other = if a as usize == el { b } else { a } as usize;
+                if model.elems.body[other] == Body::Target {
+                    model.against_impactor[other] = true;
+                }
+            }
+        }
+        model.impactor_stiffness = kmax;
     }
 
     /// Bring the candidate list up to date after nodes moved: elements one of

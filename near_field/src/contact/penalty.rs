@@ -38,7 +38,7 @@
 //! work lost in slip is accumulated as friction dissipation.
 
 use super::{ContactParams, ContactState};
-use crate::model::Model;
+use crate::model::{Body, Model};
 use crate::tet_geometry::{dot, FACE_VERTICES};
 use rayon::prelude::*;
 
@@ -303,7 +303,14 @@ fn pair_forces<V: NodeView>(
     }
     let ka = e.p_modulus[a] / e.h[a];
     let kb = e.p_modulus[b] / e.h[b];
-    let k_area = 0.5 * params.penalty_factor * ka.min(kb);
+    let against_impactor = (e.body[a] == Body::Impactor) != (e.body[b] == Body::Impactor);
+    let k_area = 0.5
+        * params.penalty_factor
+        * if against_impactor && params.impactor_stiffer {
+            ka.max(kb)
+        } else {
+            ka.min(kb)
+        };
     for side in 0..2 {
         let (src, dst) = if side == 0 { (a, b) } else { (b, a) };
         let side_mask = (mask >> (side * SLOTS_PER_SIDE)) & ((1 << SLOTS_PER_SIDE) - 1);

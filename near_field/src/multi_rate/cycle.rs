@@ -389,6 +389,7 @@ fn rebuild_contact(s: &mut Solver, mr: &mut MultiRate, t: f64) {
     }
     s.contact.behind = behind;
     s.contact.refresh(&s.model, mr.dt0);
+    s.contact.mark_against_impactor(&mut s.model);
     mr.follow_rebuild(s, t);
     s.timers.broad_phase += t0.elapsed();
 }

@@ -1,0 +1,98 @@
+//! `cosim study`: the paper's studies (PHYSICS.md section 4), each a set of
+//! near-field runs measured the paper's way, compared point by point with
+//! the paper, with PNG figures and a `report.md`:
+//!
+//! - `table1`: the eight runs of Table 1 ([`table1`]);
+//! - `transition`: peak pressure against distance for three elastic limits
+//!   and the break in its slope (Figure 2, [`transition`]);
+//! - `yield`: the saturation pressure of the strength from 1e6 to 1e3 Pa
+//!   ([`yield_strength`]);
+//! - `gravity`: the calibrated model with and without gravity (Figures 3
+//!   and 4, [`gravity`]).
+//!
+//! Every run is a complete run file under `DIR/runs/NAME/`. `--quick` cuts a
+//! study to a coarse mesh and a short time (for CI: the qualitative
+//! relations only).
+
+pub mod figures;
+pub mod gravity;
+pub mod layout;
+pub mod line_measures;
+pub mod peak_decay;
+pub mod picks;
+pub mod report;
+pub mod table1;
+pub mod transition;
+pub mod variant;
+pub mod yield_strength;
+
+use crate::config_file::{self, LoadedConfig};
+use std::path::PathBuf;
+
+/// Options every study takes.
+#[derive(clap::Args, Debug, Clone)]
+pub struct CommonArgs {
+    /// Output folder.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Base config (TOML); the study's embedded one (in `examples/paper_*`) when absent.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Cut-down version: coarse mesh, short time (checks the qualitative relations only).
+    #[arg(long)]
+    pub quick: bool,
+}
+
+/// The studies.
+#[derive(clap::Subcommand, Debug)]
+pub enum StudyCmd {
+    /// Table 1: eight runs varying K_trans and m (no gravity).
+    Table1(table1::Table1Args),
+    /// Figure 2: the elastic-plastic transition for three values of P_el.
+    Transition(transition::TransitionArgs),
+    /// The strength's saturation pressure P_Smax from 1e6 down to 1e3 Pa.
+    Yield(yield_strength::YieldArgs),
+    /// Figures 3 and 4: the calibrated model with and without gravity.
+    Gravity(gravity::GravityArgs),
+}
+
+/// Run a study.
+pub fn run(cmd: StudyCmd) -> anyhow::Result<()> {
+    match cmd {
+        StudyCmd::Table1(a) => table1::run(a),
+        StudyCmd::Transition(a) => transition::run(a),
+        StudyCmd::Yield(a) => yield_strength::run(a),
+        StudyCmd::Gravity(a) => gravity::run(a),
+    }
+}
+
+/// The base config of a study: `--config`, or the embedded text.
+pub fn base_config(c: &CommonArgs, embedded: &str, name: &str) -> anyhow::Result<LoadedConfig> {
+    match &c.config {
+        Some(p) => config_file::load(Some(p)),
+        None => config_file::parse(embedded, &format!("<embedded {name}>"), &PathBuf::from(".")),
+    }
+}
+
+/// The cut-down mesh and time of `--quick`: 8 mm at the impact growing by
+/// 0.1 m/m to 5 cm on a 0.4 m sector, ending at `end` s.
+pub fn make_quick(cfg: &mut near_field::config::NearFieldConfig, end: f64) {
+    cfg.mesh.h_min = 0.008;
+    cfg.mesh.growth = 0.1;
+    cfg.mesh.h_max = 0.05;
+    cfg.mesh.radius = cfg.mesh.radius.min(0.4);
+    cfg.mesh.depth = cfg.mesh.depth.min(0.4);
+    cfg.impactor.h = cfg.impactor.h.max(2.0e-3);
+    cfg.time.end = end;
+    cfg.output.snapshots.clear();
+    cfg.coupling.radii.retain(|&r| r < 0.35);
+    let mesh = cfg.mesh.clone();
+    cfg.sensors
+        .retain(|s| near_field::config::outside_sector(s.position, &mesh).is_none());
+}
+
+/// Create the output folder.
+pub fn create_out(c: &CommonArgs) -> anyhow::Result<()> {
+    use anyhow::Context;
+    std::fs::create_dir_all(&c.out).with_context(|| format!("cannot create {}", c.out.display()))
+}

@@ -1,0 +1,333 @@
+//! `cosim study transition`: the elastic-plastic transition (the paper's
+//! Figure 2): peak pressure against distance for three values of P_el, the
+//! break in its slope against the distance where the peak falls below P_el
+//! ([`super::peak_decay`]), and waveforms at a point where the peak exceeds
+//! P_el (an elastic precursor, then the plastic wave) and one where it does
+//! not (the elastic wave only).
+//!
+//! The runs: the final model's material (K_trans 6 MPa, m 5) without gravity
+//! on the study mesh, P_el = 1e3, 1e4 and 1e5 Pa (the paper shows three
+//! values without listing them; its Figure 2b uses 1e4 Pa and its final
+//! model 1e3 Pa). The two-wave test: at a sensor of the measuring line the
+//! delay from the elastic pick (acceleration threshold) to the pressure peak
+//! is the plastic wave's lag behind its precursor; where the peak is below
+//! P_el that delay is only the elastic pulse's own rise. "Two waves" is
+//! claimed where the delay is more than twice the below-P_el point's.
+
+use super::figures::Figure;
+use super::layout::DEFAULT_LINE_POLAR_DEG;
+use super::line_measures::{line_arrivals, LineArrivals};
+use super::peak_decay::{crossing, profile, slope_break, Hinge, PeakProfile};
+use super::report::{checks_md, provenance, sig, write_json, write_whole, Check};
+use super::variant::{run_all, Variant};
+use super::CommonArgs;
+use far_field::plot::{Curve, COLOURS};
+use serde::Serialize;
+use std::fmt::Write as _;
+
+/// Arguments of `cosim study transition`.
+#[derive(clap::Args, Debug)]
+pub struct TransitionArgs {
+    #[command(flatten)]
+    pub common: CommonArgs,
+    /// Elastic limits P_el of the runs, Pa.
+    #[arg(long, value_delimiter = ',', default_values_t = [1.0e3, 1.0e4, 1.0e5])]
+    pub p_el: Vec<f64>,
+    /// Measuring line: polar angle from the downward vertical, degrees.
+    #[arg(long, default_value_t = DEFAULT_LINE_POLAR_DEG)]
+    pub line_polar_deg: f64,
+}
+
+/// One P_el.
+#[derive(Clone, Debug, Serialize)]
+pub struct TransitionRow {
+    /// Elastic limit, Pa.
+    pub p_el: f64,
+    /// Binned peak pressure against distance.
+    pub profile: PeakProfile,
+    /// The slope break.
+    pub hinge: Option<Hinge>,
+    /// Where the binned peak falls below P_el, m.
+    pub r_pel: Option<f64>,
+    /// Relative distance of the break from `r_pel`.
+    pub break_error: Option<f64>,
+    /// Arrivals on the measuring line.
+    pub line: LineArrivals,
+    /// Above-P_el sensor: (range m, peak Pa, delay from the elastic pick to the pressure peak s).
+    pub above: Option<(f64, f64, f64)>,
+    /// Below-P_el sensor: the same.
+    pub below: Option<(f64, f64, f64)>,
+}
+
+/// The sensor of the line nearest the source whose peak passes `3 P_el`
+/// (above) and the nearest one beyond it whose peak stays under `P_el / 2`
+/// (below), with their delays.
+fn two_points(la: &LineArrivals, p_el: f64) -> (Option<usize>, Option<usize>) {
+    let above =
+        (0..la.range.len()).find(|&i| la.range[i] >= 0.08 && la.peak_pressure[i] > 3.0 * p_el);
+    let below = (0..la.range.len()).find(|&i| {
+        la.range[i] >= 0.08 && la.peak_pressure[i] < 0.5 * p_el && above.is_none_or(|a| i > a)
+    });
+    (above, below)
+}
+
+/// Run the study.
+pub fn run(a: TransitionArgs) -> anyhow::Result<()> {
+    super::create_out(&a.common)?;
+    let base = super::base_config(
+        &a.common,
+        super::table1::EMBEDDED,
+        "examples/paper_table1/cosim.toml",
+    )?;
+    let mut cfg0 = base.config.clone();
+    if a.common.quick {
+        super::make_quick(&mut cfg0, 2.0e-3);
+    }
+    cfg0.gravity.enabled = false;
+    let (line, axis) = super::table1::lines(cfg0.mesh.angle_deg, a.line_polar_deg);
+    cfg0.sensors = line.sensors();
+    cfg0.sensors.extend(axis.sensors());
+    let variants: Vec<Variant> = a
+        .p_el
+        .iter()
+        .map(|&p| {
+            let mut c = cfg0.clone();
+            c.target.p_el = p;
+            Variant {
+                name: format!("pel_{p:.0e}").replace('+', ""),
+                label: format!("P_el {p:.0e} Pa"),
+                config: c,
+            }
+        })
+        .collect();
+    let results = run_all(&base, &variants, &a.common.out, "transition")?;
+    // Out to where the elastic wave has passed by the end (at the heap's
+    // ~0.85 of the continuum P speed), and inside the walls.
+    let t = &cfg0.target;
+    let c_heap = 0.85 * ((t.k_el + 4.0 / 3.0 * t.shear_modulus) / t.density).sqrt();
+    let r_max = (0.92 * cfg0.mesh.radius.min(cfg0.mesh.depth)).min(0.8 * c_heap * cfg0.time.end);
+    let mut rows = Vec::new();
+    for (p_el, r) in a.p_el.iter().zip(&results) {
+        let prof = profile(&r.peak, 0.03, r_max, 24);
+        let hinge = slope_break(&prof);
+        let r_pel = crossing(&prof, *p_el);
+        let la = line_arrivals(r, &line, 0.1)?;
+        let (ia, ib) = two_points(&la, *p_el);
+        let pt = |i: Option<usize>| {
+            i.map(|i| {
+                (
+                    la.range[i],
+                    la.peak_pressure[i],
+                    la.t_peak_pressure[i] - la.t_acceleration[i],
+                )
+            })
+        };
+        rows.push(TransitionRow {
+            p_el: *p_el,
+            break_error: match (hinge, r_pel) {
+                (Some(h), Some(rp)) => Some(h.distance / rp - 1.0),
+                _ => None,
+            },
+            hinge,
+            r_pel,
+            above: pt(ia),
+            below: pt(ib),
+            line: la,
+            profile: prof,
+        });
+    }
+    let mut checks = Vec::new();
+    for r in &rows {
+        let h = r.hinge;
+        checks.push(Check::new(
+            &format!("P_el {:.0e}: a break in the slope", r.p_el),
+            "two log-log slopes; the hinge fits at least twice better than one line",
+            h.map(|h| {
+                format!(
+                    "slopes {} / {} at {} cm, SSE {} against {}",
+                    sig(h.slope_inner, 2),
+                    sig(h.slope_outer, 2),
+                    sig(100.0 * h.distance, 2),
+                    sig(h.sse, 2),
+                    sig(h.sse_line, 2)
+                )
+            })
+            .unwrap_or_else(|| "too few bins".into()),
+            h.is_some_and(|h| h.sse <= 0.5 * h.sse_line),
+            "",
+        ));
+        checks.push(Check::new(
+            &format!("P_el {:.0e}: break where the peak falls below P_el", r.p_el),
+            "within 20 %",
+            match (h, r.r_pel, r.break_error) {
+                (Some(h), Some(rp), Some(e)) => format!(
+                    "break {} cm, peak = P_el at {} cm ({:+} %)",
+                    sig(100.0 * h.distance, 2),
+                    sig(100.0 * rp, 2),
+                    sig(100.0 * e, 2)
+                ),
+                (_, None, _) => "the peak never falls below P_el in the domain".into(),
+                _ => "no break".into(),
+            },
+            r.break_error.is_some_and(|e| e.abs() <= 0.2),
+            "",
+        ));
+        let two = match (r.above, r.below) {
+            (Some(a), Some(b)) => Some((a, b)),
+            _ => None,
+        };
+        checks.push(Check::new(
+            &format!(
+                "P_el {:.0e}: precursor then plastic wave above P_el, elastic only below",
+                r.p_el
+            ),
+            "delay from the elastic pick to the pressure peak above P_el > 2x the delay below",
+            two.map(|(a, b)| {
+                format!(
+                    "{} cm ({} kPa): {} ms; {} cm ({} kPa): {} ms",
+                    sig(100.0 * a.0, 2),
+                    sig(a.1 / 1e3, 2),
+                    sig(a.2 * 1e3, 2),
+                    sig(100.0 * b.0, 2),
+                    sig(b.1 / 1e3, 2),
+                    sig(b.2 * 1e3, 2)
+                )
+            })
+            .unwrap_or_else(|| "no sensor pair on the line (one side of P_el missing)".into()),
+            two.is_some_and(|(a, b)| a.2 > 2.0 * b.2.max(0.0)),
+            "",
+        ));
+    }
+    let out = &a.common.out;
+    #[derive(Serialize)]
+    struct Doc<'a> {
+        provenance: super::report::Provenance,
+        rows: &'a [TransitionRow],
+        checks: &'a [Check],
+    }
+    write_json(
+        &out.join("transition.json"),
+        &Doc {
+            provenance: provenance("transition", &base, a.common.quick),
+            rows: &rows,
+            checks: &checks,
+        },
+    )?;
+    // Figure 2a.
+    let mut fig = Figure::new("PEAK PRESSURE (PA) VS DISTANCE (M)", 1, 1, 900, 600);
+    let mut curves = Vec::new();
+    let levels: Vec<Vec<f64>> = rows
+        .iter()
+        .map(|r| vec![r.p_el; r.profile.distance.len()])
+        .collect();
+    let labels: Vec<String> = rows
+        .iter()
+        .map(|r| format!("P_EL {:.0E}", r.p_el))
+        .collect();
+    for (k, r) in rows.iter().enumerate() {
+        curves.push(Curve::line(
+            &r.profile.distance,
+            r.profile.median.clone(),
+            COLOURS[k],
+            &labels[k],
+        ));
+        curves.push(Curve::dashed(
+            &r.profile.distance,
+            levels[k].clone(),
+            COLOURS[k],
+            "",
+        ));
+    }
+    fig.panel(0, 0, "BIN MEDIANS; DASHED: P_EL", &curves, true, true);
+    fig.save(&out.join("transition_peak.png"))?;
+    // Figures 2b and 2c: waveforms above and below P_el.
+    let mut fig = Figure::new("WAVEFORMS ABOVE AND BELOW P_EL", 2, rows.len(), 600, 300);
+    for (k, (row, res)) in rows.iter().zip(&results).enumerate() {
+        for (col, pt) in [row.above, row.below].iter().enumerate() {
+            let Some((range, _, _)) = pt else { continue };
+            let name = line.name(
+                line.ranges
+                    .iter()
+                    .position(|r| (r - range).abs() < 1e-9)
+                    .unwrap_or(0),
+            );
+            let s = res.sensor(&name)?;
+            let t: Vec<f64> = s.time.iter().map(|t| t * 1e3).collect();
+            let pmax = s.pressure.iter().cloned().fold(1e-300, f64::max);
+            let a: Vec<f64> = s
+                .acc
+                .iter()
+                .map(|a| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt())
+                .collect();
+            let amax = a.iter().cloned().fold(1e-300, f64::max);
+            let title = format!(
+                "P_EL {:.0E} {} {} CM (NORMALISED) VS MS",
+                row.p_el,
+                if col == 0 { "ABOVE" } else { "BELOW" },
+                sig(100.0 * range, 2)
+            );
+            let curves = [
+                Curve::line(
+                    &t,
+                    s.pressure.iter().map(|p| p / pmax).collect(),
+                    COLOURS[0],
+                    "PRESSURE",
+                ),
+                Curve::line(
+                    &t,
+                    a.iter().map(|x| x / amax).collect(),
+                    COLOURS[2],
+                    "|ACC|",
+                ),
+            ];
+            fig.panel(col, k, &title, &curves, false, false);
+        }
+    }
+    fig.save(&out.join("transition_waveforms.png"))?;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "# The elastic-plastic transition (Figure 2 of the paper){}\n",
+        if a.common.quick {
+            " (quick: coarse mesh, short time; qualitative only)"
+        } else {
+            ""
+        }
+    );
+    let _ = writeln!(
+        s,
+        "Final-model material (K_trans {} MPa, m {}) without gravity, {} ms, {} elements; P_el = {}. Peak pressure: median of the elements' peak pressures in 24 log-spaced distance bins; the break: best two-segment fit in log-log (`src/study/peak_decay.rs`).\n",
+        cfg0.target.k_trans / 1e6,
+        cfg0.target.m,
+        cfg0.time.end * 1e3,
+        results.first().map(|r| r.stats.n_elements).unwrap_or(0),
+        a.p_el.iter().map(|p| format!("{p:.0e} Pa")).collect::<Vec<_>>().join(", ")
+    );
+    s += "| P_el Pa | break cm | slope inside / outside | peak = P_el at cm | break error |\n|---|---|---|---|---|\n";
+    for r in &rows {
+        let _ = writeln!(
+            s,
+            "| {:.0e} | {} | {} / {} | {} | {} |",
+            r.p_el,
+            r.hinge
+                .map(|h| sig(100.0 * h.distance, 3))
+                .unwrap_or("-".into()),
+            r.hinge.map(|h| sig(h.slope_inner, 2)).unwrap_or("-".into()),
+            r.hinge.map(|h| sig(h.slope_outer, 2)).unwrap_or("-".into()),
+            r.r_pel
+                .map(|x| sig(100.0 * x, 3))
+                .unwrap_or("beyond the domain".into()),
+            r.break_error
+                .map(|e| format!("{:+.0} %", 100.0 * e))
+                .unwrap_or("-".into()),
+        );
+    }
+    s += "\n## Runs\n\n";
+    s += &super::report::runs_md(&results);
+    s += "\n## Point by point\n\n";
+    s += &checks_md(&checks);
+    s += "\n## Figures\n\n- `transition_peak.png`: binned peak pressure against distance (Figure 2a), dashed the P_el levels.\n- `transition_waveforms.png`: normalised pressure and |a| at a sensor above P_el (left) and below (right), per P_el (Figures 2b, 2c).\n";
+    write_whole(&out.join("report.md"), s.as_bytes())?;
+    eprintln!("wrote {}", out.join("report.md").display());
+    Ok(())
+}

@@ -1,0 +1,185 @@
+//! The paper's studies, cut down (`cosim study ... --quick`: 8 mm elements
+//! at the impact, a 0.4 m sector, 2-2.5 ms), end to end through the binary.
+//!
+//! Checked: every output is written whole and agrees with itself (CSV
+//! against JSON, one row per run, provenance), and the qualitative
+//! relations of the paper that this model reproduces at any resolution
+//! tried (PHYSICS.md section 4; the quantitative comparison is the full
+//! studies' reports in `examples/paper_*`):
+//! - Table 1: the peak pressure at 20 cm falls with K_trans (run 1, 7.9 MPa,
+//!   against run 4, 0.9 MPa: the paper's ratio is 6.1, a linear Hugoniot
+//!   P ~ v sqrt(K rho) gives 3.0; we require more than 2), the plastic wave
+//!   of run 1 is faster than that of run 4, and where K_trans <= 1.5 MPa the
+//!   elastic wave outruns the plastic one;
+//! - transition: peak pressure against distance breaks slope for every P_el;
+//! - yield: the change of the waves away from the source grows as P_Smax
+//!   falls from 1e5 to 1e3 Pa;
+//! - gravity: without gravity the 21 cm vertical sensor does not rebound.
+//!
+//! What the reports show the model does not reproduce (the elastic and
+//! plastic speeds themselves, the break's position, the rebound with
+//! gravity) is listed in the reports and not asserted here.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn study(args: &[&str], out: &Path) {
+    let status = Command::new(env!("CARGO_BIN_EXE_cosim"))
+        .arg("study")
+        .args(args)
+        .arg("--quick")
+        .arg("--out")
+        .arg(out)
+        .status()
+        .unwrap();
+    assert!(status.success(), "cosim study {args:?} failed");
+}
+
+fn json(p: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+}
+
+fn assert_png(p: &Path) {
+    let b = std::fs::read(p).unwrap();
+    assert_eq!(
+        &b[..8],
+        b"\x89PNG\r\n\x1a\n",
+        "{} is not a PNG",
+        p.display()
+    );
+}
+
+fn no_partials(dir: &Path) {
+    for e in std::fs::read_dir(dir).unwrap() {
+        let n = e.unwrap().file_name().to_string_lossy().to_string();
+        assert!(!n.ends_with(".partial"), "left behind: {n}");
+    }
+}
+
+#[test]
+fn table1_quick() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("t1");
+    study(&["table1"], &out);
+    for f in ["table1.csv", "table1.md", "report.md"] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    for f in [
+        "table1_moveout.png",
+        "table1_summary.png",
+        "table1_waveforms.png",
+    ] {
+        assert_png(&out.join(f));
+    }
+    no_partials(&out);
+    let j = json(&out.join("table1.json"));
+    assert_eq!(
+        j["provenance"]["generated_by"],
+        "cosim study table1 --quick"
+    );
+    let rows = j["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 8);
+    // The CSV says what the JSON says.
+    let csv = std::fs::read_to_string(out.join("table1.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 9);
+    for (line, row) in lines[1..].iter().zip(rows) {
+        let c: Vec<&str> = line.split(',').collect();
+        let p20: f64 = c[13].parse().unwrap();
+        let want = row["p20"].as_f64().unwrap() / 1e3;
+        assert!(
+            (p20 - want).abs() <= 1e-6 * want.abs().max(1.0),
+            "{p20} vs {want}"
+        );
+    }
+    let v = |k: usize, what: &str| rows[k][what]["velocity"].as_f64();
+    let p20 = |k: usize| rows[k]["p20"].as_f64().unwrap();
+    assert!(
+        p20(0) > 2.0 * p20(3),
+        "peak P at 20 cm: run 1 {} against run 4 {}",
+        p20(0),
+        p20(3)
+    );
+    let (p1, p4) = (v(0, "plastic").unwrap(), v(3, "plastic").unwrap());
+    assert!(p1 > p4, "plastic wave: run 1 {p1} against run 4 {p4}");
+    for k in 3..8 {
+        let (e, p) = (v(k, "elastic").unwrap(), v(k, "plastic").unwrap());
+        assert!(
+            e > p,
+            "run {}: elastic {e} not faster than plastic {p}",
+            k + 1
+        );
+    }
+}
+
+#[test]
+fn transition_quick() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("tr");
+    study(&["transition"], &out);
+    assert_png(&out.join("transition_peak.png"));
+    assert_png(&out.join("transition_waveforms.png"));
+    no_partials(&out);
+    let j = json(&out.join("transition.json"));
+    let rows = j["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 3);
+    for r in rows {
+        let h = &r["hinge"];
+        let (sse, line) = (h["sse"].as_f64().unwrap(), h["sse_line"].as_f64().unwrap());
+        assert!(
+            sse <= 0.5 * line,
+            "P_el {}: no break ({sse} vs {line})",
+            r["p_el"]
+        );
+    }
+}
+
+#[test]
+fn yield_quick() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("y");
+    study(&["yield"], &out);
+    assert_png(&out.join("yield_waveforms.png"));
+    no_partials(&out);
+    let j = json(&out.join("yield.json"));
+    let rows = j["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 3);
+    let l2: Vec<f64> = rows
+        .iter()
+        .map(|r| r["largest_rel_l2"].as_f64().unwrap())
+        .collect();
+    assert!(
+        l2[0] < l2[1] && l2[1] < l2[2],
+        "change against P_Smax: {l2:?}"
+    );
+}
+
+#[test]
+fn gravity_quick() {
+    let d = tempfile::tempdir().unwrap();
+    // The default config with its relaxed-state cache in the temporary folder.
+    let text = std::fs::read_to_string(root().join("examples/avgr_pumice/cosim.toml"))
+        .unwrap()
+        .replace(
+            "state_dir = \"runs/.preload\"",
+            &format!(
+                "state_dir = {:?}",
+                d.path().join("preload").display().to_string()
+            ),
+        );
+    let cfg = d.path().join("cosim.toml");
+    std::fs::write(&cfg, text).unwrap();
+    let out = d.path().join("g");
+    study(&["gravity", "--config", cfg.to_str().unwrap()], &out);
+    assert_png(&out.join("gravity_waveforms.png"));
+    no_partials(&out);
+    let j = json(&out.join("gravity.json"));
+    let no_g = &j["rows"][1];
+    assert_eq!(no_g["gravity"], false);
+    let after = no_g["v21_max_after"].as_f64().unwrap();
+    assert!(after < 0.0, "V21 rebounds without gravity: {after}");
+}
