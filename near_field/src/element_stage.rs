@@ -83,6 +83,7 @@ struct ElemInput<'a> {
     rigid_impactor: bool,
     against_impactor: &'a [bool],
     impactor_stiffness: f64,
+    impactor_speed: f64,
 }
 
 /// Mutable per-element state, bundled so that the parallel loop zips it.
@@ -212,9 +213,21 @@ fn element_update(
     let factor = if body == Body::Target {
         if inp.against_impactor[el] {
             // Its springs against the impactor are stiffer by the ratio of
-            // the impactor's M / h to its own (the frequency of a node held
-            // by them scales with the square root).
-            let ratio = (inp.impactor_stiffness * h / o.p_modulus.max(1e-300)).max(1.0);
+            // their penalty to its own (the frequency of a node held by them
+            // scales with the square root): the impactor's M / h with the
+            // stiffer rule, rho v^2 / (beta p_f) at the impactor's speed
+            // with the dynamic one.
+            let own = o.p_modulus.max(1e-300) / h;
+            let mut ratio = 1.0f64;
+            if inp.impactor_stiffness > 0.0 {
+                ratio = ratio.max(inp.impactor_stiffness / own);
+            }
+            if inp.mat.dynamic_overlap > 0.0 {
+                ratio = ratio.max(
+                    rho0 * inp.impactor_speed * inp.impactor_speed
+                        / (inp.mat.dynamic_overlap * inp.mat.penalty_factor * h * own),
+                );
+            }
             1.0 / (1.0 + 2.0 * inp.mat.penalty_factor * ratio).sqrt()
         } else {
             inp.mat.contact_dt_factor
@@ -261,6 +274,7 @@ pub fn element_stage(model: &mut Model, dt: f64) -> ElementStageSums {
         rigid_impactor: model.impactor.model == crate::config::ImpactorModel::Rigid,
         against_impactor: &model.against_impactor,
         impactor_stiffness: model.impactor_stiffness,
+        impactor_speed: model.impactor_speed,
     };
     let e = &mut model.elems;
     // One tuple per element; results are reduced in fixed chunks.
@@ -337,6 +351,7 @@ pub fn element_stage_list(
         rigid_impactor: model.impactor.model == crate::config::ImpactorModel::Rigid,
         against_impactor: &model.against_impactor,
         impactor_stiffness: model.impactor_stiffness,
+        impactor_speed: model.impactor_speed,
     };
     let e = &mut model.elems;
     let (nodes, body, volume0, density0, grad0) =

@@ -136,6 +136,9 @@ pub struct MaterialSet {
     /// The contact penalty factor `p_f` (for the stable step of target
     /// elements against the impactor's stiffer penalty).
     pub penalty_factor: f64,
+    /// Dynamic penalty overlap fraction (0 = off), see
+    /// [`crate::config::ContactConfig::dynamic_overlap`].
+    pub dynamic_overlap: f64,
 }
 
 /// The impactor's rigid-body bookkeeping.
@@ -197,6 +200,9 @@ pub struct Model {
     /// Largest `M / h` of the impactor's elements at the last broad-phase
     /// update, Pa/m (the penalty scale of impactor-target pairs).
     pub impactor_stiffness: f64,
+    /// Largest node speed of the impactor at the last broad-phase update,
+    /// m/s (the dynamic penalty's speed scale).
+    pub impactor_speed: f64,
 }
 
 impl Model {
@@ -290,6 +296,7 @@ impl Model {
             stress_rate: t.stress_rate,
             contact_dt_factor: 1.0 / (1.0 + 2.0 * cfg.contact.penalty_factor).sqrt(),
             penalty_factor: cfg.contact.penalty_factor,
+            dynamic_overlap: cfg.contact.dynamic_overlap,
         };
         let mut nodes = Nodes::default();
         let mut elems = Elements::default();
@@ -426,6 +433,7 @@ impl Model {
             angle,
             against_impactor: vec![false; ne],
             impactor_stiffness: 0.0,
+            impactor_speed: 0.0,
         };
         model.build_boundaries(cfg.boundary.walls, t.density);
         model

@@ -71,6 +71,8 @@ pub struct ContactParams {
     pub buffer: f64,
     /// Impactor-target pairs take the stiffer partner's penalty.
     pub impactor_stiffer: bool,
+    /// Dynamic penalty overlap fraction `beta` (0 = off).
+    pub dynamic_overlap: f64,
 }
 
 /// The contact state.
@@ -195,6 +197,7 @@ impl ContactState {
                 friction: cfg.friction,
                 buffer: cfg.buffer,
                 impactor_stiffer: cfg.impactor_penalty == crate::config::ImpactorPenalty::Stiffer,
+                dynamic_overlap: cfg.dynamic_overlap,
             },
             exterior,
             mirror,
@@ -319,21 +322,28 @@ impl ContactState {
 
     /// Flag the target elements that have a candidate pair with an impactor
     /// element (`Model::against_impactor`) and record the impactor's
-    /// largest `M / h` (`Model::impactor_stiffness`), when impactor-target
-    /// pairs take the stiffer partner's penalty; call after every broad-phase
-    /// update. O(elements) to clear, O(impactor pairs) to set.
+    /// largest `M / h` (`Model::impactor_stiffness`, with the stiffer rule)
+    /// and its largest node speed (`Model::impactor_speed`, with the dynamic
+    /// penalty), when either raises the penalty of impactor-target pairs;
+    /// call after every broad-phase update. O(elements) to clear, O(impactor
+    /// pairs) to set.
     pub fn mark_against_impactor(&self, model: &mut Model) {
-        if !self.params.impactor_stiffer {
+        let stiffer = self.params.impactor_stiffer;
+        let dynamic = self.params.dynamic_overlap > 0.0;
+        if !stiffer && !dynamic {
             // Never set: nothing to clear.
             return;
         }
         model.against_impactor.fill(false);
-        let mut kmax = 0.0f64;
+        let (mut kmax, mut vmax) = (0.0f64, 0.0f64);
         for el in 0..model.n_elems() {
             if model.elems.body[el] != Body::Impactor {
                 continue;
             }
             kmax = kmax.max(model.elems.p_modulus[el] / model.elems.h[el].max(1e-300));
+            for &n in &model.elems.nodes[el] {
+                vmax = vmax.max(crate::tet_geometry::norm(model.nodes.v[n as usize]));
+            }
             for &entry in &self.elem_pairs[el] {
                 let (a, b) = self.pairs[(entry / 8) as usize];
                 let other = if a as usize == el { b } else { a } as usize;
@@ -342,7 +352,8 @@ impl ContactState {
                 }
             }
         }
-        model.impactor_stiffness = kmax;
+        model.impactor_stiffness = if stiffer { kmax } else { 0.0 };
+        model.impactor_speed = if dynamic { vmax } else { 0.0 };
     }
 
     /// Bring the candidate list up to date after nodes moved: elements one of

@@ -304,13 +304,32 @@ fn pair_forces<V: NodeView>(
     let ka = e.p_modulus[a] / e.h[a];
     let kb = e.p_modulus[b] / e.h[b];
     let against_impactor = (e.body[a] == Body::Impactor) != (e.body[b] == Body::Impactor);
-    let k_area = 0.5
-        * params.penalty_factor
-        * if against_impactor && params.impactor_stiffer {
-            ka.max(kb)
+    let mut k_static = if against_impactor && params.impactor_stiffer {
+        ka.max(kb)
+    } else {
+        ka.min(kb)
+    };
+    if against_impactor && params.dynamic_overlap > 0.0 {
+        // Relative speed of the two elements (mean node velocities).
+        let vn = &model.nodes.v;
+        let mut dv = [0.0; 3];
+        for k in 0..4 {
+            let (pa, pb) = (vn[e.nodes[a][k] as usize], vn[e.nodes[b][k] as usize]);
+            for d in 0..3 {
+                dv[d] += 0.25 * (pa[d] - pb[d]);
+            }
+        }
+        let v2 = dot(dv, dv);
+        let rho = e.density0[a].min(e.density0[b]);
+        // The target element's size: the overlap is kept near beta of it.
+        let h = if e.body[a] == Body::Target {
+            e.h[a]
         } else {
-            ka.min(kb)
+            e.h[b]
         };
+        k_static = k_static.max(rho * v2 / (params.dynamic_overlap * h * params.penalty_factor));
+    }
+    let k_area = 0.5 * params.penalty_factor * k_static;
     for side in 0..2 {
         let (src, dst) = if side == 0 { (a, b) } else { (b, a) };
         let side_mask = (mask >> (side * SLOTS_PER_SIDE)) & ((1 << SLOTS_PER_SIDE) - 1);
