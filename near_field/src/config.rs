@@ -154,22 +154,26 @@ pub struct ContactConfig {
     /// `"stiffer"` (the bead's). See [`ImpactorPenalty`].
     #[serde(default)]
     pub impactor_penalty: ImpactorPenalty,
-    /// Optional, 0 = off (the default; the examples set 0.1). Dynamic
-    /// penalty of impactor-target pairs, dimensionless `beta`: the normal
-    /// penalty of such a pair is raised to `rho v^2 / (beta h)` when that is
-    /// larger, `v` the speed of the two elements relative to each other
-    /// (mean node velocities), `rho` the target's density, `h` the target
-    /// element's size, so that the overlap under the dynamic pressure
-    /// `rho v^2` stays near `beta h` instead of passing through the element
-    /// (see [`ImpactorPenalty`] for why the static penalty lets the bead
-    /// tunnel). The target elements with a candidate pair with the impactor
-    /// take a stable step for the stiffer springs, at the impactor's speed.
-    /// Measured on the 7 mm default mesh (K_trans 7.9 MPa, no gravity): with
-    /// 0.1 the bead slows from 980 to 320 m/s in 30 us and stops at 3 cm
-    /// depth (21-36 cm and still moving without it), the peak pressure at
-    /// 20 cm off the axis is 5.3 kPa (the paper's Table 1: 5.15 kPa; 18 kPa
-    /// without), at an energy error of 3e-2 over 4 ms (1e-2 without). As the
-    /// bead stops, the term vanishes and the static penalty is left.
+    /// Optional, 0 = off (the default and the examples). Experimental:
+    /// a dynamic penalty of impactor-target pairs, dimensionless `beta`: the
+    /// normal penalty of such a pair is raised to `rho v^2 / (beta h)` when
+    /// that is larger, `v` the impactor's largest node speed (at the
+    /// broad-phase updates, never rising again once the bead moves), `rho`
+    /// the target's density, `h` the target element's size, so that the
+    /// overlap under the dynamic pressure `rho v^2` stays near `beta h`
+    /// instead of exceeding the element (see [`ImpactorPenalty`] for why the
+    /// static penalty lets the bead tunnel). Target elements with a candidate
+    /// pair with the impactor take a stable step for the stiffer springs.
+    /// Measured on the 7 mm default mesh without gravity, beta = 0.1: the
+    /// bead slows from 980 to ~300 m/s in 30-60 us and stops at ~3 cm depth
+    /// (21-36 cm and still moving without it); with an earlier form (the
+    /// pair's own relative speed) the peak pressure at 20 cm off the axis
+    /// was 5.3 kPa for K_trans 7.9 MPa (the paper's Table 1: 5.15 kPa; 18 kPa
+    /// without). Not yet usable: energy errors of 3-6e-2 over 3 ms (1e-2
+    /// without), bursts of kinetic energy (up to 8 J of the 10.9 J impact, at
+    /// 2.5 ms, K_trans 4.9 MPa) and base steps down to 2e-9 s (3-4x the run
+    /// time); the energy is gained while the stiffened springs are loaded,
+    /// which a stiffness fixed per pair at first contact would avoid.
     #[serde(default)]
     pub dynamic_overlap: f64,
 }

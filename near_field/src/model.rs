@@ -200,8 +200,9 @@ pub struct Model {
     /// Largest `M / h` of the impactor's elements at the last broad-phase
     /// update, Pa/m (the penalty scale of impactor-target pairs).
     pub impactor_stiffness: f64,
-    /// Largest node speed of the impactor at the last broad-phase update,
-    /// m/s (the dynamic penalty's speed scale).
+    /// The dynamic penalty's speed scale, m/s: the impactor's largest node
+    /// speed at the broad-phase updates, never rising again once it has
+    /// moved (0 before).
     pub impactor_speed: f64,
 }
 

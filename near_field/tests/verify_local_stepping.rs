@@ -93,11 +93,11 @@ fn local_stepping_matches_the_global_step() {
     cfg.output.snapshots.clear();
     // The static contact penalty: this compares the two time-stepping
     // schemes on the penalty whose energy behaviour is verified
-    // (`verify_energy.rs`). The dynamic bead penalty of the example config
-    // (`contact.dynamic_overlap`) is not energy-conserving to 1e-2 under
-    // either scheme (its stiffness follows the relative speed: 2.7e-2 with
-    // the global step on this case), so the 1e-2 bound below would test it,
-    // not the stepping.
+    // (`verify_energy.rs`), whatever a config sets. The experimental
+    // dynamic bead penalty (`contact.dynamic_overlap`, off in the examples)
+    // is not energy-conserving to 1e-2 under either scheme (2.7e-2 with the
+    // global step on this case in one of its forms), so the 1e-2 bound below
+    // would test it, not the stepping.
     cfg.contact.dynamic_overlap = 0.0;
     let meshes = build_meshes(&cfg, std::path::Path::new(".")).expect("meshes");
     let mut outs = Vec::new();

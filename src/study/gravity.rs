@@ -9,7 +9,8 @@
 //!   |v| at 4 ms); with gravity it falls and rebounds (its v_z changes sign
 //!   after the pulse);
 //! - the vertical and horizontal move-out velocities (threshold picks of
-//!   |a| at 10 % of each trace's peak, against depth on the vertical line
+//!   |a - a(0)| at 10 % of each trace's peak, or above twice the pre-arrival
+//!   noise of the gravity preload, against depth on the vertical line
 //!   15-60 cm and against horizontal range on the shallow line 10-70 cm),
 //!   compared with the measured 150 and ~80 m/s (PHYSICS.md section 1);
 //! - the ratio of `V21`'s peak acceleration without gravity to that with
@@ -63,12 +64,33 @@ fn moveout(r: &VariantResult, names: &[(&str, f64)]) -> Option<Moveout> {
     let (mut x, mut t) = (Vec::new(), Vec::new());
     for (n, d) in names {
         let Ok(s) = r.sensor(n) else { continue };
+        // Under gravity the relaxed heap keeps a residual rattle of the
+        // accelerations (up to ~140 m/s^2 at 60 cm against a 165 m/s^2
+        // pulse): the pick is made on |a - a(0)| with the threshold raised
+        // to twice the largest value before the earliest possible arrival
+        // (range / 300 m/s, twice the fastest wave), and a sensor whose pulse
+        // is not 5x that noise is left out.
+        let a0 = s.acc.first().copied().unwrap_or([0.0; 3]);
         let a: Vec<f64> = s
             .acc
             .iter()
-            .map(|a| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt())
+            .map(|a| {
+                ((a[0] - a0[0]).powi(2) + (a[1] - a0[1]).powi(2) + (a[2] - a0[2]).powi(2)).sqrt()
+            })
             .collect();
-        if let Some(p) = threshold_pick(&s.time, &a, 0.1) {
+        let t_quiet = d / 300.0;
+        let noise = s
+            .time
+            .iter()
+            .zip(&a)
+            .filter(|(t, _)| **t < t_quiet)
+            .fold(0.0f64, |m, (_, v)| m.max(*v));
+        let peak = a.iter().cloned().fold(0.0f64, f64::max);
+        if peak <= 5.0 * noise || peak <= 0.0 {
+            continue;
+        }
+        let fraction = (2.0 * noise / peak).max(0.1);
+        if let Some(p) = threshold_pick(&s.time, &a, fraction) {
             x.push(*d);
             t.push(p);
         }

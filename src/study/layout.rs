@@ -7,13 +7,14 @@
 //! apex edge, where both symmetry planes meet: every node there is held by
 //! two rollers and the elements are the sector's thinnest slivers, so the
 //! pressure recorded exactly on it is not representative of the shell at
-//! that range (on the study mesh the axis elements' peak pressure at 20 cm is
-//! several times the median of the elements around them). The studies
+//! that range: on the default mesh (K_trans 7.9 MPa, no gravity, dynamic bead
+//! penalty) the peak pressure at 20 cm is 8.4 kPa on the axis against
+//! 5.3 kPa at 25 and 40 degrees from it (and with the static bead penalty,
+//! whose bead drills down the axis, 57 kPa against 5.7 kPa). The studies
 //! therefore measure along a ray in the sector's mid-plane at a polar angle
 //! from the vertical (`--line-polar-deg`, default [`DEFAULT_LINE_POLAR_DEG`]
-//! = 30 degrees: clear of the apex slivers and of the channel a bead that is
-//! not much larger than the elements drills along the axis, still a line
-//! "below" the impact); range is the distance from the impact point. The
+//! = 30 degrees: clear of the apex slivers, still a line "below" the
+//! impact); range is the distance from the impact point. The
 //! axis itself is recorded too (the `Z` line) and reported beside it.
 
 use near_field::config::SensorConfig;

@@ -353,7 +353,16 @@ impl ContactState {
             }
         }
         model.impactor_stiffness = if stiffer { kmax } else { 0.0 };
-        model.impactor_speed = if dynamic { vmax } else { 0.0 };
+        // The dynamic penalty's speed only ever falls once the bead moves: a
+        // stiffness that rose again with a rebound would push the bead out
+        // harder than it came in (measured: energy gained, elements thrown).
+        model.impactor_speed = if !dynamic {
+            0.0
+        } else if model.impactor_speed > 0.0 {
+            model.impactor_speed.min(vmax)
+        } else {
+            vmax
+        };
     }
 
     /// Bring the candidate list up to date after nodes moved: elements one of

@@ -310,16 +310,11 @@ fn pair_forces<V: NodeView>(
         ka.min(kb)
     };
     if against_impactor && params.dynamic_overlap > 0.0 {
-        // Relative speed of the two elements (mean node velocities).
-        let vn = &model.nodes.v;
-        let mut dv = [0.0; 3];
-        for k in 0..4 {
-            let (pa, pb) = (vn[e.nodes[a][k] as usize], vn[e.nodes[b][k] as usize]);
-            for d in 0..3 {
-                dv[d] += 0.25 * (pa[d] - pb[d]);
-            }
-        }
-        let v2 = dot(dv, dv);
+        // The impactor's speed (recorded at the last broad-phase update):
+        // it only falls as the bead is stopped, so the stiffness cannot feed
+        // back on the motion it causes (with the pair's own relative speed it
+        // did: launched elements stiffened their springs further).
+        let v = model.impactor_speed;
         let rho = e.density0[a].min(e.density0[b]);
         // The target element's size: the overlap is kept near beta of it.
         let h = if e.body[a] == Body::Target {
@@ -327,7 +322,7 @@ fn pair_forces<V: NodeView>(
         } else {
             e.h[b]
         };
-        k_static = k_static.max(rho * v2 / (params.dynamic_overlap * h * params.penalty_factor));
+        k_static = k_static.max(rho * v * v / (params.dynamic_overlap * h * params.penalty_factor));
     }
     let k_area = 0.5 * params.penalty_factor * k_static;
     for side in 0..2 {
