@@ -348,14 +348,9 @@ pub fn run(a: GravityArgs) -> anyhow::Result<()> {
     }
     fig.save(&out.join("gravity_waveforms.png"))?;
     let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "# Gravity against no gravity (Figures 3 and 4 of the paper){}\n",
-        if a.common.quick {
-            " (quick: coarse mesh, short time; qualitative only)"
-        } else {
-            ""
-        }
+    s += &super::report::title(
+        "Gravity against no gravity (Figures 3 and 4 of the paper)",
+        a.common.quick,
     );
     let _ = writeln!(
         s,

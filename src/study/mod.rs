@@ -27,6 +27,7 @@ pub mod variant;
 pub mod yield_strength;
 
 use crate::config_file::{self, LoadedConfig};
+use near_field::config::NearFieldConfig;
 use std::path::PathBuf;
 
 /// Options every study takes.
@@ -74,9 +75,22 @@ pub fn base_config(c: &CommonArgs, embedded: &str, name: &str) -> anyhow::Result
     }
 }
 
+/// The base of the parametric studies (Table 1, transition, yield): the
+/// config (`--config` or `examples/paper_table1/cosim.toml`), cut down with
+/// `--quick` to 2 ms, without gravity (the paper's section 3.1).
+pub fn parametric_base(c: &CommonArgs) -> anyhow::Result<(LoadedConfig, NearFieldConfig)> {
+    let base = base_config(c, table1::EMBEDDED, "examples/paper_table1/cosim.toml")?;
+    let mut cfg = base.config.clone();
+    if c.quick {
+        make_quick(&mut cfg, 2.0e-3);
+    }
+    cfg.gravity.enabled = false;
+    Ok((base, cfg))
+}
+
 /// The cut-down mesh and time of `--quick`: 8 mm at the impact growing by
 /// 0.1 m/m to 5 cm on a 0.4 m sector, ending at `end` s.
-pub fn make_quick(cfg: &mut near_field::config::NearFieldConfig, end: f64) {
+pub fn make_quick(cfg: &mut NearFieldConfig, end: f64) {
     cfg.mesh.h_min = 0.008;
     cfg.mesh.growth = 0.1;
     cfg.mesh.h_max = 0.05;

@@ -60,6 +60,18 @@ pub fn checks_md(checks: &[Check]) -> String {
     s
 }
 
+/// A report's title line (and the cut-down warning with `--quick`).
+pub fn title(what: &str, quick: bool) -> String {
+    format!(
+        "# {what}{}\n\n",
+        if quick {
+            " (quick: coarse mesh, short time; qualitative only)"
+        } else {
+            ""
+        }
+    )
+}
+
 /// The runs of a study as a markdown table.
 pub fn runs_md(results: &[super::variant::VariantResult]) -> String {
     let mut s = String::from(

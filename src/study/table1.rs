@@ -214,12 +214,7 @@ fn mo(m: Option<Moveout>) -> String {
 /// Run the study.
 pub fn run(a: Table1Args) -> anyhow::Result<()> {
     super::create_out(&a.common)?;
-    let base = super::base_config(&a.common, EMBEDDED, "examples/paper_table1/cosim.toml")?;
-    let mut cfg0 = base.config.clone();
-    if a.common.quick {
-        super::make_quick(&mut cfg0, 2.0e-3);
-    }
-    cfg0.gravity.enabled = false;
+    let (base, mut cfg0) = super::parametric_base(&a.common)?;
     cfg0.target.p_el = a.p_el;
     let (line, axis) = lines(cfg0.mesh.angle_deg, a.line_polar_deg);
     cfg0.sensors = line.sensors();
@@ -502,15 +497,7 @@ fn report_md(
 ) -> String {
     let n_elements = results.first().map(|r| r.stats.n_elements).unwrap_or(0);
     let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "# Table 1 of the paper, reproduced{}\n",
-        if a.common.quick {
-            " (quick: coarse mesh, short time; qualitative only)"
-        } else {
-            ""
-        }
-    );
+    s += &super::report::title("Table 1 of the paper, reproduced", a.common.quick);
     let _ = writeln!(
         s,
         "Eight runs without gravity, K_el = G = 10 MPa, P_el = {} Pa (the paper does not state P_el for Table 1: see `src/study/table1.rs`), {} target+impactor elements, {} ms each. Measured along a line of sensors every 1 cm at {} degrees from the vertical (the axis, the sector's apex edge, is given beside it: `src/study/layout.rs` says why it is not the measuring line). Plastic velocity: peak-pressure times against range, {}-{} cm, sensors above P_el; elastic velocity: threshold pick at {} % of each trace's peak |a|, {}-{} cm. Uncertainties are one standard error of the fit.\n",

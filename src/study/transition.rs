@@ -74,16 +74,7 @@ fn two_points(la: &LineArrivals, p_el: f64) -> (Option<usize>, Option<usize>) {
 /// Run the study.
 pub fn run(a: TransitionArgs) -> anyhow::Result<()> {
     super::create_out(&a.common)?;
-    let base = super::base_config(
-        &a.common,
-        super::table1::EMBEDDED,
-        "examples/paper_table1/cosim.toml",
-    )?;
-    let mut cfg0 = base.config.clone();
-    if a.common.quick {
-        super::make_quick(&mut cfg0, 2.0e-3);
-    }
-    cfg0.gravity.enabled = false;
+    let (base, mut cfg0) = super::parametric_base(&a.common)?;
     let (line, axis) = super::table1::lines(cfg0.mesh.angle_deg, a.line_polar_deg);
     cfg0.sensors = line.sensors();
     cfg0.sensors.extend(axis.sensors());
@@ -285,14 +276,9 @@ pub fn run(a: TransitionArgs) -> anyhow::Result<()> {
     }
     fig.save(&out.join("transition_waveforms.png"))?;
     let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "# The elastic-plastic transition (Figure 2 of the paper){}\n",
-        if a.common.quick {
-            " (quick: coarse mesh, short time; qualitative only)"
-        } else {
-            ""
-        }
+    s += &super::report::title(
+        "The elastic-plastic transition (Figure 2 of the paper)",
+        a.common.quick,
     );
     let _ = writeln!(
         s,

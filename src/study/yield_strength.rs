@@ -100,16 +100,7 @@ pub fn run(a: YieldArgs) -> anyhow::Result<()> {
         a.p_smax.len() >= 2,
         "--p-smax: give the reference and at least one more value"
     );
-    let base = super::base_config(
-        &a.common,
-        super::table1::EMBEDDED,
-        "examples/paper_table1/cosim.toml",
-    )?;
-    let mut cfg0 = base.config.clone();
-    if a.common.quick {
-        super::make_quick(&mut cfg0, 2.0e-3);
-    }
-    cfg0.gravity.enabled = false;
+    let (base, mut cfg0) = super::parametric_base(&a.common)?;
     let (line, _) = super::table1::lines(cfg0.mesh.angle_deg, a.line_polar_deg);
     cfg0.sensors = line.sensors();
     let slope = cfg0.target.s_max / cfg0.target.p_smax;
@@ -236,15 +227,7 @@ pub fn run(a: YieldArgs) -> anyhow::Result<()> {
     }
     fig.save(&out.join("yield_waveforms.png"))?;
     let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "# Strength: P_Smax from 1e6 to 1e3 Pa{}\n",
-        if a.common.quick {
-            " (quick: coarse mesh, short time; qualitative only)"
-        } else {
-            ""
-        }
-    );
+    s += &super::report::title("Strength: P_Smax from 1e6 to 1e3 Pa", a.common.quick);
     let _ = writeln!(
         s,
         "Final-model material without gravity, S_max = {} x P_Smax (slope kept), {} ms. Change against the P_Smax = {:.0e} Pa run at the measuring line's sensors {}.\n",
