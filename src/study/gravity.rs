@@ -22,6 +22,7 @@
 //! by damped relaxation (cached in the config's `gravity.state_dir`).
 
 use super::figures::Figure;
+use super::line_measures::magnitudes;
 use super::picks::{fit_moveout, threshold_pick, Moveout};
 use super::report::{checks_md, provenance, sig, write_json, write_whole, Check};
 use super::variant::{run_all, Variant, VariantResult};
@@ -118,11 +119,7 @@ fn row(r: &VariantResult, gravity: bool, end: f64) -> anyhow::Result<GravityRow>
         .find(|&i| vz[i] > 0.5 * vz[k])
         .unwrap_or(vz.len() - 1);
     let v21_max_after = vz[back..].iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-    let a21 = s
-        .acc
-        .iter()
-        .map(|a| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt())
-        .fold(0.0, f64::max);
+    let a21 = magnitudes(&s.acc).into_iter().fold(0.0, f64::max);
     let h = r.sensor("H30")?;
     let hz: Vec<f64> = h.vel.iter().map(|v| v[2]).collect();
     let kh = (0..hz.len())

@@ -7,10 +7,11 @@
 //! apex edge, where both symmetry planes meet: every node there is held by
 //! two rollers and the elements are the sector's thinnest slivers, so the
 //! pressure recorded exactly on it is not representative of the shell at
-//! that range: on the default mesh (K_trans 7.9 MPa, no gravity, dynamic bead
-//! penalty) the peak pressure at 20 cm is 8.4 kPa on the axis against
-//! 5.3 kPa at 25 and 40 degrees from it (and with the static bead penalty,
-//! whose bead drills down the axis, 57 kPa against 5.7 kPa). The studies
+//! that range, and the bead, no larger than the elements, drills down it
+//! (see `ImpactorPenalty` in `near_field/src/config.rs`): on the default
+//! mesh (Table 1 run 1, K_trans 7.9 MPa, no gravity) the peak pressure at
+//! 20 cm is 57 kPa on the axis against 5.65 kPa on the 30 degree line (the
+//! paper: 5.15 kPa). The studies
 //! therefore measure along a ray in the sector's mid-plane at a polar angle
 //! from the vertical (`--line-polar-deg`, default [`DEFAULT_LINE_POLAR_DEG`]
 //! = 30 degrees: clear of the apex slivers, still a line "below" the

@@ -8,6 +8,14 @@ use super::picks::{fit_moveout, peak_time, threshold_pick, Moveout};
 use super::variant::VariantResult;
 use serde::Serialize;
 
+/// Magnitudes of a series of vectors (|a| of an acceleration trace, |v| of
+/// a velocity trace).
+pub fn magnitudes(v: &[[f64; 3]]) -> Vec<f64> {
+    v.iter()
+        .map(|x| near_field::tet_geometry::norm(*x))
+        .collect()
+}
+
 /// Arrivals along a line.
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct LineArrivals {
@@ -30,11 +38,7 @@ pub fn line_arrivals(r: &VariantResult, ray: &Ray, threshold: f64) -> anyhow::Re
     let mut la = LineArrivals::default();
     for k in 0..ray.ranges.len() {
         let s = r.sensor(&ray.name(k))?;
-        let amag: Vec<f64> = s
-            .acc
-            .iter()
-            .map(|a| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt())
-            .collect();
+        let amag = magnitudes(&s.acc);
         let (Some((tp, pp)), Some(ta)) = (
             peak_time(&s.time, &s.pressure),
             threshold_pick(&s.time, &amag, threshold),

@@ -21,7 +21,7 @@
 
 use super::figures::Figure;
 use super::layout::{Ray, DEFAULT_LINE_POLAR_DEG};
-use super::line_measures::{line_arrivals, LineArrivals, Window};
+use super::line_measures::{line_arrivals, magnitudes, LineArrivals, Window};
 use super::picks::Moveout;
 use super::report::{checks_md, provenance, sig, write_json, write_whole, Check};
 use super::variant::{run_all, Variant, VariantResult};
@@ -659,10 +659,7 @@ fn plot_waveforms(
                 Ok(s) => (
                     s.time.iter().map(|t| t * 1e3).collect(),
                     s.pressure.iter().map(|p| p / 1e3).collect(),
-                    s.acc
-                        .iter()
-                        .map(|a| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt())
-                        .collect(),
+                    magnitudes(&s.acc),
                 ),
                 Err(_) => (vec![], vec![], vec![]),
             }

@@ -16,7 +16,7 @@
 
 use super::figures::Figure;
 use super::layout::DEFAULT_LINE_POLAR_DEG;
-use super::line_measures::{line_arrivals, LineArrivals};
+use super::line_measures::{line_arrivals, magnitudes, LineArrivals};
 use super::peak_decay::{crossing, profile, slope_break, Hinge, PeakProfile};
 use super::report::{checks_md, provenance, sig, write_json, write_whole, Check};
 use super::variant::{run_all, Variant};
@@ -245,11 +245,7 @@ pub fn run(a: TransitionArgs) -> anyhow::Result<()> {
             let s = res.sensor(&name)?;
             let t: Vec<f64> = s.time.iter().map(|t| t * 1e3).collect();
             let pmax = s.pressure.iter().cloned().fold(1e-300, f64::max);
-            let a: Vec<f64> = s
-                .acc
-                .iter()
-                .map(|a| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt())
-                .collect();
+            let a = magnitudes(&s.acc);
             let amax = a.iter().cloned().fold(1e-300, f64::max);
             let title = format!(
                 "P_EL {:.0E} {} {} CM (NORMALISED) VS MS",

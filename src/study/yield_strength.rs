@@ -15,6 +15,7 @@
 
 use super::figures::Figure;
 use super::layout::DEFAULT_LINE_POLAR_DEG;
+use super::line_measures::magnitudes;
 use super::picks::threshold_pick;
 use super::report::{checks_md, provenance, sig, write_json, write_whole, Check};
 use super::variant::{run_all, Variant, VariantResult};
@@ -67,12 +68,6 @@ pub fn rel_l2(a: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {
     (num / den.max(1e-300)).sqrt()
 }
 
-fn mag(v: &[[f64; 3]]) -> Vec<f64> {
-    v.iter()
-        .map(|a| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt())
-        .collect()
-}
-
 fn change(
     r: &VariantResult,
     reference: &VariantResult,
@@ -80,8 +75,9 @@ fn change(
 ) -> anyhow::Result<SensorChange> {
     let (s, z) = (r.sensor(name)?, reference.sensor(name)?);
     let n = s.vel.len().min(z.vel.len());
-    let peak = |v: &[[f64; 3]]| mag(v).into_iter().fold(0.0, f64::max);
-    let pick = |s: &near_field::sensors::SensorSeries| threshold_pick(&s.time, &mag(&s.acc), 0.1);
+    let peak = |v: &[[f64; 3]]| magnitudes(v).into_iter().fold(0.0, f64::max);
+    let pick =
+        |s: &near_field::sensors::SensorSeries| threshold_pick(&s.time, &magnitudes(&s.acc), 0.1);
     Ok(SensorChange {
         sensor: name.into(),
         rel_l2: rel_l2(&s.vel[..n], &z.vel[..n]),

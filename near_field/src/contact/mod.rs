@@ -336,10 +336,8 @@ impl ContactState {
         }
         model.against_impactor.fill(false);
         let (mut kmax, mut vmax) = (0.0f64, 0.0f64);
-        for el in 0..model.n_elems() {
-            if model.elems.body[el] != Body::Impactor {
-                continue;
-            }
+        let first = model.impactor.first_elem;
+        for el in first..first + model.impactor.n_elems {
             kmax = kmax.max(model.elems.p_modulus[el] / model.elems.h[el].max(1e-300));
             for &n in &model.elems.nodes[el] {
                 vmax = vmax.max(crate::tet_geometry::norm(model.nodes.v[n as usize]));
