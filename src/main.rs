@@ -9,6 +9,7 @@ mod bench_coupler;
 mod bench_near;
 mod config_cmd;
 mod config_file;
+mod diagnose;
 mod export_cmd;
 mod far_live;
 mod far_stage;
@@ -17,6 +18,7 @@ mod near_stage;
 mod run_cmd;
 mod runfile;
 mod scale_cmd;
+mod seismic_io;
 mod study;
 mod vtu;
 
@@ -43,6 +45,10 @@ enum Command {
     /// The paper's studies: Table 1, the elastic-plastic transition, yield, gravity.
     #[command(subcommand)]
     Study(study::StudyCmd),
+    /// Find where model and data disagree, name the missing effect, fit it.
+    Diagnose(diagnose::DiagnoseArgs),
+    /// Observed-like data (MiniSEED and a station file) with effects hidden in it.
+    Synth(diagnose::SynthArgs),
     /// Benchmarks that print ratios measured in one run.
     #[command(subcommand)]
     Bench(BenchCmd),
@@ -65,6 +71,8 @@ fn main() {
         Command::Export(a) => export_cmd::run(a),
         Command::Scale(a) => scale_cmd::run(a),
         Command::Study(c) => study::run(c),
+        Command::Diagnose(a) => diagnose::run(a),
+        Command::Synth(a) => diagnose::run_synth(a),
         Command::Bench(BenchCmd::Coupler(a)) => bench_coupler::run(a),
         Command::Bench(BenchCmd::Near(a)) => bench_near::run(a),
     };

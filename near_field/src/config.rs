@@ -128,6 +128,90 @@ pub struct TargetConfig {
     /// Elements whose volume ratio V/V0 falls below this (or that invert) are
     /// eroded: they stop carrying stress, their nodes keep mass and momentum.
     pub erosion_volume_ratio: f64,
+    /// Optional, dimensionless exponent `n` of the depth-dependent stiffness
+    /// from confinement: every target element's pressure-strain curve and
+    /// shear modulus are multiplied by `f = (1 + d / z_ref)^n`, `d` the depth
+    /// of its initial centroid (see [`crate::model`], "Depth-dependent
+    /// stiffness"). Default 0 = absent (the paper's model has uniform
+    /// moduli; the results are then bitwise those without the key). Valid
+    /// 0..2; physical 0..0.6: Hertz-Mindlin contact theory gives 1/3,
+    /// granular media are measured at 0.25-0.5.
+    #[serde(default)]
+    pub depth_stiffness_exponent: f64,
+    /// Optional, m: the depth `z_ref` at which the lithostatic stress
+    /// `rho g z_ref` equals the reference stress of the calibrated moduli
+    /// (`f = ((sigma_v + sigma_ref) / sigma_ref)^n` with `sigma_v = rho g d`,
+    /// `sigma_ref = rho g z_ref`). Default 0.1 m: the calibrated moduli hold
+    /// at the surface, and the shallow sensors (2-5 cm deep) stay within
+    /// ~15 % of them at n = 1/3 while the 21-60 cm ones see the confinement.
+    /// Only used when `depth_stiffness_exponent > 0`.
+    #[serde(default = "default_depth_stiffness_reference")]
+    pub depth_stiffness_reference: f64,
+    /// Optional, dimensionless: intrinsic attenuation 1/Q, constant over
+    /// `attenuation_band`, by standard linear solids with memory variables
+    /// ([`crate::material::Attenuation`]). Default 0 = no attenuation (the
+    /// paper's model has none besides crushing, friction and the bulk
+    /// viscosity; nothing is allocated and the results are bitwise those
+    /// without the key). Valid 0..0.5 (Q >= 2; the memory-variable model is
+    /// meant for Q of ~5 and more, dry sands measure Q ~ 10-50).
+    #[serde(default)]
+    pub inverse_q: f64,
+    /// Optional, Hz: `[f_min, f_max]`, the band over which 1/Q is held
+    /// constant. Default `[300, 30000]`: the lab signals' band, pulses of
+    /// ~0.1-1 ms (1-10 kHz) with their spread, two decades. Only used when
+    /// `inverse_q > 0`.
+    #[serde(default = "default_attenuation_band")]
+    pub attenuation_band: [f64; 2],
+    /// Optional: number of standard linear solids (memory variables, six
+    /// stress components each per element). Default 3: one per decade keeps
+    /// the ripple of 1/Q over the default band to a few percent; 1..5.
+    #[serde(default = "default_attenuation_mechanisms")]
+    pub attenuation_mechanisms: usize,
+}
+
+fn default_depth_stiffness_reference() -> f64 {
+    0.1
+}
+
+fn default_attenuation_band() -> [f64; 2] {
+    [300.0, 30000.0]
+}
+
+fn default_attenuation_mechanisms() -> usize {
+    3
+}
+
+impl TargetConfig {
+    /// The depth-dependent stiffness factor `(1 + d / z_ref)^n` at depth `d`
+    /// (m, positive down; negative depths count as 0). Exactly 1.0 when
+    /// `depth_stiffness_exponent` is 0, so multiplying by it changes nothing.
+    pub fn depth_stiffness_factor(&self, depth: f64) -> f64 {
+        let n = self.depth_stiffness_exponent;
+        if n == 0.0 {
+            return 1.0;
+        }
+        (1.0 + depth.max(0.0) / self.depth_stiffness_reference).powf(n)
+    }
+
+    /// The attenuation model of the target, `None` when `inverse_q` is 0.
+    ///
+    /// # Panics
+    /// On a config that [`NearFieldConfig::validate`] rejects for the
+    /// attenuation keys (it reports the same errors with the key).
+    pub fn attenuation(&self) -> Option<crate::material::Attenuation> {
+        if self.inverse_q > 0.0 {
+            Some(
+                crate::material::Attenuation::fit(
+                    self.inverse_q,
+                    self.attenuation_band,
+                    self.attenuation_mechanisms,
+                )
+                .unwrap_or_else(|e| panic!("target attenuation (validate the config first): {e}")),
+            )
+        } else {
+            None
+        }
+    }
 }
 
 /// Penalty contact with Coulomb friction.
@@ -484,6 +568,51 @@ impl NearFieldConfig {
                 "target.erosion_volume_ratio",
                 format!("must be in [0, 1), got {}", t.erosion_volume_ratio),
             ));
+        }
+        let n = t.depth_stiffness_exponent;
+        if !(n.is_finite() && (0.0..=2.0).contains(&n)) {
+            return Err(err(
+                "target.depth_stiffness_exponent",
+                format!(
+                    "must be in [0, 2] (dimensionless; 0 = off, Hertz-Mindlin 1/3, granular media 0.25-0.5), got {n}"
+                ),
+            ));
+        }
+        positive(
+            "target.depth_stiffness_reference",
+            t.depth_stiffness_reference,
+            "m",
+        )?;
+        let q = t.inverse_q;
+        if !(q.is_finite() && (0.0..=0.5).contains(&q)) {
+            return Err(err(
+                "target.inverse_q",
+                format!("must be in [0, 0.5] (1/Q, dimensionless; 0 = off), got {q}"),
+            ));
+        }
+        let [f1, f2] = t.attenuation_band;
+        if !(f1.is_finite() && f2.is_finite() && f1 > 0.0 && f2 > f1) {
+            return Err(err(
+                "target.attenuation_band",
+                format!(
+                    "must be [f_min, f_max] Hz with 0 < f_min < f_max, got {:?}",
+                    t.attenuation_band
+                ),
+            ));
+        }
+        if !(1..=crate::material::MAX_MECHANISMS).contains(&t.attenuation_mechanisms) {
+            return Err(err(
+                "target.attenuation_mechanisms",
+                format!(
+                    "must be 1 to {}, got {}",
+                    crate::material::MAX_MECHANISMS,
+                    t.attenuation_mechanisms
+                ),
+            ));
+        }
+        if q > 0.0 {
+            crate::material::Attenuation::fit(q, t.attenuation_band, t.attenuation_mechanisms)
+                .map_err(|m| err("target.inverse_q", m))?;
         }
         let c = &self.contact;
         positive(

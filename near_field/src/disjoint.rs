@@ -47,6 +47,25 @@ impl<'a, T> DisjointSlice<'a, T> {
         // SAFETY: in bounds (checked); exclusive by the caller's contract.
         unsafe { &mut *self.ptr.add(i) }
     }
+
+    /// Entries `start .. start + len`, mutably.
+    ///
+    /// # Safety
+    /// While the returned slice lives no other reference to any of its
+    /// entries may be created (each range is used by one thread only, and
+    /// the ranges handed out do not overlap).
+    #[allow(clippy::mut_from_ref)]
+    #[inline]
+    pub unsafe fn slice(&self, start: usize, len: usize) -> &mut [T] {
+        assert!(
+            start <= self.len && len <= self.len - start,
+            "range {start}..{} out of {}",
+            start + len,
+            self.len
+        );
+        // SAFETY: in bounds (checked); exclusive by the caller's contract.
+        unsafe { std::slice::from_raw_parts_mut(self.ptr.add(start), len) }
+    }
 }
 
 /// Is `list` strictly increasing (so no index repeats)?

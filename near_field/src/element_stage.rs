@@ -16,8 +16,19 @@
 //! contact as a target); its nodes keep their mass and momentum and still take
 //! part in contact as contactor points. This keeps mass and momentum exact and
 //! stops one inverted tet from ending a run; the count is reported.
+//!
+//! Optional effects on target elements (both exactly absent by default):
+//! the depth factor `f` ([`crate::model`], "Depth-dependent stiffness")
+//! multiplies the EOS pressure and tangent and the shear modulus, so the
+//! stable step and the contact penalty (from `p_modulus = f (K_t + 4/3 G)`)
+//! follow it; the attenuation ([`crate::material::Attenuation`]) takes the
+//! memory variables off the material stress, `sigma = s - P I - sum r_k -
+//! q I`, and the stress power uses that stress at both ends of the step (at
+//! the start, with the memory sum the previous evaluation left), so the
+//! energy it dissipates is in the internal work.
 
-use crate::material::NeoHookean;
+use crate::disjoint::DisjointSlice;
+use crate::material::{Attenuation, NeoHookean};
 use crate::model::{Body, MaterialSet, Model};
 use crate::tet_geometry::TetShape;
 use nalgebra::Matrix3;
@@ -73,6 +84,32 @@ fn from_mat(m: &Matrix3<f64>) -> [f64; 6] {
     ]
 }
 
+/// The attenuation state of the target elements, for disjoint per-element
+/// access from the parallel loops.
+struct AttenView<'a> {
+    a: Attenuation,
+    memory: DisjointSlice<'a, [f64; 6]>,
+    stress_ref: &'a [[f64; 6]],
+}
+
+impl<'a> AttenView<'a> {
+    /// `None` without attenuation (or while it is suspended).
+    fn new(
+        a: Option<Attenuation>,
+        memory: &'a mut [[f64; 6]],
+        stress_ref: &'a [[f64; 6]],
+    ) -> Option<Self> {
+        match a {
+            Some(a) if !memory.is_empty() => Some(AttenView {
+                a,
+                memory: DisjointSlice::new(memory),
+                stress_ref,
+            }),
+            _ => None,
+        }
+    }
+}
+
 /// Everything one element needs that is not its own state.
 #[derive(Clone, Copy)]
 struct ElemInput<'a> {
@@ -84,6 +121,8 @@ struct ElemInput<'a> {
     against_impactor: &'a [bool],
     impactor_stiffness: f64,
     impactor_speed: f64,
+    stiffness_scale: &'a [f64],
+    atten: Option<&'a AttenView<'a>>,
 }
 
 /// Mutable per-element state, bundled so that the parallel loop zips it.
@@ -129,11 +168,15 @@ fn element_update(
             *o.pressure = 0.0;
             *o.q = 0.0;
             *o.dev = [0.0; 6];
+            if let (Some(av), Body::Target) = (inp.atten, body) {
+                // SAFETY: as for the update below (one thread per element).
+                unsafe { av.memory.slice(av.a.n * el, av.a.n) }.fill([0.0; 6]);
+            }
             return (0.0, 0.0, true);
         }
     };
     // Stress at the start of the step, for the trapezoidal stress power.
-    let sigma_old = to_mat(o.dev) - Matrix3::identity() * (*o.pressure + *o.q);
+    let mut sigma_old = to_mat(o.dev) - Matrix3::identity() * (*o.pressure + *o.q);
     let q_old = *o.q;
     let l = shape.velocity_gradient(&v);
     let d = 0.5 * (l + l.transpose());
@@ -144,10 +187,16 @@ fn element_update(
     let (sigma, c) = match body {
         Body::Target => {
             let m = inp.mat;
+            // Depth factor: 1.0 (exact) unless depth stiffness is on.
+            let f = inp.stiffness_scale[el];
+            let shear = m.shear * f;
             let eps = 1.0 - vol / volume0;
             let (p, k_t) = m.eos.pressure_with(eps, o.eps_max, m.unloading);
+            let (p, k_t) = (p * f, k_t * f);
+            // Material stress at the start of the step (for attenuation).
+            let (dev0, p0) = (*o.dev, *o.pressure);
             let mut s = to_mat(o.dev);
-            m.stress_rate.update(&mut s, &l, m.shear, inp.dt);
+            m.stress_rate.update(&mut s, &l, shear, inp.dt);
             if m.strength.radial_return(&mut s, p) {
                 *o.yielded = true;
             }
@@ -156,12 +205,37 @@ fn element_update(
             if p > *o.peak {
                 *o.peak = p;
             }
-            let modulus = k_t + 4.0 / 3.0 * m.shear;
+            let modulus = k_t + 4.0 / 3.0 * shear;
             *o.p_modulus = modulus;
             let c = (modulus / rho).sqrt();
             let q = m.viscosity.q(rho, c, h, div_v);
             *o.q = q;
-            (s - Matrix3::identity() * (p + q), c)
+            let mut sigma = s - Matrix3::identity() * (p + q);
+            if let Some(av) = inp.atten {
+                let n = av.a.n;
+                // SAFETY: element `el` is updated by one thread only (chunks
+                // of the element range, or a list without repeats), and its
+                // memory entries `n el .. n (el + 1)` belong to it alone.
+                let mem = unsafe { av.memory.slice(n * el, n) };
+                let r_old = crate::material::memory_sum(mem);
+                let sref = &av.stress_ref[el];
+                let dev1 = from_mat(&s);
+                // Forcing: the mid-step material stress `s - P I` minus the
+                // reference.
+                let mut forcing = [0.0; 6];
+                for c in 0..6 {
+                    let (a, b) = if c < 3 {
+                        (dev0[c] - p0, dev1[c] - p)
+                    } else {
+                        (dev0[c], dev1[c])
+                    };
+                    forcing[c] = 0.5 * (a + b) - sref[c];
+                }
+                let r_new = av.a.update(mem, &forcing, inp.dt);
+                sigma -= to_mat(&r_new);
+                sigma_old -= to_mat(&r_old);
+            }
+            (sigma, c)
         }
         Body::Impactor => {
             let nh: &NeoHookean = &inp.mat.impactor;
@@ -266,6 +340,8 @@ fn element_update(
 /// Run the element stage over all elements in parallel. `dt` is the step
 /// that the velocities were advanced with (the strain increment is `D dt`).
 pub fn element_stage(model: &mut Model, dt: f64) -> ElementStageSums {
+    let e = &mut model.elems;
+    let atten = AttenView::new(model.mat.attenuation, &mut e.memory, &e.stress_ref);
     let inp = ElemInput {
         x: &model.nodes.x,
         v: &model.nodes.v,
@@ -275,8 +351,9 @@ pub fn element_stage(model: &mut Model, dt: f64) -> ElementStageSums {
         against_impactor: &model.against_impactor,
         impactor_stiffness: model.impactor_stiffness,
         impactor_speed: model.impactor_speed,
+        stiffness_scale: &e.stiffness_scale,
+        atten: atten.as_ref(),
     };
-    let e = &mut model.elems;
     // One tuple per element; results are reduced in fixed chunks.
     let parts: Vec<(f64, f64, usize)> = e
         .dev
@@ -343,6 +420,8 @@ pub fn element_stage_list(
     v: Option<&[[f64; 3]]>,
 ) -> ElementStageSums {
     use crate::disjoint::DisjointSlice as D;
+    let e = &mut model.elems;
+    let atten = AttenView::new(model.mat.attenuation, &mut e.memory, &e.stress_ref);
     let base = ElemInput {
         x: &model.nodes.x,
         v: v.unwrap_or(&model.nodes.v),
@@ -352,8 +431,9 @@ pub fn element_stage_list(
         against_impactor: &model.against_impactor,
         impactor_stiffness: model.impactor_stiffness,
         impactor_speed: model.impactor_speed,
+        stiffness_scale: &e.stiffness_scale,
+        atten: atten.as_ref(),
     };
-    let e = &mut model.elems;
     let (nodes, body, volume0, density0, grad0) =
         (&e.nodes, &e.body, &e.volume0, &e.density0, &e.grad0);
     let dev = D::new(&mut e.dev);

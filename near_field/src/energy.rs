@@ -3,7 +3,9 @@
 //! `total = kinetic + internal + viscous + contact + dashpot_dissipated -
 //! gravity_work`, which the exact dynamics conserves: `internal` is the
 //! stress work (stored elastic energy plus what crushing and plastic flow
-//! dissipated), `viscous` the work of the bulk viscosity, `contact` the work
+//! dissipated, and, with `target.inverse_q > 0`, what the intrinsic
+//! attenuation dissipated: it is the work of the stress the nodes see,
+//! material stress less memory variables), `viscous` the work of the bulk viscosity, `contact` the work
 //! absorbed by the contact forces (`-integral f_c . v dt`, trapezoidal in
 //! time: the energy stored in the penalty springs plus what slip dissipated,
 //! plus the penalty's own hysteresis where its stiffness follows the

@@ -48,11 +48,32 @@ pub struct PreloadInfo {
 }
 
 /// The hash of everything that changes the relaxed target.
+///
+/// The `[target]` keys enter as serialised, except: the attenuation keys
+/// (`inverse_q`, `attenuation_band`, `attenuation_mechanisms`) never do,
+/// since the attenuation is suspended during the relaxation and armed after
+/// it (it acts on the change from the preloaded state only); and the depth
+/// stiffness keys (`depth_stiffness_exponent`, `depth_stiffness_reference`)
+/// enter only when the exponent is not 0 (they change the relaxed
+/// equilibrium then, and with the exponent 0 the reference depth does
+/// nothing). So configs without these keys keep the hash, and the state
+/// files, they had before the keys existed.
 pub fn preload_hash(cfg: &NearFieldConfig) -> String {
+    let mut target = serde_json::to_value(&cfg.target).unwrap_or_default();
+    if let Some(t) = target.as_object_mut() {
+        for k in ["inverse_q", "attenuation_band", "attenuation_mechanisms"] {
+            t.remove(k);
+        }
+        if cfg.target.depth_stiffness_exponent == 0.0 {
+            for k in ["depth_stiffness_exponent", "depth_stiffness_reference"] {
+                t.remove(k);
+            }
+        }
+    }
     let key = serde_json::json!({
         "version": 1,
         "mesh": cfg.mesh,
-        "target": cfg.target,
+        "target": target,
         "contact": cfg.contact,
         "gravity_g": cfg.gravity.g,
         "tolerance": cfg.gravity.relax_tolerance,
@@ -209,6 +230,9 @@ pub fn preload<F: FnMut(&str)>(
     if !cfg.gravity.enabled {
         return Ok(info);
     }
+    // The relaxation finds the elastic equilibrium: no attenuation (it is
+    // armed again from the relaxed state in `finish`).
+    s.model.suspend_attenuation();
     let hash = preload_hash(cfg);
     let file: PathBuf = Path::new(&cfg.gravity.state_dir).join(format!("preload-{hash}.bin"));
     info.hash = hash.clone();
@@ -259,7 +283,10 @@ pub fn preload<F: FnMut(&str)>(
     // Damping: critical for the fundamental mode of the column.
     let t = &cfg.target;
     let p = cfg.contact.penalty_factor;
-    let mut c = ((t.k_el + 4.0 / 3.0 * t.shear_modulus) / t.density).sqrt();
+    // The column's speed at mid-depth (the depth stiffness factor, exactly
+    // 1 when off, stiffens it).
+    let mut c = ((t.k_el + 4.0 / 3.0 * t.shear_modulus) / t.density).sqrt()
+        * t.depth_stiffness_factor(0.5 * cfg.mesh.depth).sqrt();
     if t.mode == TargetMode::Discrete {
         c *= (p / (1.0 + p)).sqrt();
     }
@@ -342,5 +369,7 @@ fn finish(s: &mut Solver) {
     }
     s.impactor_frozen = false;
     s.damping = 0.0;
+    // The relaxed state is the attenuation's reference.
+    s.model.arm_attenuation();
     s.reset_clock();
 }

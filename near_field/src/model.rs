@@ -7,6 +7,53 @@
 //! between impactor elements (the bead is one continuous body). All arrays are
 //! indexed by plain integers so that a partition (an MPI rank later) is the
 //! same solver on a smaller mesh.
+//!
+//! # Depth-dependent stiffness
+//!
+//! With `target.depth_stiffness_exponent = n > 0` every target element gets a
+//! fixed factor `f = (1 + d / z_ref)^n` ([`Elements::stiffness_scale`]), `d
+//! = max(0, -z)` the depth of its centroid in the initial mesh (z up, the
+//! surface at z = 0) and `z_ref = target.depth_stiffness_reference`. Since
+//! the lithostatic stress is `sigma_v = rho g d`, this is `f = ((sigma_v +
+//! sigma_ref) / sigma_ref)^n` with `sigma_ref = rho g z_ref`: the power law
+//! of granular stiffness on confinement (Hertz-Mindlin: n = 1/3), written on
+//! the initial depth so that the factor is a fixed property of the element
+//! (it does not follow the dynamic pressure: that is the EOS's job).
+//!
+//! Where it acts (element stage): the element's whole pressure-volumetric
+//! strain curve and its shear modulus are scaled by `f` (`P` and the tangent
+//! `K_t` from [`crate::material::PorousEos`] times `f`; `G f` in the objective
+//! stress rate). So the elastic limit `P_el f` and the crush curve stiffen
+//! with confinement as well, in the same proportion, and the curve keeps its
+//! shape in strain (the elastic-limit strain `P_el / K_el` and the strain at
+//! full compaction do not move). Why: a confined granular packing is stiffer
+//! because its contacts are loaded harder, which also raises the stress it
+//! takes to start crushing them (the crush pressure grows with the
+//! confinement, as a yield cap does in critical-state models); scaling the
+//! whole curve is one multiplication, exact (bitwise unchanged) at `f = 1`,
+//! and needs no change to the EOS's continuity or its unloading rules. The
+//! alternative would scale only the elastic moduli (`K_el`, `k_unload`, `G`)
+//! and leave `P_el` and the crush curve of paper equation 1 as calibrated:
+//! deep material would then reach `P_el` at a smaller strain and crush
+//! "earlier" in strain. The strength `Y(P)` is not scaled: it already grows
+//! with the (scaled) pressure.
+//!
+//! Consequences, all automatic: the stable step uses `f (K_t + 4/3 G)`
+//! ([`Elements::p_modulus`]); so does the contact penalty `k_n = p_f M / h`
+//! (the softer partner's, so the heap keeps its calibrated ratio of wave
+//! speed to the local continuum speed at every depth); the absorbing walls'
+//! dashpot impedances `rho c` use the scaled speed `c sqrt(f)` of the
+//! element the face belongs to; the gravity preload's damping rate uses the
+//! column's speed at mid-depth, and the preload cache key includes `n` and
+//! `z_ref` ([`crate::gravity_preload::preload_hash`]).
+//!
+//! # Intrinsic attenuation
+//!
+//! With `target.inverse_q > 0` target elements carry memory variables
+//! ([`Elements::memory`], `n_mech` symmetric tensors each) and their
+//! reference stress ([`Elements::stress_ref`]); see
+//! [`crate::material::Attenuation`]. With `inverse_q = 0` both are empty and
+//! the element stage does nothing extra.
 
 use crate::config::{ImpactorModel, NearFieldConfig, TargetMode, WallKind};
 use crate::material::{BulkViscosity, NeoHookean, PorousEos, Strength};
@@ -83,6 +130,18 @@ pub struct Elements {
     pub force: Vec<[[f64; 3]; 4]>,
     /// Stable time step of the element from its own stiffness, s.
     pub dt_stable: Vec<f64>,
+    /// Depth-dependent stiffness factor `f` of each element (1.0 for the
+    /// impactor and for every element when the exponent is 0), dimensionless;
+    /// see the module docs.
+    pub stiffness_scale: Vec<f64>,
+    /// Attenuation memory variables `r_k` (xx, yy, zz, xy, yz, zx), Pa:
+    /// entries `n_mech * e .. n_mech * (e + 1)` belong to target element `e`.
+    /// Empty without attenuation (or while it is suspended: gravity preload).
+    pub memory: Vec<[f64; 6]>,
+    /// Per target element, the material stress `s - P I` (tension positive,
+    /// Pa) when attenuation was armed: the memory acts on the change from it.
+    /// Empty without attenuation.
+    pub stress_ref: Vec<[f64; 6]>,
 }
 
 /// A roller constraint: the velocity component along `n` is removed.
@@ -139,6 +198,8 @@ pub struct MaterialSet {
     /// Dynamic penalty overlap fraction (0 = off), see
     /// [`crate::config::ContactConfig::dynamic_overlap`].
     pub dynamic_overlap: f64,
+    /// Intrinsic attenuation of the target (`None` when `inverse_q` is 0).
+    pub attenuation: Option<crate::material::Attenuation>,
 }
 
 /// The impactor's rigid-body bookkeeping.
@@ -298,6 +359,7 @@ impl Model {
             contact_dt_factor: 1.0 / (1.0 + 2.0 * cfg.contact.penalty_factor).sqrt(),
             penalty_factor: cfg.contact.penalty_factor,
             dynamic_overlap: cfg.contact.dynamic_overlap,
+            attenuation: t.attenuation(),
         };
         let mut nodes = Nodes::default();
         let mut elems = Elements::default();
@@ -370,10 +432,23 @@ impl Model {
         elems.yielded = vec![false; ne];
         elems.active = vec![true; ne];
         elems.h = elems.shape.iter().map(|s| s.min_altitude()).collect();
+        // Depth factor from the initial centroid (exactly 1.0 when off).
+        elems.stiffness_scale = (0..ne)
+            .map(|e| match elems.body[e] {
+                Body::Target => {
+                    let mut z = 0.0;
+                    for &n in &elems.nodes[e] {
+                        z += 0.25 * nodes.x0[n as usize][2];
+                    }
+                    t.depth_stiffness_factor(-z)
+                }
+                Body::Impactor => 1.0,
+            })
+            .collect();
         let m_el = t.k_el + 4.0 / 3.0 * t.shear_modulus;
         elems.p_modulus = (0..ne)
             .map(|e| match elems.body[e] {
-                Body::Target => m_el,
+                Body::Target => m_el * elems.stiffness_scale[e],
                 Body::Impactor => {
                     let (l, mu) = imp_mat.lame();
                     l + 2.0 * mu
@@ -437,7 +512,49 @@ impl Model {
             impactor_speed: 0.0,
         };
         model.build_boundaries(cfg.boundary.walls, t.density);
+        model.arm_attenuation();
         model
+    }
+
+    /// Start (or restart) the intrinsic attenuation from the current state:
+    /// every target element's reference stress becomes its material stress
+    /// now (`s - P I`, the bulk viscosity left out) and its memory variables
+    /// are zeroed. Called when the model is built (stress-free), at the end
+    /// of the gravity preload and when the impactor is launched (the start of
+    /// the impact run), so a preloaded state stays in equilibrium and only
+    /// the waves relax. Nothing without attenuation.
+    pub fn arm_attenuation(&mut self) {
+        let Some(a) = self.mat.attenuation else {
+            return;
+        };
+        let nt = self.n_target_elems;
+        let e = &mut self.elems;
+        e.memory.clear();
+        e.memory.resize(a.n * nt, [0.0; 6]);
+        e.stress_ref.clear();
+        e.stress_ref.extend((0..nt).map(|k| {
+            let (d, p) = (e.dev[k], e.pressure[k]);
+            [d[0] - p, d[1] - p, d[2] - p, d[3], d[4], d[5]]
+        }));
+    }
+
+    /// Switch the attenuation off until the next [`Model::arm_attenuation`]
+    /// (the gravity preload relaxes to the elastic equilibrium, which must
+    /// not depend on Q): the memory is dropped.
+    pub fn suspend_attenuation(&mut self) {
+        self.elems.memory = Vec::new();
+        self.elems.stress_ref = Vec::new();
+    }
+
+    /// Sum of the memory variables of element `e` (what attenuation takes
+    /// off its material stress), Pa; zero without attenuation.
+    pub fn memory_stress(&self, e: usize) -> [f64; 6] {
+        match self.mat.attenuation {
+            Some(a) if e < self.n_target_elems && !self.elems.memory.is_empty() => {
+                crate::material::memory_sum(&self.elems.memory[a.n * e..a.n * (e + 1)])
+            }
+            _ => [0.0; 6],
+        }
     }
 
     /// Roller constraints on the symmetry planes (always) and on the walls
@@ -498,6 +615,8 @@ impl Model {
             let mut d = Vec::new();
             for e in 0..self.n_target_elems {
                 let en = self.elems.nodes[e];
+                // The face's element's depth factor: speeds scale with sqrt(f).
+                let sf = self.elems.stiffness_scale[e].sqrt();
                 for f in crate::tet_geometry::FACE_VERTICES {
                     let fn_ = f.map(|k| en[k]);
                     let common = fn_
@@ -517,8 +636,8 @@ impl Model {
                             nodes: fn_,
                             n: [c[0] / l, c[1] / l, c[2] / l],
                             area3: l / 6.0,
-                            zp: rho * cp,
-                            zs: rho * cs,
+                            zp: rho * cp * sf,
+                            zs: rho * cs * sf,
                         });
                     }
                 }

@@ -146,7 +146,8 @@ pub struct ProbeValues {
     pub acc: [f64; 3],
     /// EOS pressure of the element, Pa.
     pub pressure: f64,
-    /// Cauchy stress of the element (xx, yy, zz, xy, yz, zx), tension positive, Pa.
+    /// Cauchy stress of the element (xx, yy, zz, xy, yz, zx), tension positive, Pa
+    /// (the stress applied to the nodes: with attenuation, less the memory variables).
     pub stress: [f64; 6],
 }
 
@@ -201,5 +202,13 @@ pub fn probe_values(model: &Model, p: &Probe) -> ProbeValues {
     let pq = el.pressure[e] + el.q[e];
     let d = el.dev[e];
     out.stress = [d[0] - pq, d[1] - pq, d[2] - pq, d[3], d[4], d[5]];
+    if !el.memory.is_empty() {
+        // With attenuation the element applies its material stress less
+        // the memory variables: report what the nodes see.
+        let r = model.memory_stress(e);
+        for k in 0..6 {
+            out.stress[k] -= r[k];
+        }
+    }
     out
 }

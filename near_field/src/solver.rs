@@ -445,6 +445,9 @@ impl Solver {
     /// lowest point touches the highest target node within its radius (the
     /// free surface after relaxation): t = 0 is first contact.
     pub fn launch_impactor(&mut self, speed: f64, radius: f64) {
+        // The start of the impact run: the attenuation acts on the change
+        // from the stresses now (the preloaded state).
+        self.model.arm_attenuation();
         let imp = self.model.impactor.clone();
         if imp.n_nodes == 0 {
             return;

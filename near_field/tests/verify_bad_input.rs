@@ -180,3 +180,57 @@ fn missing_mesh_file_names_the_path() {
         "{msg}"
     );
 }
+
+#[test]
+fn depth_stiffness_and_attenuation_keys_are_checked() {
+    let cases: [(fn(&mut NearFieldConfig), &str); 9] = [
+        (
+            |c| c.target.depth_stiffness_exponent = -0.1,
+            "target.depth_stiffness_exponent",
+        ),
+        (
+            |c| c.target.depth_stiffness_exponent = 2.5,
+            "target.depth_stiffness_exponent",
+        ),
+        (
+            |c| c.target.depth_stiffness_exponent = f64::NAN,
+            "target.depth_stiffness_exponent",
+        ),
+        (
+            |c| c.target.depth_stiffness_reference = 0.0,
+            "target.depth_stiffness_reference",
+        ),
+        (|c| c.target.inverse_q = 0.6, "target.inverse_q"),
+        (|c| c.target.inverse_q = -0.01, "target.inverse_q"),
+        (
+            |c| c.target.attenuation_band = [3.0e4, 300.0],
+            "target.attenuation_band",
+        ),
+        (
+            |c| c.target.attenuation_band = [0.0, 300.0],
+            "target.attenuation_band",
+        ),
+        (
+            |c| c.target.attenuation_mechanisms = 6,
+            "target.attenuation_mechanisms",
+        ),
+    ];
+    for (edit, key) in cases {
+        let mut c = base_config();
+        edit(&mut c);
+        expect_key(&c, key);
+    }
+    let mut c = base_config();
+    c.target.depth_stiffness_exponent = 1.0 / 3.0;
+    c.target.inverse_q = 0.05;
+    c.validate().expect("valid values accepted");
+    // A misspelt key is an error naming it.
+    let text = std::fs::read_to_string(QUICK_TOML).unwrap().replacen(
+        "[target]\n",
+        "[target]\ninverse_Q = 0.05\n",
+        1,
+    );
+    let e = toml::from_str::<NearFieldConfig>(&text).expect_err("unknown key");
+    println!("{e}");
+    assert!(e.to_string().contains("inverse_Q"), "{e}");
+}

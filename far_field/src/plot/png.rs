@@ -1,5 +1,5 @@
-//! A minimal PNG encoder (8-bit RGB, zlib "stored" blocks, no compression): a few
-//! hundred kB for a plot, and no dependency.
+//! A minimal PNG encoder: 8-bit RGB, rows unfiltered, the image data
+//! deflated (zlib, level 6) by `miniz_oxide`, pure Rust.
 
 /// CRC-32 (ISO 3309, as PNG requires) of `data`.
 pub fn crc32(data: &[u8]) -> u32 {
@@ -22,15 +22,6 @@ pub fn crc32(data: &[u8]) -> u32 {
     c ^ 0xFFFF_FFFF
 }
 
-fn adler32(data: &[u8]) -> u32 {
-    let (mut a, mut b) = (1u32, 0u32);
-    for &x in data {
-        a = (a + x as u32) % 65521;
-        b = (b + a) % 65521;
-    }
-    (b << 16) | a
-}
-
 fn chunk(out: &mut Vec<u8>, kind: &[u8; 4], data: &[u8]) {
     out.extend_from_slice(&(data.len() as u32).to_be_bytes());
     let mut c = kind.to_vec();
@@ -47,16 +38,9 @@ pub fn encode(width: u32, height: u32, rgb: &[u8]) -> Vec<u8> {
         raw.push(0); // filter: none
         raw.extend_from_slice(row);
     }
-    let mut z = vec![0x78, 0x01];
-    let blocks: Vec<&[u8]> = raw.chunks(65535).collect();
-    for (i, b) in blocks.iter().enumerate() {
-        z.push(if i + 1 == blocks.len() { 1 } else { 0 });
-        let len = b.len() as u16;
-        z.extend_from_slice(&len.to_le_bytes());
-        z.extend_from_slice(&(!len).to_le_bytes());
-        z.extend_from_slice(b);
-    }
-    z.extend_from_slice(&adler32(&raw).to_be_bytes());
+    // zlib stream (deflate, level 6): plots are mostly flat colour and
+    // compress 20-50x.
+    let z = miniz_oxide::deflate::compress_to_vec_zlib(&raw, 6);
     let mut out = vec![0x89, b'P', b'N', b'G', 0x0D, 0x0A, 0x1A, 0x0A];
     let mut ihdr = Vec::new();
     ihdr.extend_from_slice(&width.to_be_bytes());
@@ -66,4 +50,28 @@ pub fn encode(width: u32, height: u32, rgb: &[u8]) -> Vec<u8> {
     chunk(&mut out, b"IDAT", &z);
     chunk(&mut out, b"IEND", &[]);
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn compressed_png_decodes_to_the_pixels() {
+        // Inflate the IDAT stream back and compare with the filtered rows.
+        let (w, h) = (7u32, 5u32);
+        let rgb: Vec<u8> = (0..w * h * 3).map(|i| (i * 37 % 251) as u8).collect();
+        let png = encode(w, h, &rgb);
+        let at = png.windows(4).position(|x| x == b"IDAT").unwrap();
+        let len = u32::from_be_bytes(png[at - 4..at].try_into().unwrap()) as usize;
+        let raw = miniz_oxide::inflate::decompress_to_vec_zlib(&png[at + 4..at + 4 + len]).unwrap();
+        for r in 0..h as usize {
+            let row = &raw[r * (1 + 3 * w as usize)..(r + 1) * (1 + 3 * w as usize)];
+            assert_eq!(row[0], 0);
+            assert_eq!(
+                &row[1..],
+                &rgb[r * 3 * w as usize..(r + 1) * 3 * w as usize]
+            );
+        }
+    }
 }

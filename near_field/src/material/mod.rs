@@ -10,14 +10,21 @@
 //!
 //! Per target element and step, the intended order is: EOS pressure from `eps` (updating
 //! `eps_max`), deviator update with the objective rate, radial return with that `P`, and
-//! `q` added to `P` for the force (not for the yield stress).
+//! `q` added to `P` for the force (not for the yield stress). Two optional effects act on
+//! top of this (both off by default, and then exactly absent): the element's
+//! depth-dependent stiffness factor `f` (see [`crate::model`], "Depth-dependent
+//! stiffness"), which multiplies the EOS pressure and tangent and the shear modulus, and
+//! the intrinsic attenuation of [`Attenuation`], which subtracts the memory variables from
+//! the material stress (`sigma_out = s - P I - sum r_k`, then `- q I`).
 
+mod attenuation;
 mod bulk_viscosity;
 mod neo_hookean;
 mod porous_eos;
 mod strength;
 mod stress_rate;
 
+pub use attenuation::{memory_sum, Attenuation, FIT_FREQUENCIES, MAX_MECHANISMS};
 pub use bulk_viscosity::BulkViscosity;
 pub use neo_hookean::NeoHookean;
 pub use porous_eos::{PorousEos, Unloading, PUMICE_GLASS_BULK_MODULUS};

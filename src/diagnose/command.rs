@@ -1,0 +1,134 @@
+//! `cosim diagnose`: the command line of the workflow.
+
+use super::effects;
+use super::forward::Forward;
+use super::observed;
+use super::report;
+use super::workflow;
+use crate::config_file;
+use anyhow::{bail, Context};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Arguments of `cosim diagnose`.
+#[derive(clap::Args, Debug)]
+pub struct DiagnoseArgs {
+    /// Print the catalog of effects as JSON and exit.
+    #[arg(long)]
+    pub list_effects: bool,
+    /// Observed data: a MiniSEED or SAC file, a folder of them, or a run file (run.h5).
+    #[arg(long)]
+    pub observed: Option<PathBuf>,
+    /// Station file (TOML, see `cosim synth`); default: stations.toml beside the data.
+    #[arg(long)]
+    pub stations: Option<PathBuf>,
+    /// Noise standard deviation in the data's physical units (needed for a run file; overrides the pre-event estimate).
+    #[arg(long)]
+    pub noise_level: Option<f64>,
+    /// The model config (TOML); the embedded default when absent.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Output folder.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Most rounds (effects named).
+    #[arg(long, default_value_t = 3)]
+    pub max_rounds: usize,
+    /// Model error, as a fraction of the data's envelope, added in quadrature
+    /// to the noise (the solver's own reproducibility: local against global
+    /// time stepping differ by 0.2-0.8 % relative L2; see the module doc of
+    /// `diagnose::compare`).
+    #[arg(long, default_value_t = 0.01)]
+    pub model_error: f64,
+    /// Cache of forward runs (default OUT/runs); runs are keyed by their config.
+    #[arg(long)]
+    pub cache: Option<PathBuf>,
+}
+
+/// Run `cosim diagnose`.
+pub fn run(a: DiagnoseArgs) -> anyhow::Result<()> {
+    if a.list_effects {
+        println!("{}", effects::catalog_json());
+        return Ok(());
+    }
+    let (Some(obs_path), Some(out)) = (&a.observed, &a.out) else {
+        bail!("cosim diagnose needs --observed PATH and --out DIR (or --list-effects)");
+    };
+    if a.max_rounds == 0 {
+        bail!("--max-rounds must be at least 1");
+    }
+    let t0 = Instant::now();
+    let stations = a.stations.clone().or_else(|| {
+        let dir = if obs_path.is_dir() {
+            obs_path.clone()
+        } else {
+            obs_path.parent().map(PathBuf::from).unwrap_or_default()
+        };
+        let p = dir.join("stations.toml");
+        p.is_file().then_some(p)
+    });
+    if !(a.model_error >= 0.0 && a.model_error < 1.0) {
+        bail!(
+            "--model-error {} must be a fraction in [0, 1)",
+            a.model_error
+        );
+    }
+    let obs = observed::load(obs_path, stations.as_deref(), a.noise_level)?;
+    if obs.usable().count() == 0 {
+        let why: Vec<String> = obs
+            .channels
+            .iter()
+            .map(|c| format!("{}: {}", c.id, c.flags.join("; ")))
+            .collect();
+        bail!(
+            "observed data {}: no usable channel ({})",
+            obs.source,
+            why.join(", ")
+        );
+    }
+    let base = config_file::load(a.config.as_deref())?;
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let cache = a.cache.clone().unwrap_or_else(|| out.join("runs"));
+    std::fs::create_dir_all(&cache)
+        .with_context(|| format!("cannot create {}", cache.display()))?;
+    let cache = std::fs::canonicalize(&cache).unwrap_or(cache);
+    let fwd = Forward::new(&base, &obs, &cache);
+    let tty = std::io::stderr().is_terminal();
+    let start = Instant::now();
+    let say = |s: &str| {
+        if tty {
+            let l = fwd.log.borrow();
+            eprintln!(
+                "[{:>6.1} s, {} runs] {s}",
+                start.elapsed().as_secs_f64(),
+                l.computed + l.cached
+            );
+        }
+    };
+    for c in obs.channels.iter().filter(|c| !c.usable()) {
+        eprintln!("flagged {}: {}", c.id, c.flags.join("; "));
+    }
+    let d = workflow::diagnose(&fwd, a.max_rounds, a.model_error, &say)?;
+    let command = std::env::args().collect::<Vec<_>>().join(" ");
+    report::write_all(out, &fwd, &d, &command)?;
+    let named: Vec<String> = d
+        .rounds
+        .iter()
+        .filter_map(|r| r.named.as_ref())
+        .map(|n| format!("{} = {:.4} +- {:.4}", n.effect, n.value, n.sigma))
+        .collect();
+    let log = fwd.log.borrow();
+    eprintln!(
+        "diagnose: {}; reduced chi-square {:.3} -> {:.3}; {}; {} forward runs ({} cached), {:.0} s; wrote {}",
+        if named.is_empty() { "no effect named".to_string() } else { format!("named {}", named.join(", ")) },
+        d.before.reduced(),
+        d.after.reduced(),
+        d.stop,
+        log.computed + log.cached,
+        log.cached,
+        t0.elapsed().as_secs_f64(),
+        out.display()
+    );
+    Ok(())
+}

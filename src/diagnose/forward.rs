@@ -1,0 +1,228 @@
+//! Forward runs of the diagnosis: the model config with a set of effect
+//! strengths, sensors placed at the observed stations, run by the near-field
+//! stage and seen through each observed channel (its direction, quantity
+//! and instrument band, on its sample times).
+//!
+//! Runs are cached by the SHA-256 of the config they ran (the solver is
+//! deterministic whatever the thread count, so a cached run is the run):
+//! `CACHE/<hash>/run.h5` with `config.toml` and `series.json`. The cache is
+//! written whole (a folder appears under its name only once complete).
+
+use super::effects::CATALOG;
+use super::observed::{Observed, ObservedChannel};
+use super::stations::Quantity;
+use crate::config_file::{self, LoadedConfig};
+use anyhow::Context;
+use near_field::config::{NearFieldConfig, SensorConfig};
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+use std::cell::RefCell;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Effect strengths in catalog order.
+pub type Values = [f64; CATALOG.len()];
+
+/// The effect values of the model config as given.
+pub fn base_values(base: &NearFieldConfig) -> Values {
+    std::array::from_fn(|k| CATALOG[k].value_in(base))
+}
+
+/// A sensor's recorded series, as cached.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct CachedSensor {
+    /// Station name.
+    pub name: String,
+    /// Sample times, s.
+    pub time: Vec<f64>,
+    /// Acceleration, m/s^2.
+    pub acc: Vec<[f64; 3]>,
+    /// Velocity, m/s.
+    pub vel: Vec<[f64; 3]>,
+    /// Displacement, m.
+    pub disp: Vec<[f64; 3]>,
+}
+
+/// One forward run seen through the observed channels.
+#[derive(Clone, Debug)]
+pub struct Modelled {
+    /// Per observed channel (same order), samples on its times; NaN where
+    /// the model has no sample (after its end).
+    pub channels: Vec<Vec<f64>>,
+    /// The run's folder.
+    pub dir: PathBuf,
+}
+
+/// Counts of the forward runs made.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct RunLog {
+    /// Runs computed.
+    pub computed: usize,
+    /// Runs taken from the cache.
+    pub cached: usize,
+    /// Wall time of the computed runs, s.
+    pub wall_s: f64,
+}
+
+/// The forward model.
+pub struct Forward<'a> {
+    /// The model config as given.
+    pub base: &'a LoadedConfig,
+    /// The observed data (stations and sample times).
+    pub observed: &'a Observed,
+    /// Cache folder.
+    pub cache: PathBuf,
+    /// Counts.
+    pub log: RefCell<RunLog>,
+}
+
+impl<'a> Forward<'a> {
+    /// A forward model caching under `cache`.
+    pub fn new(base: &'a LoadedConfig, observed: &'a Observed, cache: &Path) -> Self {
+        Forward {
+            base,
+            observed,
+            cache: cache.to_path_buf(),
+            log: RefCell::new(RunLog::default()),
+        }
+    }
+
+    /// The config with effect strengths `values`, sensors at the observed
+    /// stations, ending at the observed data's end (or the config's end).
+    pub fn config_for(&self, values: &Values) -> NearFieldConfig {
+        let b = &self.base.config;
+        let mut c = b.clone();
+        for (k, e) in CATALOG.iter().enumerate() {
+            e.apply(b, &mut c, values[k]);
+        }
+        c.sensors = self
+            .observed
+            .stations()
+            .into_iter()
+            .map(|(name, position)| SensorConfig { name, position })
+            .collect();
+        c.output.sensor_interval = self.observed.min_dt();
+        c.output.snapshots.clear();
+        c.coupling.radii.clear();
+        c.time.end = c.time.end.min(self.observed.end_time());
+        c.gravity.state_dir = self.cache.join("preload").display().to_string();
+        c
+    }
+
+    /// Run (or fetch from the cache) the model with `values`.
+    pub fn run(&self, values: &Values) -> anyhow::Result<Modelled> {
+        let cfg = self.config_for(values);
+        let text = toml::to_string(&cfg).context("serialising a forward config")?;
+        let loaded = config_file::parse(
+            &text,
+            &format!("{} (diagnosis run)", self.base.origin),
+            &self.base.dir,
+        )?;
+        let mut h = Sha256::new();
+        h.update(env!("CARGO_PKG_VERSION").as_bytes());
+        h.update(loaded.resolved_toml.as_bytes());
+        let key: String = h
+            .finalize()
+            .iter()
+            .take(10)
+            .map(|b| format!("{b:02x}"))
+            .collect();
+        let dir = self.cache.join(&key);
+        let series_path = dir.join("series.json");
+        let sensors: Vec<CachedSensor> = if series_path.is_file() {
+            self.log.borrow_mut().cached += 1;
+            let text = std::fs::read_to_string(&series_path)
+                .with_context(|| format!("reading {}", series_path.display()))?;
+            serde_json::from_str(&text).with_context(|| {
+                format!("{}: damaged cache entry (delete it)", series_path.display())
+            })?
+        } else {
+            let t0 = Instant::now();
+            let work = self.cache.join(format!("{key}.partial"));
+            let _ = std::fs::remove_dir_all(&work);
+            std::fs::create_dir_all(&work)
+                .with_context(|| format!("cannot create {}", work.display()))?;
+            std::fs::write(work.join("config.toml"), &loaded.resolved_toml)?;
+            let o = crate::near_stage::run_near(&loaded, &work, None)
+                .context("a forward run of the diagnosis")?;
+            let s: Vec<CachedSensor> = o
+                .sensors
+                .into_iter()
+                .map(|s| CachedSensor {
+                    name: s.name,
+                    time: s.time,
+                    acc: s.acc,
+                    vel: s.vel,
+                    disp: s.disp,
+                })
+                .collect();
+            std::fs::write(work.join("series.json"), serde_json::to_string(&s)?)?;
+            let _ = std::fs::remove_dir_all(&dir);
+            std::fs::rename(&work, &dir)
+                .with_context(|| format!("cannot move {} to {}", work.display(), dir.display()))?;
+            let mut l = self.log.borrow_mut();
+            l.computed += 1;
+            l.wall_s += t0.elapsed().as_secs_f64();
+            s
+        };
+        let channels = self
+            .observed
+            .channels
+            .iter()
+            .map(|c| match sensors.iter().find(|s| s.name == c.station) {
+                Some(s) if c.usable() => see(s, c),
+                _ => vec![f64::NAN; c.data.len()],
+            })
+            .collect();
+        Ok(Modelled { channels, dir })
+    }
+}
+
+/// A sensor's series as channel `c` records it: projected on its direction,
+/// linearly interpolated to its sample times (zero before first contact,
+/// NaN after the model's end), through its instrument band.
+pub fn see(s: &CachedSensor, c: &ObservedChannel) -> Vec<f64> {
+    let series = match c.quantity {
+        Quantity::Acceleration => &s.acc,
+        Quantity::Velocity => &s.vel,
+        Quantity::Displacement => &s.disp,
+    };
+    let d = c.direction;
+    let proj: Vec<f64> = series
+        .iter()
+        .map(|v| v[0] * d[0] + v[1] * d[1] + v[2] * d[2])
+        .collect();
+    let n = s.time.len();
+    let (t_first, t_last) = (s.time[0], s.time[n - 1]);
+    let step = if n > 1 {
+        (t_last - t_first) / (n - 1) as f64
+    } else {
+        1.0
+    };
+    let mut y: Vec<f64> = (0..c.data.len())
+        .map(|i| {
+            let t = c.time(i);
+            if t < t_first {
+                0.0
+            } else if t > t_last + 1e-9 * step {
+                f64::NAN
+            } else {
+                let u = ((t - t_first) / step).clamp(0.0, (n - 1) as f64);
+                let k = (u.floor() as usize).min(n.saturating_sub(2));
+                let w = u - k as f64;
+                if n == 1 {
+                    proj[0]
+                } else {
+                    proj[k] * (1.0 - w) + proj[k + 1] * w
+                }
+            }
+        })
+        .collect();
+    if let Some(r) = &c.response {
+        // Filter the defined part (the samples after the end stay NaN).
+        let m = y.iter().take_while(|v| v.is_finite()).count();
+        let shaped = r.shape(&y[..m], 1.0 / c.dt);
+        y[..m].copy_from_slice(&shaped);
+    }
+    y
+}

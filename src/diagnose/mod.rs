@@ -1,0 +1,31 @@
+//! The discrepancy workflow: `cosim diagnose` finds where model and data
+//! disagree, names the missing physical effect from a catalog, fits it, and
+//! shows the gap shrink; `cosim synth` makes observed data with effects
+//! hidden in it.
+//!
+//! - [`effects`]: the catalog (`--list-effects`);
+//! - [`stations`], [`response`], [`observed`]: the observed data;
+//! - [`forward`]: cached forward runs seen through the observed channels;
+//! - [`weights`], [`features`], [`spectral`], [`compare`]: the misfit, by
+//!   sensor, feature, line and window;
+//! - [`fit`], [`workflow`]: screening, refinement, naming;
+//! - [`report`]: `report.md`, `diagnosis.json`, `updated.toml`, PNGs;
+//! - [`command`]: the two commands; [`synth`]: the data maker.
+
+pub mod command;
+pub mod compare;
+pub mod effects;
+pub mod features;
+pub mod fit;
+pub mod forward;
+pub mod observed;
+pub mod report;
+pub mod response;
+pub mod spectral;
+pub mod stations;
+pub mod synth;
+pub mod weights;
+pub mod workflow;
+
+pub use command::{run, DiagnoseArgs};
+pub use synth::{run as run_synth, SynthArgs};

@@ -1,0 +1,468 @@
+//! The diagnosis loop: compare, screen every catalog effect, refine the most
+//! promising, name it if it pays for itself, add it, and go on.
+//!
+//! A round, from the current model (the config plus the effects named so
+//! far):
+//! 1. **Screen**: each effect not yet named is run on a grid over its
+//!    range ([`Effect::probes`]); around the best grid point the
+//!    interpolating surrogate ([`super::fit::surrogate_min`]) predicts its
+//!    best strength and chi-square.
+//! 2. **Refine** every effect predicted to explain at least
+//!    [`MIN_PROMISING`] of the excess (at most [`MAX_REFINED`], best first)
+//!    with forward runs ([`super::fit::refine`]): the surrogate interpolates
+//!    waveforms, which is poor where an effect shifts arrivals, so it is
+//!    trusted only to sort out the hopeless effects, and the ranking is by
+//!    the refined fits.
+//! 3. **Name** the best refined effect when it pays for itself: it explains
+//!    at least [`MIN_EXPLAINED`] of the misfit beyond the noise
+//!    (`(chi2_0 - chi2_fit) / (chi2_0 - n)`), and its chi-square gain beats
+//!    the complexity penalty of one more parameter (Bayesian information
+//!    criterion, `ln n`) by [`MIN_DELTA_BIC`] (strong evidence on Kass and
+//!    Raftery's scale). Otherwise the loop stops: "no catalog effect
+//!    explains the rest".
+//!
+//! The loop also stops when the model already fits within the noise
+//! (reduced chi-square below [`FITS_WITHIN_NOISE`]), or after
+//! `max_rounds`.
+//!
+//! Why these thresholds: an effect that explains less than half of the
+//! excess leaves most of the disagreement unexplained, so naming it would
+//! be a guess; a one-parameter fit to pure noise lowers chi-square by about
+//! 1 on average, far below `ln n + 10`.
+
+use super::compare::{compare, Comparison};
+use super::effects::{Effect, Kind, CATALOG};
+use super::fit::{refine, surrogate_min, FitResult, Point};
+use super::forward::{base_values, Forward, Modelled, Values};
+use super::weights::{Weights, JITTER_STEP};
+use serde::Serialize;
+
+/// Least fraction of the excess misfit an effect must explain to be named.
+pub const MIN_EXPLAINED: f64 = 0.5;
+/// Least gain over the one-parameter penalty `ln n`.
+pub const MIN_DELTA_BIC: f64 = 10.0;
+/// Effects whose screening explains at least this share of the excess are
+/// refined (the screening's surrogate is poor for responses that shift
+/// arrivals, so it only sorts out the hopeless ones).
+pub const MIN_PROMISING: f64 = 0.1;
+/// At most this many are refined per round, best-predicted first.
+pub const MAX_REFINED: usize = 3;
+/// Reduced chi-square below which the model fits within the noise.
+pub const FITS_WITHIN_NOISE: f64 = 1.2;
+/// Forward runs a refinement may add.
+pub const REFINE_BUDGET: usize = 7;
+
+/// One effect's screening.
+#[derive(Clone, Debug, Serialize)]
+pub struct Screened {
+    /// Effect name.
+    pub effect: String,
+    /// Probe runs (value, chi-square).
+    pub probes: Vec<Point>,
+    /// The surrogate's best value.
+    pub predicted_value: f64,
+    /// The surrogate's chi-square there.
+    pub predicted_chi2: f64,
+    /// Predicted fraction of the excess explained.
+    pub predicted_explained: f64,
+    /// The refinement, when it was refined.
+    pub refined: Option<FitResult>,
+    /// Fraction of the excess the refined fit explains.
+    pub explained: Option<f64>,
+    /// `chi2_0 - chi2_fit - ln n`.
+    pub delta_bic: Option<f64>,
+}
+
+/// A named effect.
+#[derive(Clone, Debug, Serialize)]
+pub struct Named {
+    /// Effect name.
+    pub effect: String,
+    /// Fitted strength.
+    pub value: f64,
+    /// Its one-sigma uncertainty.
+    pub sigma: f64,
+    /// Unit.
+    pub unit: String,
+    /// Chi-square before and after.
+    pub chi2_before: f64,
+    /// After.
+    pub chi2_after: f64,
+    /// Fraction of the excess it explains.
+    pub explained: f64,
+    /// Gain over the complexity penalty.
+    pub delta_bic: f64,
+    /// Features it brought within 3 sigma (or halved).
+    pub features_explained: Vec<String>,
+    /// Features still beyond 3 sigma after it.
+    pub features_left: Vec<String>,
+}
+
+/// One round.
+#[derive(Clone, Debug, Serialize)]
+pub struct Round {
+    /// Chi-square at the start.
+    pub chi2: f64,
+    /// Independent samples.
+    pub n: f64,
+    /// Every effect's screening, best first.
+    pub screened: Vec<Screened>,
+    /// What it named, if anything.
+    pub named: Option<Named>,
+}
+
+/// The whole diagnosis.
+#[derive(Debug)]
+pub struct Diagnosis {
+    /// Effect values at the start (the config's).
+    pub start: Values,
+    /// Effect values at the end.
+    pub end: Values,
+    /// Comparison at the start.
+    pub before: Comparison,
+    /// Comparison at the end.
+    pub after: Comparison,
+    /// Modelled waveforms at the start and end.
+    pub model_before: Modelled,
+    /// At the end.
+    pub model_after: Modelled,
+    /// The weights of the model as given (both comparisons use them).
+    pub weights_before: Weights,
+    /// The rounds.
+    pub rounds: Vec<Round>,
+    /// Why it stopped.
+    pub stop: String,
+}
+
+/// The weights at the model `values` (whose run is `m`): two jitter runs
+/// with K_trans moved by +-[`JITTER_STEP`] decades.
+fn weights_at(
+    fwd: &Forward,
+    values: &Values,
+    m: &Modelled,
+    eps: f64,
+    say: &dyn Fn(&str),
+) -> anyhow::Result<Weights> {
+    let k = CATALOG
+        .iter()
+        .position(|e| e.name == "k_trans")
+        .expect("k_trans in the catalog");
+    let mut diffs = Vec::new();
+    for step in [JITTER_STEP, -JITTER_STEP] {
+        let mut v = *values;
+        v[k] += step;
+        say(&format!("  jitter run: k_trans {:+.4} decades", step));
+        let mj = fwd.run(&v)?;
+        diffs.push(
+            mj.channels
+                .iter()
+                .zip(&m.channels)
+                .map(|(a, b)| a.iter().zip(b).map(|(x, y)| x - y).collect())
+                .collect(),
+        );
+    }
+    Ok(Weights::new(fwd.observed, eps, &diffs))
+}
+
+/// Run the diagnosis.
+pub fn diagnose(
+    fwd: &Forward,
+    max_rounds: usize,
+    eps: f64,
+    say: &dyn Fn(&str),
+) -> anyhow::Result<Diagnosis> {
+    let obs = fwd.observed;
+    let start = base_values(&fwd.base.config);
+    let mut values = start;
+    let m0 = fwd.run(&values)?;
+    let w0 = weights_at(fwd, &values, &m0, eps, say)?;
+    let before = compare(obs, &w0, &m0);
+    let mut wt = w0.clone();
+    let mut current = (m0.clone(), before.clone());
+    let mut named_set: Vec<usize> = Vec::new();
+    let mut rounds = Vec::new();
+    let stop;
+    say(&format!(
+        "model as given: reduced chi-square {:.3} ({:.0} independent samples)",
+        before.reduced(),
+        before.n
+    ));
+    // Weights and masks for the surrogate.
+    let usable: Vec<usize> = (0..obs.channels.len())
+        .filter(|&k| obs.channels[k].usable())
+        .collect();
+    loop {
+        let (m_cur, c_cur) = (&current.0, &current.1);
+        if c_cur.reduced() < FITS_WITHIN_NOISE {
+            stop = format!(
+                "the model fits within the noise (reduced chi-square {:.3} < {FITS_WITHIN_NOISE})",
+                c_cur.reduced()
+            );
+            break;
+        }
+        if rounds.len() >= max_rounds {
+            stop = format!("stopped after {max_rounds} rounds (--max-rounds)");
+            break;
+        }
+        let chi2_0 = c_cur.chi2;
+        let n = c_cur.n;
+        let excess = (chi2_0 - n).max(1e-300);
+        let data: Vec<&[f64]> = usable
+            .iter()
+            .map(|&k| obs.channels[k].data.as_slice())
+            .collect();
+        let w: Vec<Vec<f64>> = usable.iter().map(|&k| wt.w[k].clone()).collect();
+        let mask: Vec<Vec<bool>> = usable
+            .iter()
+            .map(|&k| {
+                let c = &obs.channels[k];
+                (0..c.data.len())
+                    .map(|i| c.time(i) >= 0.0 && m_cur.channels[k][i].is_finite())
+                    .collect()
+            })
+            .collect();
+        let pick = |m: &Modelled| -> Vec<Vec<f64>> {
+            usable.iter().map(|&k| m.channels[k].clone()).collect()
+        };
+        let cur_w = pick(m_cur);
+        let mut screened: Vec<(usize, Screened)> = Vec::new();
+        for (k, e) in CATALOG.iter().enumerate() {
+            if named_set.contains(&k) {
+                continue;
+            }
+            let mut probes = Vec::new();
+            let mut waves = Vec::new();
+            for p in e.probes(values[k]) {
+                let mut v = values;
+                v[k] = p;
+                say(&format!("  screening {} = {p:.4}", e.name));
+                let m = fwd.run(&v)?;
+                let c = compare(obs, &wt, &m);
+                probes.push(Point { p, chi2: c.chi2 });
+                waves.push((p, pick(&m)));
+            }
+            let mut runs: Vec<(f64, f64, &Vec<Vec<f64>>)> = vec![(values[k], chi2_0, &cur_w)];
+            for ((p, wv), q) in waves.iter().zip(&probes) {
+                runs.push((*p, q.chi2, wv));
+            }
+            runs.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let kb = (0..runs.len())
+                .min_by(|&a, &b| runs[a].1.total_cmp(&runs[b].1))
+                .expect("runs");
+            let grid_best = Point {
+                p: runs[kb].0,
+                chi2: runs[kb].1,
+            };
+            let pred = if e.kind == Kind::Switch || runs.len() < 3 {
+                grid_best
+            } else {
+                // The surrogate through the best grid point and its two
+                // neighbours (or the two nearest at an end), in their span.
+                let j = kb.clamp(1, runs.len() - 2);
+                let three: Vec<(f64, &Vec<Vec<f64>>)> =
+                    runs[j - 1..=j + 1].iter().map(|r| (r.0, r.2)).collect();
+                let (lo, hi) = (
+                    runs[kb.saturating_sub(1)].0,
+                    runs[(kb + 1).min(runs.len() - 1)].0,
+                );
+                surrogate_min(&three, &data, &w, &mask, lo, hi)
+            };
+            // A probe run may beat the prediction: take the better.
+            let best_probe = probes
+                .iter()
+                .copied()
+                .fold(pred, |a, q| if q.chi2 < a.chi2 { q } else { a });
+            screened.push((
+                k,
+                Screened {
+                    effect: e.name.to_string(),
+                    probes,
+                    predicted_value: best_probe.p,
+                    predicted_chi2: best_probe.chi2,
+                    predicted_explained: (chi2_0 - best_probe.chi2) / excess,
+                    refined: None,
+                    explained: None,
+                    delta_bic: None,
+                },
+            ));
+        }
+        screened.sort_by(|a, b| b.1.predicted_explained.total_cmp(&a.1.predicted_explained));
+        // Refine the promising ones, best first.
+        let mut refined_models: Vec<(usize, Modelled, Comparison)> = Vec::new();
+        for (rank, (k, s)) in screened.iter_mut().enumerate() {
+            if rank >= MAX_REFINED || s.predicted_explained < MIN_PROMISING {
+                continue;
+            }
+            let e = &CATALOG[*k];
+            say(&format!(
+                "  refining {} from {:.4}",
+                e.name, s.predicted_value
+            ));
+            let mut known: Vec<Point> = s.probes.clone();
+            known.push(Point {
+                p: values[*k],
+                chi2: chi2_0,
+            });
+            let mut eval = |p: f64| -> anyhow::Result<f64> {
+                let mut v = values;
+                v[*k] = p;
+                say(&format!("    {} = {p:.5}", e.name));
+                Ok(compare(obs, &wt, &fwd.run(&v)?).chi2)
+            };
+            let r = refine(e, &known, s.predicted_value, n, REFINE_BUDGET, &mut eval)?;
+            let mut v = values;
+            v[*k] = r.value;
+            let m = fwd.run(&v)?;
+            let c = compare(obs, &wt, &m);
+            // The vertex may fall between points: keep whichever is better.
+            let (value, chi2) = if c.chi2 <= r.chi2 {
+                (r.value, c.chi2)
+            } else {
+                let b =
+                    r.points
+                        .iter()
+                        .copied()
+                        .fold(r.points[0], |a, q| if q.chi2 < a.chi2 { q } else { a });
+                (b.p, b.chi2)
+            };
+            let (m, c) = if value == r.value {
+                (m, c)
+            } else {
+                let mut v = values;
+                v[*k] = value;
+                let m = fwd.run(&v)?;
+                let c = compare(obs, &wt, &m);
+                (m, c)
+            };
+            s.explained = Some((chi2_0 - chi2) / excess);
+            s.delta_bic = Some(chi2_0 - chi2 - n.max(2.0).ln());
+            s.refined = Some(FitResult { value, chi2, ..r });
+            refined_models.push((*k, m, c));
+        }
+        // The best refined effect.
+        let mut choice: Option<(usize, usize)> = None; // (screened index, refined index)
+        for (ri, (k, _, _)) in refined_models.iter().enumerate() {
+            let si = screened.iter().position(|s| s.0 == *k).expect("screened");
+            let better = match choice {
+                None => true,
+                Some((sj, _)) => screened[si].1.explained > screened[sj].1.explained,
+            };
+            if better {
+                choice = Some((si, ri));
+            }
+        }
+        let mut named = None;
+        let mut next = None;
+        if let Some((si, ri)) = choice {
+            let s = &screened[si].1;
+            let (k, m, c) = &refined_models[ri];
+            let e: &Effect = &CATALOG[*k];
+            let r = s.refined.as_ref().expect("refined");
+            let ex = s.explained.unwrap_or(0.0);
+            let db = s.delta_bic.unwrap_or(f64::NEG_INFINITY);
+            let absent_fit = e.kind == Kind::Continuous
+                && (r.value - values[*k]).abs() <= r.sigma
+                && (r.value - values[*k]).abs() < 0.01 * (e.range[1] - e.range[0]);
+            if ex >= MIN_EXPLAINED && db >= MIN_DELTA_BIC && !absent_fit {
+                let (fe, fl) = feature_change(c_cur, c);
+                say(&format!(
+                    "named {} = {:.4} +- {:.4} {}: explains {:.0} % of the excess",
+                    e.name,
+                    r.value,
+                    r.sigma,
+                    e.unit,
+                    100.0 * ex
+                ));
+                named = Some(Named {
+                    effect: e.name.to_string(),
+                    value: r.value,
+                    sigma: r.sigma,
+                    unit: e.unit.to_string(),
+                    chi2_before: chi2_0,
+                    chi2_after: c.chi2,
+                    explained: ex,
+                    delta_bic: db,
+                    features_explained: fe,
+                    features_left: fl,
+                });
+                next = Some((*k, r.value, m.clone(), c.clone()));
+            }
+        }
+        let best_line = screened.first().map(|(_, s)| {
+            format!(
+                "{} (explains {:.0} % of the excess{})",
+                s.effect,
+                100.0 * s.explained.unwrap_or(s.predicted_explained),
+                s.delta_bic
+                    .map_or(String::new(), |d| format!(", BIC gain {d:.1}"))
+            )
+        });
+        rounds.push(Round {
+            chi2: chi2_0,
+            n,
+            screened: screened.into_iter().map(|s| s.1).collect(),
+            named,
+        });
+        match next {
+            Some((k, v, m, _)) => {
+                values[k] = v;
+                named_set.push(k);
+                // New weights around the new model (its own jitter).
+                wt = weights_at(fwd, &values, &m, eps, say)?;
+                let c = compare(obs, &wt, &m);
+                current = (m, c);
+            }
+            None => {
+                stop = format!(
+                    "no catalog effect explains the rest: the best, {}, is below the bar (at least {:.0} % of the excess and a BIC gain of {MIN_DELTA_BIC})",
+                    best_line.unwrap_or_else(|| "none".into()),
+                    100.0 * MIN_EXPLAINED
+                );
+                break;
+            }
+        }
+        if named_set.len() == CATALOG.len() {
+            stop = "every catalog effect is in the model".into();
+            break;
+        }
+    }
+    // Before and after on the same footing: the weights of the model as given.
+    let after = compare(obs, &w0, &current.0);
+    Ok(Diagnosis {
+        start,
+        end: values,
+        before,
+        after,
+        model_before: m0,
+        model_after: current.0,
+        weights_before: w0,
+        rounds,
+        stop,
+    })
+}
+
+/// Features whose residual fell within 3 sigma or to half, and those still
+/// beyond 3 sigma, from `a` to `b`.
+pub fn feature_change(a: &Comparison, b: &Comparison) -> (Vec<String>, Vec<String>) {
+    let mut explained = Vec::new();
+    let mut left = Vec::new();
+    for fa in &a.features {
+        let Some(fb) = b
+            .features
+            .iter()
+            .find(|f| f.at == fa.at && f.feature == fa.feature)
+        else {
+            continue;
+        };
+        let tag = format!(
+            "{} at {} ({:+.1} -> {:+.1} sigma)",
+            fa.feature, fa.at, fa.z, fb.z
+        );
+        if fa.z.abs() >= 3.0 && (fb.z.abs() < 3.0 || fb.z.abs() < 0.5 * fa.z.abs()) {
+            explained.push(tag);
+        } else if fb.z.abs() >= 3.0 {
+            left.push(tag);
+        }
+    }
+    (explained, left)
+}

@@ -1,0 +1,318 @@
+//! The discrepancy workflow end to end through the binary, at the CI size
+//! (`tests/data/diagnose_small.toml`: 1,362 tets, 2 ms, ~1.5 s a run).
+//!
+//! Each case makes observed data with `cosim synth` from the baseline
+//! config (40 dB SNR, a fixed seed: deterministic) and runs `cosim
+//! diagnose` on it with the same baseline:
+//! - three hidden catalog effects (gravity, depth-dependent stiffness,
+//!   attenuation): the hidden effect is named first, its strength is
+//!   recovered within the stated 95 % interval (two stated standard
+//!   deviations: a fixed seed is one draw of the noise, and a one-sigma
+//!   interval misses the truth one time in three by construction), and the
+//!   total misfit falls at least by half;
+//! - null: the baseline plus noise: nothing is named;
+//! - out of catalog: one sensor's gain off by 1.6 (not in the station
+//!   file): nothing is named, and the report finds the sensor and calls the
+//!   disagreement gain-like;
+//! - bad observed data: a station without a position, an unknown quantity,
+//!   a trace missing from the station file and a run file without a noise
+//!   level are refused with messages naming what is wrong; a channel with a
+//!   gap and clipped channels are flagged and left out.
+//!
+//! The cases share one forward-run cache (runs are keyed by their config
+//! and the solver is deterministic), and run one at a time.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::{Mutex, OnceLock};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn config() -> PathBuf {
+    root().join("tests/data/diagnose_small.toml")
+}
+
+/// One case at a time, one cache for all.
+fn shared() -> &'static (Mutex<()>, PathBuf) {
+    static S: OnceLock<(Mutex<()>, PathBuf)> = OnceLock::new();
+    S.get_or_init(|| {
+        let d = std::env::temp_dir().join(format!("cosim-diagnose-test-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        (Mutex::new(()), d)
+    })
+}
+
+fn cosim(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_cosim"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn p(x: &Path) -> &str {
+    x.to_str().unwrap()
+}
+
+fn synth(name: &str, effects: &[&str]) -> PathBuf {
+    let out = shared().1.join(format!("obs-{name}"));
+    let cfg = config();
+    let _ = std::fs::remove_dir_all(&out);
+    let mut a = vec![
+        "synth",
+        "--config",
+        p(&cfg),
+        "--seed",
+        "7",
+        "--out",
+        p(&out),
+    ];
+    for e in effects {
+        a.push("--effect");
+        a.push(e);
+    }
+    let o = cosim(&a);
+    assert!(
+        o.status.success(),
+        "synth {name}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    out
+}
+
+fn diagnose(name: &str, obs: &Path) -> (serde_json::Value, String) {
+    let out = shared().1.join(format!("diag-{name}"));
+    let cache = shared().1.join("cache");
+    let o = cosim(&[
+        "diagnose",
+        "--observed",
+        p(obs),
+        "--config",
+        p(&config()),
+        "--out",
+        p(&out),
+        "--cache",
+        p(&cache),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(o.status.success(), "diagnose {name}: {err}");
+    for f in ["report.md", "diagnosis.json", "updated.toml"] {
+        assert!(out.join(f).is_file(), "{name}: no {f}");
+    }
+    for f in ["waveforms.png", "misfit_by_sensor.png", "ranking.png"] {
+        let b = std::fs::read(out.join(f)).unwrap();
+        assert_eq!(&b[..8], b"\x89PNG\r\n\x1a\n", "{name}: {f} is not a PNG");
+    }
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("diagnosis.json")).unwrap())
+            .unwrap();
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    eprintln!("{name}: {}", err.lines().last().unwrap_or(""));
+    (j, report)
+}
+
+/// Hidden effect `effect = value`: named first, recovered, misfit halved.
+fn hidden(effect: &str, value: f64) {
+    let _g = shared().0.lock().unwrap_or_else(|e| e.into_inner());
+    let obs = synth(effect, &[&format!("{effect}={value}")]);
+    let (j, _) = diagnose(effect, &obs);
+    let named = j["named"].as_array().unwrap();
+    assert!(!named.is_empty(), "{effect}: nothing named ({})", j["stop"]);
+    assert_eq!(
+        named[0]["effect"], effect,
+        "{effect}: named {}",
+        named[0]["effect"]
+    );
+    let v = named[0]["value"].as_f64().unwrap();
+    let s = named[0]["sigma"].as_f64().unwrap();
+    assert!(
+        (v - value).abs() <= 2.0 * s,
+        "{effect}: recovered {v} +- {s}, hidden {value}"
+    );
+    let (b, a) = (
+        j["chi2_before"].as_f64().unwrap(),
+        j["chi2_after"].as_f64().unwrap(),
+    );
+    assert!(a <= 0.5 * b, "{effect}: misfit {b} -> {a}");
+    // The updated config carries the fitted strength.
+    let up =
+        std::fs::read_to_string(shared().1.join(format!("diag-{effect}/updated.toml"))).unwrap();
+    assert!(
+        up.contains(&format!("#   {effect} = ")),
+        "{effect}: updated.toml header"
+    );
+}
+
+#[test]
+fn hidden_gravity_is_named_and_recovered() {
+    hidden("gravity", 9.81);
+}
+
+#[test]
+fn hidden_depth_stiffness_is_named_and_recovered() {
+    hidden("depth_stiffness", 0.3);
+}
+
+#[test]
+fn hidden_attenuation_is_named_and_recovered() {
+    hidden("attenuation", 0.08);
+}
+
+#[test]
+fn null_data_names_nothing() {
+    let _g = shared().0.lock().unwrap_or_else(|e| e.into_inner());
+    let obs = synth("null", &[]);
+    let (j, report) = diagnose("null", &obs);
+    assert!(
+        j["named"].as_array().unwrap().is_empty(),
+        "named {}",
+        j["named"]
+    );
+    assert!(report.contains("No effect named"));
+}
+
+#[test]
+fn a_sensor_gain_error_is_not_misnamed() {
+    let _g = shared().0.lock().unwrap_or_else(|e| e.into_inner());
+    let obs = synth("gain", &["sensor_gain.V21=1.6"]);
+    let (j, report) = diagnose("gain", &obs);
+    assert!(
+        j["named"].as_array().unwrap().is_empty(),
+        "named {}",
+        j["named"]
+    );
+    // The report finds where the misfit sits and what it looks like.
+    let top = j["per_sensor"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .max_by(|a, b| {
+            a["share_before"]
+                .as_f64()
+                .unwrap()
+                .total_cmp(&b["share_before"].as_f64().unwrap())
+        })
+        .unwrap()
+        .clone();
+    assert_eq!(top["station"], "V21");
+    let g = top["gain_ratio"].as_f64().unwrap();
+    assert!((g - 1.6).abs() < 0.1, "gain ratio {g}");
+    assert!(report.contains("gain (calibration) error"), "{report}");
+}
+
+#[test]
+fn bad_observed_data_is_refused_or_flagged() {
+    let _g = shared().0.lock().unwrap_or_else(|e| e.into_inner());
+    let obs = synth("bad", &[]);
+    let text = std::fs::read_to_string(obs.join("stations.toml")).unwrap();
+    let run_diag = |dir: &Path| {
+        cosim(&[
+            "diagnose",
+            "--observed",
+            p(dir),
+            "--config",
+            p(&config()),
+            "--out",
+            p(&shared().1.join("diag-bad")),
+            "--cache",
+            p(&shared().1.join("cache")),
+            "--max-rounds",
+            "1",
+        ])
+    };
+    let variant = |name: &str, st: &str| -> PathBuf {
+        let d = shared().1.join(format!("obs-bad-{name}"));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        for e in std::fs::read_dir(&obs).unwrap() {
+            let e = e.unwrap();
+            std::fs::copy(e.path(), d.join(e.file_name())).unwrap();
+        }
+        std::fs::write(d.join("stations.toml"), st).unwrap();
+        d
+    };
+    // A station without a position.
+    let first = text.find("position = ").unwrap();
+    let eol = first + text[first..].find('\n').unwrap();
+    let d = variant("nopos", &format!("{}{}", &text[..first], &text[eol + 1..]));
+    let o = run_diag(&d);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && e.contains("position") && e.contains("stations.toml"),
+        "{e}"
+    );
+    // An unknown quantity.
+    let d = variant("units", &text.replacen("\"acceleration\"", "\"strain\"", 1));
+    let o = run_diag(&d);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && e.contains("strain") && e.contains("velocity"),
+        "{e}"
+    );
+    // A trace without a station entry.
+    let cut = text
+        .find("[[station]]\nnetwork = \"XX\"\nname = \"H20\"")
+        .unwrap();
+    let next = cut + 10 + text[cut + 10..].find("[[station]]").unwrap();
+    let d = variant("extra", &format!("{}{}", &text[..cut], &text[next..]));
+    let o = run_diag(&d);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && e.contains("XX.H20..") && e.contains("no entry"),
+        "{e}"
+    );
+    // A gap: H20's records again, one second later, in the same file.
+    let d = variant("gap", &text);
+    let f = d.join("XX.H20.mseed");
+    let mut b = std::fs::read(&f).unwrap();
+    let mut later = b.clone();
+    let reclen = 4096;
+    for r in 0..later.len() / reclen {
+        // BTIME seconds at byte 24 of the fixed header.
+        later[r * reclen + 24] += 1;
+    }
+    b.extend_from_slice(&later);
+    std::fs::write(&f, b).unwrap();
+    let o = run_diag(&d);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(shared().1.join("diag-bad/diagnosis.json")).unwrap(),
+    )
+    .unwrap();
+    let flagged = j["flagged"].to_string();
+    assert!(
+        flagged.contains("XX.H20..HNZ") && flagged.contains("segments"),
+        "{flagged}"
+    );
+    // The near sensors clip at the digitiser's full scale (synth's
+    // realistic gain): flagged, not used.
+    assert!(
+        flagged.contains("XX.V10..HNZ") && flagged.contains("clipped"),
+        "{flagged}"
+    );
+    // A run file as observed data needs a noise level.
+    let run = shared().1.join("run-as-observed");
+    let o = cosim(&[
+        "run",
+        "--stage",
+        "near",
+        "--config",
+        p(&config()),
+        "--out",
+        p(&run),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = cosim(&[
+        "diagnose",
+        "--observed",
+        p(&run.join("run.h5")),
+        "--config",
+        p(&config()),
+        "--out",
+        p(&shared().1.join("diag-bad2")),
+    ]);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && e.contains("--noise-level"), "{e}");
+}
