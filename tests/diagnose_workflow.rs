@@ -57,6 +57,10 @@ fn p(x: &Path) -> &str {
 }
 
 fn synth(name: &str, effects: &[&str]) -> PathBuf {
+    synth_with(name, effects, &[])
+}
+
+fn synth_with(name: &str, effects: &[&str], extra: &[&str]) -> PathBuf {
     let out = shared().1.join(format!("obs-{name}"));
     let cfg = config();
     let _ = std::fs::remove_dir_all(&out);
@@ -73,6 +77,7 @@ fn synth(name: &str, effects: &[&str]) -> PathBuf {
         a.push("--effect");
         a.push(e);
     }
+    a.extend_from_slice(extra);
     let o = cosim(&a);
     assert!(
         o.status.success(),
@@ -171,6 +176,17 @@ fn null_data_names_nothing() {
         j["named"]
     );
     assert!(report.contains("No effect named"));
+    // The same data as SAC files (one a channel) read the same way: the
+    // same channels used and the same misfit.
+    let sac = synth_with("null-sac", &[], &["--format", "sac"]);
+    assert!(sac.join("XX.V21..HNZ.sac").is_file());
+    let (js, _) = diagnose("null-sac", &sac);
+    assert!(js["named"].as_array().unwrap().is_empty());
+    let (a, b) = (
+        j["chi2_before"].as_f64().unwrap(),
+        js["chi2_before"].as_f64().unwrap(),
+    );
+    assert!((a - b).abs() <= 1e-6 * a, "MiniSEED {a} against SAC {b}");
 }
 
 #[test]
@@ -263,15 +279,16 @@ fn bad_observed_data_is_refused_or_flagged() {
         !o.status.success() && e.contains("XX.H20..") && e.contains("no entry"),
         "{e}"
     );
-    // A gap: H20's records again, one second later, in the same file.
+    // A gap: H20's records again, an hour earlier, in the same file.
     let d = variant("gap", &text);
     let f = d.join("XX.H20.mseed");
     let mut b = std::fs::read(&f).unwrap();
     let mut later = b.clone();
     let reclen = 4096;
     for r in 0..later.len() / reclen {
-        // BTIME seconds at byte 24 of the fixed header.
-        later[r * reclen + 24] += 1;
+        // BTIME hour at byte 24 of the fixed header (23 h: the record
+        // starts 2 ms before midnight).
+        later[r * reclen + 24] -= 1;
     }
     b.extend_from_slice(&later);
     std::fs::write(&f, b).unwrap();

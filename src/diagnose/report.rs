@@ -441,6 +441,20 @@ fn report_md(
                 if !n.features_left.is_empty() {
                     let _ = writeln!(s, "It leaves: {}.", n.features_left.join("; "));
                 }
+                if let Some((ru, c)) = &n.runner_up {
+                    let gap = c - n.chi2_after;
+                    let _ = writeln!(
+                        s,
+                        "Runner-up: {ru} (chi-square {} with its own best strength, {} more){}",
+                        sig(*c, 4),
+                        sig(gap, 3),
+                        if gap < super::workflow::MIN_DELTA_BIC {
+                            ": the data do not tell the two apart (ambiguous)."
+                        } else {
+                            "."
+                        }
+                    );
+                }
                 s.push('\n');
             }
             None => {
@@ -560,37 +574,58 @@ fn ranking_png(out: &Path, rounds: &[Round]) -> anyhow::Result<()> {
     let names: Vec<&str> = CATALOG.iter().map(|e| e.name).collect();
     let x: Vec<f64> = (0..names.len()).map(|i| i as f64 + 1.0).collect();
     let mut ys = Vec::new();
+    let mut starts = Vec::new();
     for r in rounds {
+        let n = r.n.max(1.0);
+        // Effects already named are not screened again: drawn at the
+        // round's starting misfit.
         let y: Vec<f64> = CATALOG
             .iter()
             .map(|e| {
                 r.screened
                     .iter()
                     .find(|s| s.effect == e.name)
-                    .map_or(f64::NAN, |s| {
-                        s.explained.unwrap_or(s.predicted_explained).max(-0.5)
+                    .map_or(r.chi2 / n, |s| {
+                        let c = s
+                            .refined
+                            .as_ref()
+                            .map_or(s.predicted_chi2, |f| f.chi2.min(s.predicted_chi2));
+                        (c / n).max(1e-2)
                     })
             })
             .collect();
         ys.push(y);
+        starts.push(vec![r.chi2 / n; names.len()]);
     }
     let labels: Vec<String> = (0..rounds.len())
         .map(|i| format!("round {}", i + 1))
         .collect();
-    let mut curves: Vec<Curve> = ys
-        .iter()
-        .enumerate()
-        .map(|(i, y)| Curve::points(&x, y.clone(), COLOURS[i % 8], &labels[i]))
+    let start_labels: Vec<String> = (0..rounds.len())
+        .map(|i| format!("round {} start", i + 1))
         .collect();
-    let bar = vec![super::workflow::MIN_EXPLAINED; names.len()];
-    curves.push(Curve::dashed(&x, bar, COLOURS[6], "naming bar"));
+    let mut curves: Vec<Curve> = Vec::new();
+    for (i, y) in ys.iter().enumerate() {
+        curves.push(Curve::points(&x, y.clone(), COLOURS[i % 8], &labels[i]));
+        curves.push(Curve::dashed(
+            &x,
+            starts[i].clone(),
+            COLOURS[i % 8],
+            &start_labels[i],
+        ));
+    }
+    curves.push(Curve::dashed(
+        &x,
+        vec![1.0; names.len()],
+        COLOURS[6],
+        "noise",
+    ));
     let mut fig = Figure::new(
-        "share of the excess misfit each effect explains",
+        "reduced chi-square with each effect fitted (dashed: the round's start; grey: the noise)",
         1,
         1,
         900,
         380,
     );
-    fig.panel(0, 0, &names.join(" | "), &curves, false, false);
+    fig.panel(0, 0, &names.join(" | "), &curves, false, true);
     fig.save(&out.join("ranking.png"))
 }

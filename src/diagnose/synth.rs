@@ -2,8 +2,9 @@
 //!
 //! The model config with the given effects is run; each sensor becomes a
 //! three-component accelerometer station (`HNZ` up, `HN1` along x, `HN2`
-//! along y), written as MiniSEED (Steim-2 counts) with a station file, and
-//! nothing else: no config, no run file, nothing that names the effect.
+//! along y), written as MiniSEED (Steim-2 counts by default) or SAC with a
+//! station file, and nothing else: no config, no run file, nothing that
+//! names the effect.
 //!
 //! What makes it realistic:
 //! - a pre-event record (`--pre-event`, default 2 ms) of noise only, as a
@@ -49,7 +50,15 @@ pub struct SynthArgs {
     /// Noise-only record before the impact, s.
     #[arg(long, default_value_t = 2.0e-3)]
     pub pre_event: f64,
-    /// Output folder (MiniSEED files and stations.toml).
+    /// File format: `mseed` (one file a station, three channels) or `sac`
+    /// (one file a channel).
+    #[arg(long, default_value = "mseed", value_parser = ["mseed", "sac"])]
+    pub format: String,
+    /// MiniSEED encoding: `steim2` (compressed counts, as recorders write),
+    /// `int32`, `float32` or `float64`.
+    #[arg(long, default_value = "steim2", value_parser = ["steim2", "int32", "float32", "float64"])]
+    pub encoding: String,
+    /// Output folder (waveform files and stations.toml).
     #[arg(long)]
     pub out: PathBuf,
 }
@@ -228,8 +237,19 @@ pub fn run(a: SynthArgs) -> anyhow::Result<()> {
                 data,
             });
         }
-        let path = a.out.join(format!("XX.{name}.mseed"));
-        seismic_io::write_mseed(&path, &traces, MseedEncoding::Steim2)?;
+        if a.format == "sac" {
+            for t in &traces {
+                seismic_io::write_sac(&a.out.join(format!("{}.sac", t.id())), t)?;
+            }
+        } else {
+            let enc = match a.encoding.as_str() {
+                "int32" => MseedEncoding::Int32,
+                "float32" => MseedEncoding::Float32,
+                "float64" => MseedEncoding::Float64,
+                _ => MseedEncoding::Steim2,
+            };
+            seismic_io::write_mseed(&a.out.join(format!("XX.{name}.mseed")), &traces, enc)?;
+        }
         stations.push(Station {
             network: "XX".into(),
             name: name.clone(),

@@ -96,6 +96,8 @@ pub struct Named {
     pub features_explained: Vec<String>,
     /// Features still beyond 3 sigma after it.
     pub features_left: Vec<String>,
+    /// The best other refined effect and its chi-square, if any.
+    pub runner_up: Option<(String, f64)>,
 }
 
 /// One round.
@@ -384,6 +386,16 @@ pub fn diagnose(
                     delta_bic: db,
                     features_explained: fe,
                     features_left: fl,
+                    runner_up: screened
+                        .iter()
+                        .filter(|(j, t)| j != k && t.refined.is_some())
+                        .map(|(_, t)| {
+                            (
+                                t.effect.clone(),
+                                t.refined.as_ref().map_or(f64::INFINITY, |f| f.chi2),
+                            )
+                        })
+                        .min_by(|a, b| a.1.total_cmp(&b.1)),
                 });
                 next = Some((*k, r.value, m.clone(), c.clone()));
             }

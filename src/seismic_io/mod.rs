@@ -12,9 +12,6 @@
 //! and say what would be valid. Writers go through `<path>.partial` and a
 //! rename, so no half-written file appears under the real name.
 
-// The users (`cosim synth`, `cosim diagnose`) are not written yet.
-#![allow(dead_code, unused_imports)]
-
 mod mseed;
 mod sac;
 mod steim;
