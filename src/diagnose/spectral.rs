@@ -9,45 +9,18 @@ use std::f64::consts::PI;
 /// A complex number as `(re, im)`.
 pub type C = (f64, f64);
 
-/// In-place iterative radix-2 FFT of `a` (length a power of two);
-/// `inverse` uses `e^{+i}` and divides by the length.
+/// In-place radix-2 FFT of `a` (length a power of two), on the far field's
+/// transform; `inverse` uses `e^{+i}` (by conjugation) and divides by the
+/// length.
 pub fn fft(a: &mut [C], inverse: bool) {
     let n = a.len();
-    assert!(n.is_power_of_two(), "fft length {n} is not a power of two");
-    let mut j = 0;
-    for i in 1..n {
-        let mut bit = n >> 1;
-        while j & bit != 0 {
-            j ^= bit;
-            bit >>= 1;
-        }
-        j |= bit;
-        if i < j {
-            a.swap(i, j);
-        }
-    }
-    let sign = if inverse { 1.0 } else { -1.0 };
-    let mut len = 2;
-    while len <= n {
-        let ang = sign * 2.0 * PI / len as f64;
-        for start in (0..n).step_by(len) {
-            for k in 0..len / 2 {
-                let (s, c) = (ang * k as f64).sin_cos();
-                let u = a[start + k];
-                let v = a[start + k + len / 2];
-                let t = (v.0 * c - v.1 * s, v.0 * s + v.1 * c);
-                a[start + k] = (u.0 + t.0, u.1 + t.1);
-                a[start + k + len / 2] = (u.0 - t.0, u.1 - t.1);
-            }
-        }
-        len <<= 1;
-    }
-    if inverse {
-        let f = 1.0 / n as f64;
-        for v in a.iter_mut() {
-            v.0 *= f;
-            v.1 *= f;
-        }
+    let sign = if inverse { -1.0 } else { 1.0 };
+    let mut re: Vec<f64> = a.iter().map(|v| v.0).collect();
+    let mut im: Vec<f64> = a.iter().map(|v| sign * v.1).collect();
+    far_field::spectrum::fft(&mut re, &mut im);
+    let f = if inverse { 1.0 / n as f64 } else { 1.0 };
+    for (k, v) in a.iter_mut().enumerate() {
+        *v = (re[k] * f, sign * im[k] * f);
     }
 }
 
