@@ -54,6 +54,9 @@ pub struct ChannelMisfit {
     pub envelope_misfit: f64,
     /// Time-frequency phase misfit (single-valued).
     pub phase_misfit: f64,
+    /// Signed envelope misfit per frequency of [`tf_band`] (positive: the
+    /// model too strong there).
+    pub envelope_by_frequency: Vec<f64>,
 }
 
 /// A feature residual.
@@ -175,7 +178,7 @@ pub fn compare(obs: &Observed, wt: &Weights, m: &Modelled) -> Comparison {
         }
         let d: Vec<f64> = idx.iter().map(|&i| c.data[i]).collect();
         let mv: Vec<f64> = idx.iter().map(|&i| mx[i]).collect();
-        let (em, pm, _) = tf_misfits(&d, &mv, c.dt, &tf_band(c.dt));
+        let (em, pm, by_f) = tf_misfits(&d, &mv, c.dt, &tf_band(c.dt), 3.0 * c.noise);
         channels.push(ChannelMisfit {
             id: c.id.clone(),
             station: c.station.clone(),
@@ -186,6 +189,7 @@ pub fn compare(obs: &Observed, wt: &Weights, m: &Modelled) -> Comparison {
             windows_n: win_n,
             envelope_misfit: em,
             phase_misfit: pm,
+            envelope_by_frequency: by_f,
         });
         let p = fo.peak.value;
         match main.iter_mut().find(|s| s.0 == c.station) {

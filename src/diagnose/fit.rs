@@ -239,6 +239,11 @@ pub fn refine(
             used += 1;
         }
     }
+    // Failed runs (infinite misfit) bound the search but not the estimate.
+    pts.retain(|q| q.chi2.is_finite());
+    if pts.is_empty() {
+        anyhow::bail!("every forward run of {} failed", effect.name);
+    }
     pts.sort_by(|a, b| a.p.total_cmp(&b.p));
     let kb = best(&pts);
     let b = pts[kb];

@@ -5,7 +5,8 @@
 //!
 //! Runs are cached by the SHA-256 of the config they ran (the solver is
 //! deterministic whatever the thread count, so a cached run is the run):
-//! `CACHE/<hash>/run.h5` with `config.toml` and `series.json`. The cache is
+//! `CACHE/<hash>/run.h5` with `config.toml` and `series.json`, or
+//! `failed.txt` for a run that stopped (it would stop again). The cache is
 //! written whole (a folder appears under its name only once complete).
 
 use super::effects::CATALOG;
@@ -129,6 +130,12 @@ impl<'a> Forward<'a> {
             .collect();
         let dir = self.cache.join(&key);
         let series_path = dir.join("series.json");
+        let failed_path = dir.join("failed.txt");
+        if failed_path.is_file() {
+            self.log.borrow_mut().cached += 1;
+            let why = std::fs::read_to_string(&failed_path).unwrap_or_default();
+            anyhow::bail!("{why} (cached failure: {})", dir.display());
+        }
         let sensors: Vec<CachedSensor> = if series_path.is_file() {
             self.log.borrow_mut().cached += 1;
             let text = std::fs::read_to_string(&series_path)
@@ -143,8 +150,17 @@ impl<'a> Forward<'a> {
             std::fs::create_dir_all(&work)
                 .with_context(|| format!("cannot create {}", work.display()))?;
             std::fs::write(work.join("config.toml"), &loaded.resolved_toml)?;
-            let o = crate::near_stage::run_near(&loaded, &work, None)
-                .context("a forward run of the diagnosis")?;
+            let o = match crate::near_stage::run_near(&loaded, &work, None) {
+                Ok(o) => o,
+                Err(e) => {
+                    // Keep the failure (a deterministic solver fails again).
+                    let why = format!("{e:#}");
+                    let _ = std::fs::write(work.join("failed.txt"), &why);
+                    let _ = std::fs::remove_dir_all(&dir);
+                    let _ = std::fs::rename(&work, &dir);
+                    anyhow::bail!("a forward run of the diagnosis failed: {why}");
+                }
+            };
             let s: Vec<CachedSensor> = o
                 .sensors
                 .into_iter()

@@ -154,11 +154,11 @@ pub fn write_all(out: &Path, fwd: &Forward, d: &Diagnosis, command: &str) -> any
     for n in &named {
         let _ = writeln!(
             head,
-            "#   {} = {} +- {} {}",
+            "#   {} = {} +- {}{}",
             n.effect,
             sig(n.value, 4),
             sig(n.sigma, 2),
-            n.unit
+            unit_suffix(&n.unit)
         );
     }
     let text = toml::to_string(&cfg)?;
@@ -244,12 +244,14 @@ fn report_md(
         for (i, n) in named.iter().enumerate() {
             let _ = writeln!(
                 s,
-                "{}. **{}** = {} +- {} {}: explains {:.0} % of the misfit beyond the noise (BIC gain {:.0}).",
+                "{}. **{}** = {} +- {}{} (one standard deviation; 95 %: {} .. {}): explains {:.0} % of the misfit beyond the noise (BIC gain {:.0}).",
                 i + 1,
                 n.effect,
                 sig(n.value, 4),
                 sig(n.sigma, 2),
-                n.unit,
+                unit_suffix(&n.unit),
+                sig(n.value - 2.0 * n.sigma, 4),
+                sig(n.value + 2.0 * n.sigma, 4),
                 100.0 * n.explained,
                 n.delta_bic
             );
@@ -402,6 +404,64 @@ fn report_md(
                     .map_or(0.0, |k| d.weights_before.jitter_ratio[k])
         );
     }
+    // Envelope misfit by frequency, averaged over the channels.
+    if let Some(first) = d.before.channels.first() {
+        let dt = obs
+            .channels
+            .iter()
+            .find(|c| c.id == first.id)
+            .map_or(1e-5, |c| c.dt);
+        let freqs = super::compare::tf_band(dt);
+        let row = |c: &Comparison| -> Vec<f64> {
+            (0..freqs.len())
+                .map(|k| {
+                    let v: Vec<f64> = c
+                        .channels
+                        .iter()
+                        .filter_map(|m| m.envelope_by_frequency.get(k).copied())
+                        .filter(|v| v.is_finite())
+                        .collect();
+                    if v.is_empty() {
+                        f64::NAN
+                    } else {
+                        v.iter().sum::<f64>() / v.len() as f64
+                    }
+                })
+                .collect()
+        };
+        let (b, a) = (row(&d.before), row(&d.after));
+        let _ = writeln!(
+            s,
+            "\nEnvelope misfit by frequency, mean over channels where the signal is above 3 noise sigmas (positive: the model too strong in that band; Kristekova et al.'s TFEM integrated over time):\n\n| f Hz | {} |\n|---|{}\n| before | {} |\n| after | {} |",
+            freqs.iter().map(|f| sig(*f, 2)).collect::<Vec<_>>().join(" | "),
+            "---|".repeat(freqs.len()),
+            b.iter().map(|v| signed(*v)).collect::<Vec<_>>().join(" | "),
+            a.iter().map(|v| signed(*v)).collect::<Vec<_>>().join(" | ")
+        );
+    }
+    // Features before and after.
+    let _ = writeln!(
+        s,
+        "\nFeatures before and after (model minus data in noise units; those beyond 3 sigma before or after):\n\n| feature | at | before | after |\n|---|---|---|---|"
+    );
+    for fb in &d.before.features {
+        let fa = d
+            .after
+            .features
+            .iter()
+            .find(|f| f.at == fb.at && f.feature == fb.feature);
+        let za = fa.map_or(f64::NAN, |f| f.z);
+        if fb.z.abs() >= 3.0 || za.abs() >= 3.0 {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} |",
+                fb.feature,
+                fb.at,
+                signed(fb.z),
+                signed(za)
+            );
+        }
+    }
     let _ = writeln!(s, "\n## The search\n");
     let _ = writeln!(s, "![ranking](ranking.png)\n");
     for (i, r) in d.rounds.iter().enumerate() {
@@ -430,6 +490,12 @@ fn report_md(
                 e.explained
                     .map_or("-".into(), |x| format!("{:.0} %", 100.0 * x)),
                 e.delta_bic.map_or("-".into(), |x| format!("{x:.0}"))
+            );
+        }
+        for f in &r.failed_runs {
+            let _ = writeln!(
+                s,
+                "\nA forward run failed (counted as infinite misfit): {f}"
             );
         }
         match &r.named {
@@ -471,8 +537,26 @@ fn report_md(
         log.cached,
         fwd.cache.display()
     );
-    let _ = writeln!(s, "## Method\n\nMisfit: waveform chi-square in noise units over independent samples (the noise level and correlation measured before the impact), the model passed through each channel's response. Each catalog effect is screened by runs at probe values and an interpolating surrogate, the most promising refined by a bounded search with forward runs; an effect is named when it explains at least {:.0} % of the excess misfit and its chi-square gain exceeds the one-parameter BIC penalty by {}. `updated.toml` is the model config with the named effects.", 100.0 * super::workflow::MIN_EXPLAINED, super::workflow::MIN_DELTA_BIC);
+    let _ = writeln!(s, "## Method\n\nMisfit: waveform chi-square over independent samples, against the noise (level and correlation measured before the impact), the model's own jitter (two runs with K_trans moved by 0.1 %) and a model-error floor, the model passed through each channel's response (`src/diagnose/weights.rs`). Each catalog effect is screened on a grid of forward runs over its range, the promising ones (at most three) refined by a bounded search (parabolic steps with Brent's guard) with forward runs; the uncertainty is the chi-square's curvature at the minimum, inflated by the remaining misfit, combined with the search's resolution and the chi-square's jitter about a parabola; an effect is named when it explains at least {:.0} % of the excess misfit and its chi-square gain exceeds the one-parameter BIC penalty by {}. `updated.toml` is the model config with the named effects.", 100.0 * super::workflow::MIN_EXPLAINED, super::workflow::MIN_DELTA_BIC);
     s
+}
+
+/// A signed number with two decimals, "-" when not defined.
+fn signed(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v:+.2}")
+    } else {
+        "-".into()
+    }
+}
+
+/// " unit", or nothing for a dimensionless parameter.
+fn unit_suffix(u: &str) -> String {
+    if u == "1" {
+        String::new()
+    } else {
+        format!(" {u}")
+    }
 }
 
 fn capital(s: &str) -> String {

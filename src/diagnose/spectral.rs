@@ -101,8 +101,17 @@ pub fn log_freqs(f_lo: f64, f_hi: f64, n: usize) -> Vec<f64> {
 /// global normalisation): `EM = sqrt(sum (|W_m| - |W_o|)^2 / sum |W_o|^2)`,
 /// `PM = sqrt(sum (|W_o| dphi / pi)^2 / sum |W_o|^2)` with `dphi` the
 /// phase difference in (-pi, pi]. Also the envelope misfit per frequency
-/// (signed: positive where the model is too strong).
-pub fn tf_misfits(obs: &[f64], model: &[f64], dt: f64, freqs: &[f64]) -> (f64, f64, Vec<f64>) {
+/// (signed: positive where the model is too strong), over the time-frequency
+/// points where either envelope exceeds `floor` (the noise: below it the
+/// data's envelope is the noise's, and the comparison says nothing); NaN
+/// at a frequency with no such point.
+pub fn tf_misfits(
+    obs: &[f64],
+    model: &[f64],
+    dt: f64,
+    freqs: &[f64],
+    floor: f64,
+) -> (f64, f64, Vec<f64>) {
     let wo = cwt(obs, dt, freqs);
     let wm = cwt(model, dt, freqs);
     let (mut se, mut sp, mut so) = (0.0, 0.0, 0.0);
@@ -119,10 +128,12 @@ pub fn tf_misfits(obs: &[f64], model: &[f64], dt: f64, freqs: &[f64]) -> (f64, f
             se += (am - ao).powi(2);
             sp += (ao * dphi / PI).powi(2);
             so += ao * ao;
-            e_f += am - ao;
-            o_f += ao;
+            if ao.max(am) > floor {
+                e_f += am - ao;
+                o_f += ao;
+            }
         }
-        per_f.push(if o_f > 0.0 { e_f / o_f } else { 0.0 });
+        per_f.push(if o_f > 0.0 { e_f / o_f } else { f64::NAN });
     }
     if so == 0.0 {
         return (0.0, 0.0, per_f);
@@ -179,11 +190,11 @@ mod tests {
         let obs: Vec<f64> = (0..400).map(|i| w(i as f64 * dt)).collect();
         let strong: Vec<f64> = obs.iter().map(|v| 1.1 * v).collect();
         let freqs = log_freqs(500.0, 8000.0, 20);
-        let (em, pm, _) = tf_misfits(&obs, &strong, dt, &freqs);
+        let (em, pm, _) = tf_misfits(&obs, &strong, dt, &freqs, 0.0);
         assert!((em - 0.1).abs() < 1e-6 && pm < 1e-9, "{em} {pm}");
         let shift = 2e-5;
         let late: Vec<f64> = (0..400).map(|i| w(i as f64 * dt - shift)).collect();
-        let (em, pm, _) = tf_misfits(&obs, &late, dt, &freqs);
+        let (em, pm, _) = tf_misfits(&obs, &late, dt, &freqs, 0.0);
         // A shift is mostly phase: its envelope misfit is the envelope's own
         // shift, here about a third of the phase misfit.
         assert!(em < 0.5 * pm, "{em} {pm}");

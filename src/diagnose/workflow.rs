@@ -111,6 +111,9 @@ pub struct Round {
     pub screened: Vec<Screened>,
     /// What it named, if anything.
     pub named: Option<Named>,
+    /// Forward runs that failed (the solver stopped), as `effect = value:
+    /// why`; they count as infinite misfit.
+    pub failed_runs: Vec<String>,
 }
 
 /// The whole diagnosis.
@@ -228,24 +231,36 @@ pub fn diagnose(
         };
         let cur_w = pick(m_cur);
         let mut screened: Vec<(usize, Screened)> = Vec::new();
+        let mut failed: Vec<String> = Vec::new();
         for (k, e) in CATALOG.iter().enumerate() {
             if named_set.contains(&k) {
                 continue;
             }
             let mut probes = Vec::new();
-            let mut waves = Vec::new();
+            let mut waves: Vec<(f64, f64, Vec<Vec<f64>>)> = Vec::new();
             for p in e.probes(values[k]) {
                 let mut v = values;
                 v[k] = p;
                 say(&format!("  screening {} = {p:.4}", e.name));
-                let m = fwd.run(&v)?;
-                let c = compare(obs, &wt, &m);
-                probes.push(Point { p, chi2: c.chi2 });
-                waves.push((p, pick(&m)));
+                match fwd.run(&v) {
+                    Ok(m) => {
+                        let c = compare(obs, &wt, &m);
+                        probes.push(Point { p, chi2: c.chi2 });
+                        waves.push((p, c.chi2, pick(&m)));
+                    }
+                    Err(err) => {
+                        say(&format!("    failed: {err:#}"));
+                        failed.push(format!("{} = {p}: {err:#}", e.name));
+                        probes.push(Point {
+                            p,
+                            chi2: f64::INFINITY,
+                        });
+                    }
+                }
             }
             let mut runs: Vec<(f64, f64, &Vec<Vec<f64>>)> = vec![(values[k], chi2_0, &cur_w)];
-            for ((p, wv), q) in waves.iter().zip(&probes) {
-                runs.push((*p, q.chi2, wv));
+            for (p, c, wv) in &waves {
+                runs.push((*p, *c, wv));
             }
             runs.sort_by(|a, b| a.0.total_cmp(&b.0));
             let kb = (0..runs.len())
@@ -291,6 +306,7 @@ pub fn diagnose(
         screened.sort_by(|a, b| b.1.predicted_explained.total_cmp(&a.1.predicted_explained));
         // Refine the promising ones, best first.
         let mut refined_models: Vec<(usize, Modelled, Comparison)> = Vec::new();
+        let mut failed_refine: Vec<String> = Vec::new();
         for (rank, (k, s)) in screened.iter_mut().enumerate() {
             if rank >= MAX_REFINED || s.predicted_explained < MIN_PROMISING {
                 continue;
@@ -309,32 +325,42 @@ pub fn diagnose(
                 let mut v = values;
                 v[*k] = p;
                 say(&format!("    {} = {p:.5}", e.name));
-                Ok(compare(obs, &wt, &fwd.run(&v)?).chi2)
+                match fwd.run(&v) {
+                    Ok(m) => Ok(compare(obs, &wt, &m).chi2),
+                    Err(err) => {
+                        say(&format!("    failed: {err:#}"));
+                        failed_refine.push(format!("{} = {p}: {err:#}", e.name));
+                        Ok(f64::INFINITY)
+                    }
+                }
             };
             let r = refine(e, &known, s.predicted_value, n, REFINE_BUDGET, &mut eval)?;
+            // The vertex may fall between evaluated points (and its run may
+            // fail): keep whichever of it and the best evaluated point is
+            // better.
             let mut v = values;
             v[*k] = r.value;
-            let m = fwd.run(&v)?;
-            let c = compare(obs, &wt, &m);
-            // The vertex may fall between points: keep whichever is better.
-            let (value, chi2) = if c.chi2 <= r.chi2 {
-                (r.value, c.chi2)
-            } else {
-                let b =
-                    r.points
-                        .iter()
-                        .copied()
-                        .fold(r.points[0], |a, q| if q.chi2 < a.chi2 { q } else { a });
-                (b.p, b.chi2)
-            };
-            let (m, c) = if value == r.value {
-                (m, c)
-            } else {
-                let mut v = values;
-                v[*k] = value;
-                let m = fwd.run(&v)?;
+            let at_vertex = fwd.run(&v).ok().map(|m| {
                 let c = compare(obs, &wt, &m);
                 (m, c)
+            });
+            let b = r
+                .points
+                .iter()
+                .copied()
+                .fold(r.points[0], |a, q| if q.chi2 < a.chi2 { q } else { a });
+            let (value, chi2, m, c) = match at_vertex {
+                Some((m, c)) if c.chi2 <= b.chi2 => (r.value, c.chi2, m, c),
+                _ => {
+                    if !b.chi2.is_finite() {
+                        continue;
+                    }
+                    let mut v = values;
+                    v[*k] = b.p;
+                    let m = fwd.run(&v)?;
+                    let c = compare(obs, &wt, &m);
+                    (b.p, b.chi2, m, c)
+                }
             };
             s.explained = Some((chi2_0 - chi2) / excess);
             s.delta_bic = Some(chi2_0 - chi2 - n.max(2.0).ln());
@@ -414,6 +440,7 @@ pub fn diagnose(
             n,
             screened: screened.into_iter().map(|s| s.1).collect(),
             named,
+            failed_runs: failed.into_iter().chain(failed_refine).collect(),
         });
         match next {
             Some((k, v, m, _)) => {
