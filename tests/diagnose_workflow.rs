@@ -333,3 +333,35 @@ fn bad_observed_data_is_refused_or_flagged() {
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && e.contains("--noise-level"), "{e}");
 }
+
+#[test]
+fn the_catalog_lists_every_effect_with_its_range() {
+    let o = cosim(&["diagnose", "--list-effects"]);
+    assert!(o.status.success());
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let effects = j.as_array().unwrap();
+    let names: Vec<&str> = effects
+        .iter()
+        .map(|e| e["name"].as_str().unwrap())
+        .collect();
+    for want in [
+        "gravity",
+        "depth_stiffness",
+        "attenuation",
+        "shear_modulus",
+        "elastic_limit",
+        "k_trans",
+        "absorbing_walls",
+    ] {
+        assert!(names.contains(&want), "{want} missing from {names:?}");
+    }
+    for e in effects {
+        let r = e["range"].as_array().unwrap();
+        let (lo, hi) = (r[0].as_f64().unwrap(), r[1].as_f64().unwrap());
+        let absent = e["absent"].as_f64().unwrap();
+        assert!(lo < hi && absent >= lo && absent <= hi, "{e}");
+        for k in ["parameter", "unit", "description", "kind"] {
+            assert!(e[k].as_str().is_some_and(|s| !s.is_empty()), "{e}: {k}");
+        }
+    }
+}

@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
-# The discrepancy workflow on the default example (examples/avgr_pumice,
-# the embedded default): observed data are made with an effect hidden in
-# them (`cosim synth`), then `cosim diagnose` compares the default model
-# with them, names the effect, fits it and shows the gap shrink.
+# The discrepancy workflow on the quick example (examples/avgr_pumice/
+# quick.toml: the default model at 12 mm, no gravity, 2.5 ms): observed
+# data are made with an effect hidden in them (`cosim synth`), then `cosim
+# diagnose` compares the model with them, names the effect, fits it and
+# shows the gap shrink.
 #
-#   bash run.sh                 # writes observed/ and reference/
-#   OUT=/tmp/d bash run.sh      # elsewhere
-#   HIDDEN="gravity=3.71" bash run.sh
+#   bash run.sh                              # writes observed/ and reference/
+#   OUT=/tmp/d bash run.sh                   # elsewhere
+#   HIDDEN="depth_stiffness=0.3" bash run.sh # another effect
+#   MODEL=../avgr_pumice/cosim.toml bash run.sh  # the default model (about an hour: README)
 #
 # The hidden effect is known here only to this script; the diagnosis sees
 # MiniSEED files and a station file. Timings of the last run are in
@@ -15,17 +17,19 @@ set -euo pipefail
 cd "$(dirname "$0")"
 OUT="${OUT:-reference}"
 HIDDEN="${HIDDEN:-attenuation=0.05}"
+MODEL="${MODEL:-../avgr_pumice/quick.toml}"
 COSIM=(cargo run --release --quiet --manifest-path ../../Cargo.toml --)
 "${COSIM[@]}" --version >/dev/null
 start=$(date +%s)
-"${COSIM[@]}" synth --effect "$HIDDEN" --noise-snr 40 --seed 1 --out observed
+rm -rf observed
+"${COSIM[@]}" synth --config "$MODEL" --effect "$HIDDEN" --noise-snr 40 --seed 1 --out observed
 t1=$(date +%s)
-"${COSIM[@]}" diagnose --observed observed --out "$OUT" --cache runs "$@"
+"${COSIM[@]}" diagnose --observed observed --config "$MODEL" --out "$OUT" --cache runs "$@"
 t2=$(date +%s)
 {
   echo "synth: $((t1 - start)) s"
   echo "diagnose: $((t2 - t1)) s"
-  echo "hidden: $HIDDEN (seed 1, 40 dB)"
+  echo "model: $MODEL; hidden: $HIDDEN (seed 1, 40 dB)"
   echo "machine: $(nproc) cores, $(date -u +%Y-%m-%dT%H:%M:%SZ)"
 } > "$OUT/timing.txt"
 cat "$OUT/timing.txt"

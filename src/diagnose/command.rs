@@ -49,7 +49,9 @@ pub struct DiagnoseArgs {
 /// Run `cosim diagnose`.
 pub fn run(a: DiagnoseArgs) -> anyhow::Result<()> {
     if a.list_effects {
-        println!("{}", effects::catalog_json());
+        // A closed pipe (`| head`) is not an error worth a panic.
+        use std::io::Write;
+        let _ = writeln!(std::io::stdout(), "{}", effects::catalog_json());
         return Ok(());
     }
     let (Some(obs_path), Some(out)) = (&a.observed, &a.out) else {

@@ -154,6 +154,7 @@ pub fn compare(obs: &Observed, wt: &Weights, m: &Modelled) -> Comparison {
         let s_peak = (1.0 / (wt.w[k][kp] * c.corr)).sqrt();
         fo.peak.sigma = fo.peak.sigma.max(s_peak / 2f64.sqrt());
         fm.peak.sigma = fm.peak.sigma.max(s_peak / 2f64.sqrt());
+        model_spread(&mut fm, c, mx, k, wt);
         let t_arr = fo.arrival.map_or(0.0, |a| a.value);
         let t_end = fo.peak_time + 2.0 * fo.width.map_or(1e-3, |w| w.value);
         let (mut chi2, mut num, mut den) = (0.0, 0.0, 0.0);
@@ -285,6 +286,53 @@ fn fit_modelled(members: &[&(String, [f64; 3], Features, Features, f64)]) -> Opt
         .filter_map(|s| s.3.arrival.map(|a| (distance(s.1), a.value)))
         .unzip();
     fit_moveout(&r, &t)
+}
+
+/// Widen the model's feature uncertainties by the features' spread over
+/// the jitter realisations (the same features measured on the model plus
+/// each jitter difference) and by the model-error floor on the amplitudes.
+fn model_spread(
+    fm: &mut Features,
+    c: &super::observed::ObservedChannel,
+    mx: &[f64],
+    k: usize,
+    wt: &Weights,
+) {
+    let mut s_arr = 0.0;
+    let mut s_peak = 0.0;
+    let mut s_width = 0.0;
+    let mut s_late = 0.0;
+    let nj = wt.jitter.len().max(1) as f64;
+    for run in &wt.jitter {
+        let Some(d) = run.get(k) else { continue };
+        if d.len() != mx.len() {
+            continue;
+        }
+        let y: Vec<f64> = mx.iter().zip(d).map(|(a, b)| a + b).collect();
+        let fj = measure(c, &y);
+        if let (Some(a), Some(b)) = (fm.arrival, fj.arrival) {
+            s_arr += (a.value - b.value).powi(2) / nj;
+        }
+        s_peak += (fm.peak.value - fj.peak.value).powi(2) / nj;
+        if let (Some(a), Some(b)) = (fm.width, fj.width) {
+            s_width += (a.value - b.value).powi(2) / nj;
+        }
+        s_late += (fm.late_velocity.value - fj.late_velocity.value).powi(2) / nj;
+    }
+    let eps = wt.eps;
+    let widen = |m: &mut Measured, extra2: f64| {
+        m.sigma = (m.sigma * m.sigma + extra2).sqrt();
+    };
+    if let Some(a) = fm.arrival.as_mut() {
+        widen(a, s_arr);
+    }
+    let p = fm.peak.value;
+    widen(&mut fm.peak, s_peak + (eps * p).powi(2));
+    if let Some(w) = fm.width.as_mut() {
+        widen(w, s_width);
+    }
+    let v = fm.late_velocity.value;
+    widen(&mut fm.late_velocity, s_late + (eps * v).powi(2));
 }
 
 /// Least-squares slope of log peak against log range, with its standard

@@ -14,8 +14,11 @@
 //!   channel); uncertainty that of integrated noise,
 //!   `sigma dt sqrt(n corr)` for an accelerometer.
 //!
-//! The uncertainties are first-order noise propagation: they say which
-//! differences noise cannot make, not the model's own error.
+//! These uncertainties are first-order noise propagation. The comparison
+//! ([`super::compare`]) widens the model's by the features' spread over the
+//! model's jitter realisations and by the model-error floor on the
+//! amplitudes, so that a residual in sigmas says what neither the noise
+//! nor the model's own reproducibility can make.
 
 use super::observed::ObservedChannel;
 use super::spectral::envelope;

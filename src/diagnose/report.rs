@@ -125,7 +125,8 @@ fn gain_check(
             }
         }
     }
-    if mm <= 0.0 {
+    // No modelled signal above the noise at this station: no ratio.
+    if mm <= 10.0 {
         return (f64::NAN, 0.0);
     }
     let g = dm / mm;

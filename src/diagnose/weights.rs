@@ -37,6 +37,11 @@ pub struct Weights {
     pub w: Vec<Vec<f64>>,
     /// Per channel: RMS jitter over RMS data (0 when not measured).
     pub jitter_ratio: Vec<f64>,
+    /// The jitter realisations (per run, per channel: jittered minus
+    /// current model), for the features' model uncertainty.
+    pub jitter: Vec<Vec<Vec<f64>>>,
+    /// The model-error floor, a fraction.
+    pub eps: f64,
 }
 
 fn running_max(x: &[f64], half: usize) -> Vec<f64> {
@@ -95,6 +100,8 @@ impl Weights {
         Weights {
             w,
             jitter_ratio: ratio,
+            jitter: jitter.to_vec(),
+            eps,
         }
     }
 }
