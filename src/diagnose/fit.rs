@@ -363,6 +363,11 @@ fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
     Some(out)
 }
 
+/// The point with the smallest chi-square (the first of equals).
+pub fn best_point(pts: &[Point]) -> Point {
+    pts[best(pts)]
+}
+
 fn best(pts: &[Point]) -> usize {
     let mut k = 0;
     for (i, q) in pts.iter().enumerate() {

@@ -344,11 +344,7 @@ pub fn diagnose(
                 let c = compare(obs, &wt, &m);
                 (m, c)
             });
-            let b = r
-                .points
-                .iter()
-                .copied()
-                .fold(r.points[0], |a, q| if q.chi2 < a.chi2 { q } else { a });
+            let b = super::fit::best_point(&r.points);
             let (value, chi2, m, c) = match at_vertex {
                 Some((m, c)) if c.chi2 <= b.chi2 => (r.value, c.chi2, m, c),
                 _ => {

@@ -24,7 +24,7 @@
 use super::figures::Figure;
 use super::line_measures::magnitudes;
 use super::picks::{fit_moveout, threshold_pick, Moveout};
-use super::report::{checks_md, provenance, sig, write_json, write_whole, Check};
+use super::report::{provenance, sig, write_json, write_whole, Check};
 use super::variant::{run_all, Variant, VariantResult};
 use super::CommonArgs;
 use far_field::plot::{Curve, COLOURS};
@@ -374,11 +374,7 @@ pub fn run(a: GravityArgs) -> anyhow::Result<()> {
                 .unwrap_or("-".into()),
         );
     }
-    s += "\n## Runs\n\n";
-    s += &super::report::runs_md(&results);
-    s += "\n## Point by point\n\n";
-    s += &checks_md(&checks);
-    s += "\n## Figures\n\n- `gravity_waveforms.png`: vertical velocity (top) and acceleration (bottom) at V21 and H30, with and without gravity.\n";
+    s += &super::report::report_tail(&results, &checks, "- `gravity_waveforms.png`: vertical velocity (top) and acceleration (bottom) at V21 and H30, with and without gravity.\n");
     write_whole(&out.join("report.md"), s.as_bytes())?;
     eprintln!("wrote {}", out.join("report.md").display());
     Ok(())

@@ -92,6 +92,20 @@ pub fn runs_md(results: &[super::variant::VariantResult]) -> String {
     s
 }
 
+/// The closing sections every study report has: its runs, the point-by-point
+/// checks and the list of figures (`figures`: markdown list items).
+pub fn report_tail(
+    results: &[super::variant::VariantResult],
+    checks: &[Check],
+    figures: &str,
+) -> String {
+    format!(
+        "\n## Runs\n\n{}\n## Point by point\n\n{}\n## Figures\n\n{figures}",
+        runs_md(results),
+        checks_md(checks)
+    )
+}
+
 /// Provenance of a study's outputs.
 #[derive(Clone, Debug, Serialize)]
 pub struct Provenance {

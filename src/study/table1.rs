@@ -23,7 +23,7 @@ use super::figures::Figure;
 use super::layout::{Ray, DEFAULT_LINE_POLAR_DEG};
 use super::line_measures::{line_arrivals, magnitudes, LineArrivals, Window};
 use super::picks::Moveout;
-use super::report::{checks_md, provenance, sig, write_json, write_whole, Check};
+use super::report::{provenance, sig, write_json, write_whole, Check};
 use super::variant::{run_all, Variant, VariantResult};
 use super::CommonArgs;
 use far_field::plot::{Curve, COLOURS};
@@ -524,11 +524,7 @@ fn report_md(
             opt(r.axis_p20.map(|p| p / 1e3), 3)
         );
     }
-    s += "\n## Runs\n\n";
-    s += &super::report::runs_md(results);
-    s += "\n## Point by point\n\n";
-    s += &checks_md(checks);
-    s += "\n## Figures\n\n- `table1_moveout.png`: arrival times against range for each run (red: peak pressure, blue: acceleration pick; dashed: the fits).\n- `table1_summary.png`: velocities and peak pressures, ours against the paper's.\n- `table1_waveforms.png`: pressure and |a| at 20 cm on the measuring line.\n";
+    s += &super::report::report_tail(results, checks, "- `table1_moveout.png`: arrival times against range for each run (red: peak pressure, blue: acceleration pick; dashed: the fits).\n- `table1_summary.png`: velocities and peak pressures, ours against the paper's.\n- `table1_waveforms.png`: pressure and |a| at 20 cm on the measuring line.\n");
     s
 }
 

@@ -18,7 +18,7 @@ use super::figures::Figure;
 use super::layout::DEFAULT_LINE_POLAR_DEG;
 use super::line_measures::{line_arrivals, magnitudes, LineArrivals};
 use super::peak_decay::{crossing, profile, slope_break, Hinge, PeakProfile};
-use super::report::{checks_md, provenance, sig, write_json, write_whole, Check};
+use super::report::{provenance, sig, write_json, write_whole, Check};
 use super::variant::{run_all, Variant};
 use super::CommonArgs;
 use far_field::plot::{Curve, COLOURS};
@@ -304,11 +304,7 @@ pub fn run(a: TransitionArgs) -> anyhow::Result<()> {
                 .unwrap_or("-".into()),
         );
     }
-    s += "\n## Runs\n\n";
-    s += &super::report::runs_md(&results);
-    s += "\n## Point by point\n\n";
-    s += &checks_md(&checks);
-    s += "\n## Figures\n\n- `transition_peak.png`: binned peak pressure against distance (Figure 2a), dashed the P_el levels.\n- `transition_waveforms.png`: normalised pressure and |a| at a sensor above P_el (left) and below (right), per P_el (Figures 2b, 2c).\n";
+    s += &super::report::report_tail(&results, &checks, "- `transition_peak.png`: binned peak pressure against distance (Figure 2a), dashed the P_el levels.\n- `transition_waveforms.png`: normalised pressure and |a| at a sensor above P_el (left) and below (right), per P_el (Figures 2b, 2c).\n");
     write_whole(&out.join("report.md"), s.as_bytes())?;
     eprintln!("wrote {}", out.join("report.md").display());
     Ok(())

@@ -17,7 +17,7 @@ use super::figures::Figure;
 use super::layout::DEFAULT_LINE_POLAR_DEG;
 use super::line_measures::magnitudes;
 use super::picks::threshold_pick;
-use super::report::{checks_md, provenance, sig, write_json, write_whole, Check};
+use super::report::{provenance, sig, write_json, write_whole, Check};
 use super::variant::{run_all, Variant, VariantResult};
 use super::CommonArgs;
 use far_field::plot::{Curve, COLOURS};
@@ -247,11 +247,7 @@ pub fn run(a: YieldArgs) -> anyhow::Result<()> {
             );
         }
     }
-    s += "\n## Runs\n\n";
-    s += &super::report::runs_md(&results);
-    s += "\n## Point by point\n\n";
-    s += &checks_md(&checks);
-    s += "\n## Figures\n\n- `yield_waveforms.png`: vertical velocity at each compared sensor, one curve per P_Smax.\n";
+    s += &super::report::report_tail(&results, &checks, "- `yield_waveforms.png`: vertical velocity at each compared sensor, one curve per P_Smax.\n");
     write_whole(&out.join("report.md"), s.as_bytes())?;
     eprintln!("wrote {}", out.join("report.md").display());
     Ok(())
