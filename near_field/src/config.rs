@@ -128,6 +128,28 @@ pub struct TargetConfig {
     /// Elements whose volume ratio V/V0 falls below this (or that invert) are
     /// eroded: they stop carrying stress, their nodes keep mass and momentum.
     pub erosion_volume_ratio: f64,
+    /// Optional, dimensionless; 0 = off (the default: results bitwise those
+    /// without the key). Target elements whose largest principal stretch
+    /// (from the deformation gradient against the initial shape) exceeds
+    /// this are eroded like squeezed ones. Sand carries no tension: an
+    /// element pulled apart (the bead drags two of its nodes down the axis)
+    /// carries no stress, yet its sliver shape sets a stable step of 1e-9 s
+    /// (measured: an element under the impact point stretched from 3 mm to
+    /// 5 cm in 0.1 ms, limiting the whole run). Geometric-strain erosion is
+    /// the usual hydrocode remedy for such cells; valid values are > 1.
+    #[serde(default)]
+    pub erosion_stretch: f64,
+    /// Optional. What the four nodes of an eroded target element do:
+    /// `"free"` (the default: they keep mass and momentum and fly on
+    /// without touching anything) or `"contact"` (each is a contact point
+    /// pushed out of the active elements it enters, with the penalty and
+    /// friction of the pair and a share of the element's initial face
+    /// area). Eroding the elements the bead drags along frees nodes moving
+    /// at its speed: measured on a 3 mm mesh with `erosion_stretch = 2`,
+    /// 5.9 J of a 10.9 J impact left the heap in 19 free elements, so
+    /// `"contact"` is what keeps the momentum in the target.
+    #[serde(default)]
+    pub eroded_nodes: ErodedNodes,
     /// Optional, dimensionless exponent `n` of the depth-dependent stiffness
     /// from confinement: every target element's pressure-strain curve and
     /// shear modulus are multiplied by `f = (1 + d / z_ref)^n`, `d` the depth
@@ -214,6 +236,17 @@ impl TargetConfig {
     }
 }
 
+/// What the nodes of an eroded element do (`target.eroded_nodes`).
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum ErodedNodes {
+    /// Free masses: no contact (the default).
+    #[default]
+    Free,
+    /// Contact points against the active elements.
+    Contact,
+}
+
 /// Penalty contact with Coulomb friction.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -260,6 +293,13 @@ pub struct ContactConfig {
     /// which a stiffness fixed per pair at first contact would avoid.
     #[serde(default)]
     pub dynamic_overlap: f64,
+    /// Optional. How a slot's penetration depth becomes a traction:
+    /// `"total"` (the default: `k d` with the current penalty) or
+    /// `"incremental"` (a spring with memory whose stiffness only ratchets
+    /// up while in contact, so a penalty that changes under load cannot
+    /// create energy). See [`crate::contact::normal_law`].
+    #[serde(default)]
+    pub normal_law: crate::contact::normal_law::NormalLaw,
 }
 
 /// Which partner sets the penalty of an impactor-target contact pair.
@@ -388,6 +428,32 @@ pub struct TimeConfig {
     /// most `2^max_level` times the smallest (optional, default 8, at most 15).
     #[serde(default = "default_max_level")]
     pub max_level: usize,
+    /// Optional. The altitude in the stable step of a stress-free target
+    /// element (pressure, deviator and bulk viscosity all zero: sand pulled
+    /// apart, in the no-tension gap of the EOS with zero cohesion):
+    /// `"current"` (the default: its current smallest altitude, as for every
+    /// element) or `"initial"` (its undeformed smallest altitude, or the
+    /// current one if larger). Such an element exerts no internal force, so
+    /// its shape sets no stiffness to resolve; what its nodes do feel are
+    /// their contacts, whose penalty is the softer partner's `M / h`. With
+    /// `"current"` one sliver (an element under the impact point whose two
+    /// axis nodes the bead drags down, stretched from 3 mm to 5 cm in 0.1 ms)
+    /// sets a step of 1e-9 s; the first step after it is compressed again
+    /// is taken with the step of its initial shape (one step late, as for
+    /// any change of tangent in an explicit scheme).
+    #[serde(default)]
+    pub stress_free_altitude: StressFreeAltitude,
+}
+
+/// Which altitude sets the stable step of a stress-free element.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum StressFreeAltitude {
+    /// The current smallest altitude (the default).
+    #[default]
+    Current,
+    /// The undeformed smallest altitude (or the current, if larger).
+    Initial,
 }
 
 /// Time stepping scheme.
@@ -567,6 +633,15 @@ impl NearFieldConfig {
             return Err(err(
                 "target.erosion_volume_ratio",
                 format!("must be in [0, 1), got {}", t.erosion_volume_ratio),
+            ));
+        }
+        if t.erosion_stretch != 0.0 && !(t.erosion_stretch.is_finite() && t.erosion_stretch > 1.0) {
+            return Err(err(
+                "target.erosion_stretch",
+                format!(
+                    "must be 0 (off) or a stretch > 1 (e.g. 2: eroded when pulled to twice its length), got {}",
+                    t.erosion_stretch
+                ),
             ));
         }
         let n = t.depth_stiffness_exponent;

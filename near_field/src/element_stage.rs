@@ -12,7 +12,9 @@
 //! (the usual bound for a central-difference scheme with bulk viscosity).
 //!
 //! Erosion: an element whose volume ratio falls below
-//! `erosion_volume_ratio`, or that inverts, is switched off (no stress, no
+//! `erosion_volume_ratio`, that inverts, or (target elements, with
+//! `target.erosion_stretch` > 0) whose largest principal stretch exceeds
+//! `erosion_stretch`, is switched off (no stress, no
 //! contact as a target); its nodes keep their mass and momentum and still take
 //! part in contact as contactor points. This keeps mass and momentum exact and
 //! stops one inverted tet from ending a run; the count is reported.
@@ -121,6 +123,7 @@ struct ElemInput<'a> {
     against_impactor: &'a [bool],
     impactor_stiffness: f64,
     impactor_speed: f64,
+    impactor_slot_stiffness: &'a [f64],
     stiffness_scale: &'a [f64],
     atten: Option<&'a AttenView<'a>>,
 }
@@ -141,6 +144,30 @@ struct ElemOut<'a> {
     dt_stable: &'a mut f64,
 }
 
+/// Is the largest principal stretch of the element with current vertices
+/// `x` and reference shape gradients `grad0` above `limit`? `F = sum_a x_a
+/// (x) grad0_a`; the stretches are the square roots of the eigenvalues of
+/// `C = F^T F`, whose trace bounds the largest from above (so the
+/// eigenvalues are only computed when the trace exceeds `limit^2`).
+#[inline]
+fn largest_stretch_exceeds(x: &[[f64; 3]; 4], grad0: &[[f64; 3]; 4], limit: f64) -> bool {
+    let mut f = Matrix3::<f64>::zeros();
+    for a in 0..4 {
+        for i in 0..3 {
+            for j in 0..3 {
+                f[(i, j)] += x[a][i] * grad0[a][j];
+            }
+        }
+    }
+    let c = f.transpose() * f;
+    let l2 = limit * limit;
+    if c.trace() <= l2 {
+        return false;
+    }
+    let ev = c.symmetric_eigenvalues();
+    ev.max() > l2
+}
+
 #[inline]
 fn element_update(
     inp: &ElemInput,
@@ -154,13 +181,33 @@ fn element_update(
 ) -> (f64, f64, bool) {
     if !*o.active {
         *o.force = [[0.0; 3]; 4];
-        *o.dt_stable = f64::INFINITY;
+        *o.dt_stable = if body == Body::Target && inp.mat.eroded_nodes_contact {
+            // Its nodes are contact points (`target.eroded_nodes`): step as
+            // for contact springs of its last modulus over its initial
+            // altitude (its shape is no longer meaningful).
+            let g_max = grad0
+                .iter()
+                .map(|g| (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt())
+                .fold(0.0, f64::max);
+            inp.mat.contact_dt_factor / g_max / (o.p_modulus.max(1e-300) / rho0).sqrt()
+        } else {
+            f64::INFINITY
+        };
         return (0.0, 0.0, false);
     }
     let x = nodes.map(|n| inp.x[n as usize]);
     let v = nodes.map(|n| inp.v[n as usize]);
+    let stretched = body == Body::Target
+        && inp.mat.erosion_stretch > 0.0
+        && largest_stretch_exceeds(&x, grad0, inp.mat.erosion_stretch);
     let shape = match TetShape::new(&x) {
-        Some(s) if s.volume > inp.mat.erosion_volume_ratio * volume0 && s.volume > 0.0 => s,
+        Some(s)
+            if s.volume > inp.mat.erosion_volume_ratio * volume0
+                && s.volume > 0.0
+                && !stretched =>
+        {
+            s
+        }
         _ => {
             *o.active = false;
             *o.force = [[0.0; 3]; 4];
@@ -240,7 +287,7 @@ fn element_update(
         Body::Impactor => {
             let nh: &NeoHookean = &inp.mat.impactor;
             // F = sum_a x_a (grad0 N_a)^T
-            let mut f = Matrix3::zeros();
+            let mut f = Matrix3::<f64>::zeros();
             for a in 0..4 {
                 for i in 0..3 {
                     for j in 0..3 {
@@ -284,6 +331,23 @@ fn element_update(
     } else {
         0.0
     };
+    // A stress-free target element (no tension, no cohesion, no viscosity
+    // now) may take its step from its initial altitude: see
+    // `TimeConfig::stress_free_altitude`.
+    let h_step = if body == Body::Target
+        && inp.mat.stress_free_initial_altitude
+        && *o.pressure == 0.0
+        && *o.q == 0.0
+        && o.dev.iter().all(|&s| s == 0.0)
+    {
+        let g_max = grad0
+            .iter()
+            .map(|g| (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt())
+            .fold(0.0, f64::max);
+        h.max(1.0 / g_max)
+    } else {
+        h
+    };
     let factor = if body == Body::Target {
         if inp.against_impactor[el] {
             // Its springs against the impactor are stiffer by the ratio of
@@ -291,7 +355,7 @@ fn element_update(
             // scales with the square root): the impactor's M / h with the
             // stiffer rule, rho v^2 / (beta p_f) at the impactor's speed
             // with the dynamic one.
-            let own = o.p_modulus.max(1e-300) / h;
+            let own = o.p_modulus.max(1e-300) / h_step;
             let mut ratio = 1.0f64;
             if inp.impactor_stiffness > 0.0 {
                 ratio = ratio.max(inp.impactor_stiffness / own);
@@ -299,8 +363,14 @@ fn element_update(
             if inp.mat.dynamic_overlap > 0.0 {
                 ratio = ratio.max(
                     rho0 * inp.impactor_speed * inp.impactor_speed
-                        / (inp.mat.dynamic_overlap * inp.mat.penalty_factor * h * own),
+                        / (inp.mat.dynamic_overlap * inp.mat.penalty_factor * h_step * own),
                 );
+                // With the incremental normal law, slots keep the stiffness
+                // of their first contact (per unit area, 0.5 p_f k).
+                let ks = inp.impactor_slot_stiffness[el];
+                if ks > 0.0 {
+                    ratio = ratio.max(ks / (0.5 * inp.mat.penalty_factor * own));
+                }
             }
             1.0 / (1.0 + 2.0 * inp.mat.penalty_factor * ratio).sqrt()
         } else {
@@ -313,7 +383,7 @@ fn element_update(
         // A rigid body has no internal stiffness to resolve.
         f64::INFINITY
     } else {
-        factor * h / (qq + (qq * qq + c * c).sqrt())
+        factor * h_step / (qq + (qq * qq + c * c).sqrt())
     };
     if body == Body::Impactor {
         // Kinematic limit: the impactor may not move more than a fraction of
@@ -351,6 +421,7 @@ pub fn element_stage(model: &mut Model, dt: f64) -> ElementStageSums {
         against_impactor: &model.against_impactor,
         impactor_stiffness: model.impactor_stiffness,
         impactor_speed: model.impactor_speed,
+        impactor_slot_stiffness: &model.impactor_slot_stiffness,
         stiffness_scale: &e.stiffness_scale,
         atten: atten.as_ref(),
     };
@@ -431,6 +502,7 @@ pub fn element_stage_list(
         against_impactor: &model.against_impactor,
         impactor_stiffness: model.impactor_stiffness,
         impactor_speed: model.impactor_speed,
+        impactor_slot_stiffness: &model.impactor_slot_stiffness,
         stiffness_scale: &e.stiffness_scale,
         atten: atten.as_ref(),
     };
@@ -517,4 +589,36 @@ pub fn stable_step(model: &Model) -> StableStep {
             |a, b| if (b.0, b.1) < (a.0, a.1) { b } else { a },
         );
     StableStep { dt, element }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::largest_stretch_exceeds;
+    use crate::tet_geometry::TetShape;
+
+    /// A rotated tet stretched by `s` along one axis: the check fires just
+    /// above `s`, never below it (the reference is the definition of the
+    /// principal stretch: a uniaxial stretch `s` times a rotation).
+    #[test]
+    fn stretch_check_matches_a_rotated_uniaxial_stretch() {
+        let x0 = [
+            [0.0, 0.0, 0.0],
+            [1e-3, 0.0, 0.0],
+            [0.2e-3, 0.9e-3, 0.0],
+            [0.3e-3, 0.2e-3, 0.8e-3],
+        ];
+        let grad0 = TetShape::new(&x0).expect("valid tet").grad;
+        let (c, s_) = (0.6f64, 0.8f64);
+        for stretch in [1.0, 1.7, 3.0] {
+            let x = x0.map(|p| {
+                let q = [p[0] * stretch, p[1], p[2]];
+                // Rotation by 53 degrees about z.
+                [c * q[0] - s_ * q[1], s_ * q[0] + c * q[1], q[2]]
+            });
+            assert!(!largest_stretch_exceeds(&x, &grad0, stretch * 1.001));
+            if stretch > 1.0 {
+                assert!(largest_stretch_exceeds(&x, &grad0, stretch * 0.999));
+            }
+        }
+    }
 }

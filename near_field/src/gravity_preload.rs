@@ -116,6 +116,9 @@ fn encode(s: &Solver, hash: &str) -> Vec<u8> {
         out.extend_from_slice(&b.to_le_bytes());
     }
     put_f64s(&mut out, c.tangential.iter().flatten().flatten().copied());
+    // Normal-law histories with the incremental law (the contact config is
+    // in the hash, so a file is only read back under the same law).
+    put_f64s(&mut out, c.normal.iter().flatten().flatten().copied());
     out
 }
 
@@ -192,12 +195,24 @@ fn decode(s: &mut Solver, bytes: &[u8], hash: &str) -> Result<(), String> {
             }
         }
     }
+    let mut normal = Vec::new();
+    if s.contact.incremental() {
+        normal = vec![[[0.0; 3]; 2 * crate::contact::SLOTS_PER_SIDE]; np];
+        for h in normal.iter_mut() {
+            for slot in h.iter_mut() {
+                for d in slot.iter_mut() {
+                    *d = r.f64().ok_or_else(bad)?;
+                }
+            }
+        }
+    }
     if r.at != bytes.len() {
         return Err("trailing bytes".into());
     }
     // Rebuild contact around the loaded positions, then restore histories.
     s.contact.pairs = pairs;
     s.contact.tangential = tang;
+    s.contact.normal = normal;
     s.contact.x_build.clear();
     Ok(())
 }

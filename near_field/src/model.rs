@@ -183,6 +183,11 @@ pub struct MaterialSet {
     pub impactor: NeoHookean,
     /// Erosion threshold on V/V0.
     pub erosion_volume_ratio: f64,
+    /// Erosion threshold on the largest principal stretch (0 = off).
+    pub erosion_stretch: f64,
+    /// Eroded target elements' nodes are contact points
+    /// (`target.eroded_nodes = "contact"`).
+    pub eroded_nodes_contact: bool,
     /// Unloading rule of the EOS.
     pub unloading: crate::material::Unloading,
     /// Objective stress rate.
@@ -192,6 +197,9 @@ pub struct MaterialSet {
     /// penalty spring `k_n A / 3` with `k_n = p_f M / h` on each side has the
     /// frequency `sqrt(2 p_f) c / h` on top of the element's own `c / h`.
     pub contact_dt_factor: f64,
+    /// Stress-free target elements take their step from their initial
+    /// altitude (`time.stress_free_altitude = "initial"`).
+    pub stress_free_initial_altitude: bool,
     /// The contact penalty factor `p_f` (for the stable step of target
     /// elements against the impactor's stiffer penalty).
     pub penalty_factor: f64,
@@ -258,6 +266,10 @@ pub struct Model {
     /// [`crate::contact::ContactState::mark_against_impactor`]); its stable
     /// step allows for the impactor's stiffer penalty.
     pub against_impactor: Vec<bool>,
+    /// Per element, the stiffest normal-law slot it has against the
+    /// impactor (per unit area, Pa/m; incremental law with the dynamic
+    /// penalty only, else zeros): set with `against_impactor`.
+    pub impactor_slot_stiffness: Vec<f64>,
     /// Largest `M / h` of the impactor's elements at the last broad-phase
     /// update, Pa/m (the penalty scale of impactor-target pairs).
     pub impactor_stiffness: f64,
@@ -354,9 +366,13 @@ impl Model {
             },
             impactor: imp_mat,
             erosion_volume_ratio: t.erosion_volume_ratio,
+            erosion_stretch: t.erosion_stretch,
+            eroded_nodes_contact: t.eroded_nodes == crate::config::ErodedNodes::Contact,
             unloading: t.unloading,
             stress_rate: t.stress_rate,
             contact_dt_factor: 1.0 / (1.0 + 2.0 * cfg.contact.penalty_factor).sqrt(),
+            stress_free_initial_altitude: cfg.time.stress_free_altitude
+                == crate::config::StressFreeAltitude::Initial,
             penalty_factor: cfg.contact.penalty_factor,
             dynamic_overlap: cfg.contact.dynamic_overlap,
             attenuation: t.attenuation(),
@@ -508,6 +524,7 @@ impl Model {
             node_elem_entries: entries,
             angle,
             against_impactor: vec![false; ne],
+            impactor_slot_stiffness: vec![0.0; ne],
             impactor_stiffness: 0.0,
             impactor_speed: 0.0,
         };

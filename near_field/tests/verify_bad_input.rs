@@ -234,3 +234,51 @@ fn depth_stiffness_and_attenuation_keys_are_checked() {
     println!("{e}");
     assert!(e.to_string().contains("inverse_Q"), "{e}");
 }
+
+#[test]
+fn bead_contact_keys_are_checked() {
+    // target.erosion_stretch: 0 (off) or a stretch above 1.
+    for bad in [0.5, 1.0, -2.0, f64::INFINITY, f64::NAN] {
+        let mut c = base_config();
+        c.target.erosion_stretch = bad;
+        let msg = expect_key(&c, "target.erosion_stretch");
+        assert!(msg.contains("> 1"), "no valid range given: {msg}");
+    }
+    let mut c = base_config();
+    c.target.erosion_stretch = 2.0;
+    c.validate().expect("stretch 2 accepted");
+    // The enumerated keys name the key and the valid values when misspelt.
+    for (section, line, key) in [
+        ("[contact]\n", "normal_law = \"incremental\"\n", None),
+        (
+            "[contact]\n",
+            "normal_law = \"hypoelastic\"\n",
+            Some("hypoelastic"),
+        ),
+        ("[target]\n", "eroded_nodes = \"contact\"\n", None),
+        ("[target]\n", "eroded_nodes = \"kept\"\n", Some("kept")),
+        ("[time]\n", "stress_free_altitude = \"initial\"\n", None),
+        (
+            "[time]\n",
+            "stress_free_altitude = \"reference\"\n",
+            Some("reference"),
+        ),
+    ] {
+        let text = std::fs::read_to_string(QUICK_TOML).unwrap().replacen(
+            section,
+            &format!("{section}{line}"),
+            1,
+        );
+        let parsed = toml::from_str::<NearFieldConfig>(&text);
+        match key {
+            None => {
+                parsed.unwrap_or_else(|e| panic!("{line}: {e}"));
+            }
+            Some(word) => {
+                let e = parsed.expect_err("bad value accepted").to_string();
+                println!("{e}");
+                assert!(e.contains(word), "{e}");
+            }
+        }
+    }
+}

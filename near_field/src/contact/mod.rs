@@ -2,6 +2,7 @@
 //! that keeps the stick history across broad-phase rebuilds.
 
 pub mod broad_phase;
+pub mod normal_law;
 pub mod penalty;
 
 pub use broad_phase::{overlapping_pairs, Aabb, Grid};
@@ -73,6 +74,11 @@ pub struct ContactParams {
     pub impactor_stiffer: bool,
     /// Dynamic penalty overlap fraction `beta` (0 = off).
     pub dynamic_overlap: f64,
+    /// The normal law (`contact.normal_law`).
+    pub normal_law: normal_law::NormalLaw,
+    /// Eroded target elements' nodes are contact points
+    /// (`target.eroded_nodes = "contact"`).
+    pub eroded_nodes_contact: bool,
 }
 
 /// The contact state.
@@ -98,6 +104,10 @@ pub struct ContactState {
     pub live: Vec<u32>,
     /// Stick force history per pair and slot, N.
     pub tangential: Vec<[[f64; 3]; 2 * SLOTS_PER_SIDE]>,
+    /// Normal-law history per pair and slot ([`normal_law::NormalHistory`]),
+    /// kept beside `tangential` with the incremental law; empty with the
+    /// total law.
+    pub normal: Vec<[normal_law::NormalHistory; 2 * SLOTS_PER_SIDE]>,
     /// Forces of the last evaluation per pair and slot (0-3 on A's vertices, 4-7 on B's), N.
     pub forces: Vec<[[f64; 3]; 8]>,
     /// Per element, its live pairs: entries `8 * pair + offset of this
@@ -198,12 +208,15 @@ impl ContactState {
                 buffer: cfg.buffer,
                 impactor_stiffer: cfg.impactor_penalty == crate::config::ImpactorPenalty::Stiffer,
                 dynamic_overlap: cfg.dynamic_overlap,
+                normal_law: cfg.normal_law,
+                eroded_nodes_contact: model.mat.eroded_nodes_contact,
             },
             exterior,
             mirror,
             pairs: Vec::new(),
             live: Vec::new(),
             tangential: Vec::new(),
+            normal: Vec::new(),
             forces: Vec::new(),
             elem_pairs: vec![Vec::new(); ne],
             changed: Vec::new(),
@@ -335,6 +348,10 @@ impl ContactState {
             return;
         }
         model.against_impactor.fill(false);
+        let slot_k = dynamic && self.incremental();
+        if slot_k {
+            model.impactor_slot_stiffness.fill(0.0);
+        }
         let (mut kmax, mut vmax) = (0.0f64, 0.0f64);
         let first = model.impactor.first_elem;
         for el in first..first + model.impactor.n_elems {
@@ -343,10 +360,19 @@ impl ContactState {
                 vmax = vmax.max(crate::tet_geometry::norm(model.nodes.v[n as usize]));
             }
             for &entry in &self.elem_pairs[el] {
-                let (a, b) = self.pairs[(entry / 8) as usize];
+                let pi = (entry / 8) as usize;
+                let (a, b) = self.pairs[pi];
                 let other = if a as usize == el { b } else { a } as usize;
                 if model.elems.body[other] == Body::Target {
                     model.against_impactor[other] = true;
+                    if slot_k {
+                        // The stiffest ratcheted slot of the pair (per unit
+                        // area, Pa/m): its springs keep the stiffness of
+                        // their first contact while the bead slows.
+                        let k = self.normal[pi].iter().fold(0.0f64, |m, h| m.max(h[2]));
+                        let s = &mut model.impactor_slot_stiffness[other];
+                        *s = s.max(k);
+                    }
                 }
             }
         }
@@ -525,6 +551,9 @@ impl ContactState {
                     self.pairs.push(q);
                     self.live.push(0);
                     self.tangential.push([[0.0; 3]; 2 * SLOTS_PER_SIDE]);
+                    if self.incremental() {
+                        self.normal.push([[0.0; 3]; 2 * SLOTS_PER_SIDE]);
+                    }
                     self.forces.push([[0.0; 3]; 8]);
                     self.pairs.len() - 1
                 }
@@ -532,6 +561,9 @@ impl ContactState {
             self.pairs[slot] = q;
             self.live[slot] = mq;
             self.tangential[slot] = [[0.0; 3]; 2 * SLOTS_PER_SIDE];
+            if self.incremental() {
+                self.normal[slot] = [[0.0; 3]; 2 * SLOTS_PER_SIDE];
+            }
             self.forces[slot] = [[0.0; 3]; 8];
             self.link(slot as u32);
             changed.push(slot as u32);
@@ -540,6 +572,9 @@ impl ContactState {
         for f in free {
             self.forces[f as usize] = [[0.0; 3]; 8];
             self.tangential[f as usize] = [[0.0; 3]; 2 * SLOTS_PER_SIDE];
+            if self.incremental() {
+                self.normal[f as usize] = [[0.0; 3]; 2 * SLOTS_PER_SIDE];
+            }
             self.dead.push(f);
         }
         self.changed = changed;
@@ -673,6 +708,19 @@ impl ContactState {
                 }
             })
             .collect();
+        if self.incremental() {
+            let old_n = &self.normal;
+            self.normal = prev_index
+                .par_iter()
+                .map(|&j| {
+                    if j == u32::MAX {
+                        [[0.0; 3]; 2 * SLOTS_PER_SIDE]
+                    } else {
+                        old_n[j as usize]
+                    }
+                })
+                .collect();
+        }
         self.forces = forces;
         self.pairs = new_pairs;
         self.live = live;
@@ -682,6 +730,11 @@ impl ContactState {
         self.last_full = true;
         self.changed.clear();
         self.build_csr(ne);
+    }
+
+    /// Is the normal law the incremental one (with per-slot histories)?
+    pub fn incremental(&self) -> bool {
+        self.params.normal_law == normal_law::NormalLaw::Incremental
     }
 
     /// Enter live pair `slot` in its two elements' lists.

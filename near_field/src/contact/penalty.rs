@@ -33,10 +33,15 @@
 //! 30). The paper's heap (133-138 m/s against 162 m/s for the continuum,
 //! 0.82-0.85 c) is matched by p_f = 5.5, the default (137.6 m/s).
 //!
+//! Normal law: `t = k_n d` (the default) or the incremental law with memory
+//! of [`super::normal_law`] (`contact.normal_law`), which cannot create
+//! energy when the penalty changes under load.
+//!
 //! Tangential: the stick force is incremented by `-k_t a v_t dt` (rotated
 //! into the current tangent plane first) and capped at `mu f_n` (slip); the
 //! work lost in slip is accumulated as friction dissipation.
 
+use super::normal_law::{incremental_traction, stored_energy_density, NormalHistory};
 use super::{ContactParams, ContactState};
 use crate::model::{Body, Model};
 use crate::tet_geometry::{dot, FACE_VERTICES};
@@ -146,11 +151,12 @@ fn point_in_tet<V: NodeView>(
     mirror: u8,
     q: [f64; 3],
     vq: [f64; 3],
-    nf: [f64; 3],
+    nf: Option<[f64; 3]>,
     area3: f64,
     b: usize,
     k_area: f64,
     ft_hist: &mut [f64; 3],
+    mut n_hist: Option<&mut NormalHistory>,
     dt: f64,
     out_q: &mut [f64; 3],
     out_b: &mut [[f64; 3]; 4],
@@ -170,6 +176,9 @@ fn point_in_tet<V: NodeView>(
         };
         if lam[k] <= lim {
             *ft_hist = [0.0; 3];
+            if let Some(h) = n_hist {
+                *h = [0.0; 3];
+            }
             return (0.0, 0.0, false);
         }
     }
@@ -194,18 +203,27 @@ fn point_in_tet<V: NodeView>(
     }
     if j == 4 {
         *ft_hist = [0.0; 3];
+        if let Some(h) = n_hist {
+            *h = [0.0; 3];
+        }
         return (0.0, 0.0, false);
     }
     let g = sb.grad[j];
     let n = [-g[0] / gn, -g[1] / gn, -g[2] / gn];
     // Projected area: only a face of A facing B's exit face carries load.
-    let a = area3 * (-dot(nf, n)).max(0.0);
+    let a = match nf {
+        Some(nf) => area3 * (-dot(nf, n)).max(0.0),
+        // A node of an eroded element: no face, its whole share.
+        None => area3,
+    };
     if a <= 0.0 {
         *ft_hist = [0.0; 3];
+        if let Some(h) = n_hist {
+            *h = [0.0; 3];
+        }
         return (0.0, 0.0, false);
     }
     let k = k_area * a;
-    let fn_mag = k * d;
     // Weights of the projection on face j.
     let mut w = [0.0; 4];
     let mut wsum = 0.0;
@@ -227,6 +245,13 @@ fn point_in_tet<V: NodeView>(
     }
     let vr = [vq[0] - vb[0], vq[1] - vb[1], vq[2] - vb[2]];
     let vn = dot(vr, n);
+    // Normal force; a fresh incremental slot counts only the depth the point
+    // can have reached in the time since the last evaluation (`-vn dt`,
+    // `n` outward), not an overlap it was found in.
+    let fn_mag = match n_hist.as_deref_mut() {
+        Some(h) => incremental_traction(h, k_area, d, (-vn).max(0.0) * dt) * a,
+        None => k * d,
+    };
     let vt = [vr[0] - vn * n[0], vr[1] - vn * n[1], vr[2] - vn * n[2]];
     // Rotate the stick force into the current tangent plane, keeping its size.
     let old = dot(*ft_hist, *ft_hist).sqrt();
@@ -266,7 +291,10 @@ fn point_in_tet<V: NodeView>(
             out_b[m][c] -= w[m] * f[c];
         }
     }
-    let mut elastic = 0.5 * k * d * d;
+    let mut elastic = match n_hist {
+        Some(h) => stored_energy_density(h) * a,
+        None => 0.5 * k * d * d,
+    };
     if kt > 0.0 {
         elastic += 0.5 * dot(ft, ft) / kt;
     }
@@ -293,6 +321,7 @@ fn pair_forces<V: NodeView>(
     dt: f64,
     out: &mut [[f64; 3]; 8],
     tang: &mut [[f64; 3]; 2 * SLOTS_PER_SIDE],
+    mut norm: Option<&mut [NormalHistory; 2 * SLOTS_PER_SIDE]>,
     sums: &mut ContactSums,
 ) {
     let (model, params, exterior, mirror) = (cx.model, cx.params, cx.exterior, cx.mirror);
@@ -331,9 +360,31 @@ fn pair_forces<V: NodeView>(
         if side_mask == 0 {
             continue;
         }
+        if e.active[dst]
+            && !e.active[src]
+            && params.eroded_nodes_contact
+            && e.body[src] == Body::Target
+        {
+            eroded_node_points(
+                cx,
+                src,
+                dst,
+                side,
+                k_area,
+                dt,
+                out,
+                tang,
+                norm.as_deref_mut(),
+                sums,
+            );
+            continue;
+        }
         if !e.active[dst] || !e.active[src] {
             for s in 0..SLOTS_PER_SIDE {
                 tang[side * SLOTS_PER_SIDE + s] = [0.0; 3];
+                if let Some(nh) = norm.as_deref_mut() {
+                    nh[side * SLOTS_PER_SIDE + s] = [0.0; 3];
+                }
             }
             continue;
         }
@@ -360,11 +411,13 @@ fn pair_forces<V: NodeView>(
                     mirror[dst],
                     q,
                     vq,
-                    nf,
+                    Some(nf),
                     area / POINTS_PER_FACE as f64,
                     dst,
                     k_area,
                     &mut tang[side * SLOTS_PER_SIDE + slot],
+                    norm.as_deref_mut()
+                        .map(|nh| &mut nh[side * SLOTS_PER_SIDE + slot]),
                     dt,
                     &mut fq,
                     dst_arr,
@@ -382,6 +435,76 @@ fn pair_forces<V: NodeView>(
                 sums.active_points += act as usize;
             }
         }
+    }
+}
+
+/// The four nodes of eroded element `src` as contact points against active
+/// element `dst` (`target.eroded_nodes = "contact"`): node `m` uses slot
+/// `3 m` of its side (the other slots are cleared), with the area share
+/// `2/3` of the element's mean initial face area (one pass at full weight
+/// where two faces would each take half) and no projection (a node has no
+/// face). Its forces go to the node alone.
+#[allow(clippy::too_many_arguments)]
+fn eroded_node_points<V: NodeView>(
+    cx: &PairContext<V>,
+    src: usize,
+    dst: usize,
+    side: usize,
+    k_area: f64,
+    dt: f64,
+    out: &mut [[f64; 3]; 8],
+    tang: &mut [[f64; 3]; 2 * SLOTS_PER_SIDE],
+    mut norm: Option<&mut [NormalHistory; 2 * SLOTS_PER_SIDE]>,
+    sums: &mut ContactSums,
+) {
+    let (model, params) = (cx.model, cx.params);
+    let e = &model.elems;
+    let g0 = &e.grad0[src];
+    let face_sum: f64 = g0.iter().map(|g| dot(*g, *g).sqrt()).sum();
+    // Mean face area 3 V0 |grad N_f| / 4 over the faces, times 2/3.
+    let a_node = 2.0 / 3.0 * 0.75 * e.volume0[src] * face_sum;
+    let exits = cx.exterior[dst] & !cx.mirror[dst];
+    let (lo, hi) = out.split_at_mut(4);
+    let (src_out, dst_out) = if side == 0 { (lo, hi) } else { (hi, lo) };
+    let dst_arr: &mut [[f64; 3]; 4] = dst_out.try_into().expect("4 vertices");
+    for s in 0..SLOTS_PER_SIDE {
+        if s % POINTS_PER_FACE != 0 {
+            tang[side * SLOTS_PER_SIDE + s] = [0.0; 3];
+            if let Some(nh) = norm.as_deref_mut() {
+                nh[side * SLOTS_PER_SIDE + s] = [0.0; 3];
+            }
+        }
+    }
+    for m in 0..4 {
+        let n = e.nodes[src][m] as usize;
+        let slot = side * SLOTS_PER_SIDE + m * POINTS_PER_FACE;
+        let mut fq = [0.0; 3];
+        let (el, fr, act) = point_in_tet(
+            model,
+            cx.view,
+            params,
+            exits,
+            cx.mirror[dst],
+            cx.view.x(n),
+            cx.view.v(n),
+            None,
+            a_node,
+            dst,
+            k_area,
+            &mut tang[slot],
+            norm.as_deref_mut().map(|nh| &mut nh[slot]),
+            dt,
+            &mut fq,
+            dst_arr,
+        );
+        if act {
+            for c in 0..3 {
+                src_out[m][c] += fq[c];
+            }
+        }
+        sums.elastic += el;
+        sums.friction += fr;
+        sums.active_points += act as usize;
     }
 }
 
@@ -409,12 +532,16 @@ pub fn contact_stage(model: &Model, st: &mut ContactState, dt: f64) -> ContactSu
         pairs,
         live,
         tangential,
+        normal,
         forces,
         ..
     } = st;
     if pairs.is_empty() {
         return ContactSums::default();
     }
+    // Normal histories exist with the incremental law only.
+    let has_normal = !normal.is_empty();
+    let normal = crate::disjoint::DisjointSlice::new(normal);
     let cx = PairContext {
         model,
         view: &view,
@@ -432,6 +559,8 @@ pub fn contact_stage(model: &Model, st: &mut ContactState, dt: f64) -> ContactSu
             for k in 0..forces.len() {
                 let pi = ci * super::CHUNK + k;
                 let ab = (pairs[pi].0 as usize, pairs[pi].1 as usize);
+                // SAFETY: chunk `ci` owns pairs ci*CHUNK.., one thread each.
+                let nh = has_normal.then(|| unsafe { normal.get(pi) });
                 pair_forces(
                     &cx,
                     ab,
@@ -439,6 +568,7 @@ pub fn contact_stage(model: &Model, st: &mut ContactState, dt: f64) -> ContactSu
                     dt,
                     &mut forces[k],
                     &mut tang[k],
+                    nh,
                     &mut sums,
                 );
             }
@@ -467,9 +597,12 @@ pub fn contact_stage_list<V: NodeView>(
         pairs,
         live,
         tangential,
+        normal,
         forces,
         ..
     } = st;
+    let has_normal = !normal.is_empty();
+    let normal = crate::disjoint::DisjointSlice::new(normal);
     let cx = PairContext {
         model,
         view,
@@ -492,8 +625,10 @@ pub fn contact_stage_list<V: NodeView>(
                 // written by one thread only.
                 let (out, tang, el) =
                     unsafe { (forces.get(pi), tangential.get(pi), elastic.get(pi)) };
+                // SAFETY: as above.
+                let nh = has_normal.then(|| unsafe { normal.get(pi) });
                 let mut one = ContactSums::default();
-                pair_forces(&cx, ab, live[pi], dt_of(pi), out, tang, &mut one);
+                pair_forces(&cx, ab, live[pi], dt_of(pi), out, tang, nh, &mut one);
                 *el = one.elastic;
                 sums.elastic += one.elastic;
                 sums.friction += one.friction;

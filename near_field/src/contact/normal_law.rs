@@ -1,0 +1,200 @@
+//! The normal contact law of one quadrature slot: how the penetration depth
+//! `d` of a face point in an element becomes a normal traction.
+//!
+//! Two laws, chosen by `contact.normal_law`:
+//!
+//! - `total` (the default, the one every calibration of this code was made
+//!   with): `t = k d`, `k` the pair's penalty per unit area now. The
+//!   penalty follows the elements' tangent modulus (and, with
+//!   `contact.dynamic_overlap`, the impactor's speed), so `k` changes while
+//!   a spring is compressed. A rise of `k` at a fixed `d` raises the force
+//!   at once with no work done on it: the spring then gives back more than
+//!   it took, `(k_2 / k_1)` times its stored energy. At the fully compacted
+//!   state the tangent is ~1e4 times the fresh one; measured on a 3 mm
+//!   mesh at the impact (Table 1 run 1, no gravity, 0.3 ms), the contact
+//!   forces did a net -7 J of work (the springs created energy) and
+//!   friction dissipated 18-32 J of a 10.9 J impact, with either stiffer
+//!   impactor rule.
+//! - `incremental`: a hypoelastic spring with memory. Per slot the history
+//!   holds the traction `t`, the depth `d_prev` at the last evaluation and
+//!   the stiffness `k_h`, the largest penalty the slot has seen since it
+//!   came into contact (a ratchet). At each evaluation
+//!   `k_h = max(k_h, k)`, `t = max(0, t + k_h (d - d_prev))`. A stiffness
+//!   rise changes only the slope of what follows, never the force now, and
+//!   since the slope never falls while the slot is in contact the unloading
+//!   line is at least as steep as any part of the loading path: along any
+//!   path the work done on the spring is at least its stored energy
+//!   `t^2 / (2 k_h)`, and what the spring returns never exceeds what it took
+//!   (the unit tests check this on random paths). The price: where the
+//!   stiffness rose, the spring stops pushing (`t = 0`) while a residual
+//!   overlap remains, like an indentation; and with a constant penalty the
+//!   two laws agree (`t = k d` to round-off).
+//!
+//! With the incremental law the dynamic impactor penalty
+//! (`contact.dynamic_overlap`) is fixed per slot at its first contact, with
+//! the impactor's speed then: the early, fast contacts keep their stiff
+//! springs while the bead slows, later ones are softer, and no spring is
+//! stiffened while it is loaded. The stable step of a target element takes
+//! the stiffest slot it has against the impactor
+//! ([`crate::contact::ContactState::mark_against_impactor`]).
+//!
+//! The history of a slot is `[t, d_prev, k_h]` (Pa, m, Pa/m); all zero means
+//! "not in contact", and it is zeroed whenever the point is found outside.
+
+/// Per slot: traction (Pa), depth at the last evaluation (m) and the
+/// ratcheted stiffness (Pa/m); zeros when not in contact.
+pub type NormalHistory = [f64; 3];
+
+/// Which law turns a slot's depth into a traction (`contact.normal_law`).
+#[derive(Clone, Copy, Debug, serde::Serialize, serde::Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum NormalLaw {
+    /// `t = k d` with the current penalty (the default).
+    #[default]
+    Total,
+    /// `dt = k_h dd`, `k_h` the largest penalty seen in this contact.
+    Incremental,
+}
+
+/// The incremental law: update `hist` for depth `d` (m, > 0) and the
+/// current penalty `k` (Pa/m), and return the traction (Pa). A fresh
+/// history (all zero) starts from `d_prev = max(0, d - entry)`, `entry` (m)
+/// the depth the point can have travelled into the element since the last
+/// evaluation (its approach speed times the interval): a point that came in
+/// within that time gets `k d`, as with the total law; one found deeper
+/// (a new candidate pair, the node of a freshly eroded element) is not
+/// thrown out by a spring that was never compressed: that jump would be
+/// energy from nothing.
+#[inline]
+pub fn incremental_traction(hist: &mut NormalHistory, k: f64, d: f64, entry: f64) -> f64 {
+    if hist[2] == 0.0 {
+        hist[1] = (d - entry).max(0.0);
+    }
+    let kh = hist[2].max(k);
+    let t = (hist[0] + kh * (d - hist[1])).max(0.0);
+    *hist = [t, d, kh];
+    t
+}
+
+/// Stored energy per unit area of a slot (J/m^2): `t^2 / (2 k_h)`.
+#[inline]
+pub fn stored_energy_density(hist: &NormalHistory) -> f64 {
+    if hist[2] > 0.0 {
+        0.5 * hist[0] * hist[0] / hist[2]
+    } else {
+        0.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A small deterministic generator (xorshift), enough for test paths.
+    struct Rng(u64);
+    impl Rng {
+        fn next(&mut self) -> f64 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    #[test]
+    fn constant_penalty_is_the_total_law() {
+        let mut h = [0.0; 3];
+        let k = 3.7e10;
+        for &d in &[1e-6, 4e-6, 2.5e-6, 7e-6, 1e-7] {
+            let t = incremental_traction(&mut h, k, d, d);
+            assert!(
+                (t - k * d).abs() <= 1e-12 * k * d,
+                "d {d}: {t} vs {}",
+                k * d
+            );
+        }
+    }
+
+    #[test]
+    fn a_stiffness_rise_under_load_changes_no_force_now() {
+        // Loaded to d = 1 um at k1, then the penalty rises 1e4-fold: the
+        // total law's force jumps 1e4-fold at the same depth; this one's
+        // does not, and unloading to d = 0 returns at most what was stored.
+        let (k1, k2, d1) = (1e10, 1e14, 1e-6);
+        let mut h = [0.0; 3];
+        let t1 = incremental_traction(&mut h, k1, d1, d1);
+        let t_after = incremental_traction(&mut h, k2, d1, 0.0);
+        assert_eq!(t1, t_after);
+        let absorbed = 0.5 * k1 * d1 * d1;
+        // Unload in small steps, trapezoidal work.
+        let (mut returned, mut t_prev, mut d_prev) = (0.0, t_after, d1);
+        for i in 1..=1000 {
+            let d = d1 * (1.0 - i as f64 / 1000.0);
+            let t = incremental_traction(&mut h, k2, d.max(1e-30), 0.0);
+            returned += 0.5 * (t + t_prev) * (d_prev - d);
+            t_prev = t;
+            d_prev = d;
+        }
+        assert!(
+            returned <= absorbed * (1.0 + 1e-12),
+            "{returned} > {absorbed}"
+        );
+        // The total law along the same path would return 0.5 k2 d1^2,
+        // 1e4 times what it absorbed.
+        assert!(0.5 * k2 * d1 * d1 > 1e3 * absorbed);
+    }
+
+    #[test]
+    fn a_point_found_deep_inside_starts_from_its_last_travel() {
+        // Entered 0.1 um in the last interval but found 5 um deep: the
+        // spring holds k * 0.1 um, not k * 5 um.
+        let mut h = [0.0; 3];
+        let k = 2e10;
+        let t = incremental_traction(&mut h, k, 5e-6, 1e-7);
+        assert!((t - k * 1e-7).abs() <= 1e-9 * t, "{t}");
+        // And then follows the law from there.
+        let t = incremental_traction(&mut h, k, 6e-6, 1e-7);
+        assert!((t - k * 1.1e-6).abs() <= 1e-9 * t, "{t}");
+    }
+
+    #[test]
+    fn no_path_returns_more_than_it_took() {
+        // Random depth paths with random stiffness changes (rises and
+        // falls): the work done on the spring is never less than the energy it stores (to round-off), so the
+        // spring is a sink, never a source. Reference: the argument in the
+        // module doc (unloading slope >= every loading slope).
+        let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
+        for path in 0..200 {
+            let mut h = [0.0; 3];
+            let (mut work, mut d_prev, mut t_prev) = (0.0, 0.0, 0.0);
+            // Sum of |increments|: the scale of the sum's round-off.
+            let mut scale = 0.0f64;
+            let mut k = 1e10 * (1.0 + 10.0 * rng.next());
+            let mut d = 0.0f64;
+            for _ in 0..500 {
+                if rng.next() < 0.05 {
+                    k *= 10f64.powf(3.0 * (rng.next() - 0.3));
+                }
+                d = (d + 2e-7 * (rng.next() - 0.45)).max(1e-12);
+                let t = incremental_traction(&mut h, k, d, 2e-7);
+                // The work of this increment along the law's own path: a
+                // straight line of slope k_h, or, where the traction hit
+                // zero, the unloading to zero and nothing after it.
+                let dw = if t > 0.0 {
+                    0.5 * (t + t_prev) * (d - d_prev)
+                } else {
+                    -0.5 * t_prev * t_prev / h[2]
+                };
+                work += dw;
+                scale += dw.abs();
+                let stored = stored_energy_density(&h);
+                assert!(
+                    work >= stored - 1e-12 * scale,
+                    "path {path}: work {work} < stored {stored}"
+                );
+                d_prev = d;
+                t_prev = t;
+            }
+        }
+    }
+}
