@@ -428,32 +428,6 @@ pub struct TimeConfig {
     /// most `2^max_level` times the smallest (optional, default 8, at most 15).
     #[serde(default = "default_max_level")]
     pub max_level: usize,
-    /// Optional. The altitude in the stable step of a stress-free target
-    /// element (pressure, deviator and bulk viscosity all zero: sand pulled
-    /// apart, in the no-tension gap of the EOS with zero cohesion):
-    /// `"current"` (the default: its current smallest altitude, as for every
-    /// element) or `"initial"` (its undeformed smallest altitude, or the
-    /// current one if larger). Such an element exerts no internal force, so
-    /// its shape sets no stiffness to resolve; what its nodes do feel are
-    /// their contacts, whose penalty is the softer partner's `M / h`. With
-    /// `"current"` one sliver (an element under the impact point whose two
-    /// axis nodes the bead drags down, stretched from 3 mm to 5 cm in 0.1 ms)
-    /// sets a step of 1e-9 s; the first step after it is compressed again
-    /// is taken with the step of its initial shape (one step late, as for
-    /// any change of tangent in an explicit scheme).
-    #[serde(default)]
-    pub stress_free_altitude: StressFreeAltitude,
-}
-
-/// Which altitude sets the stable step of a stress-free element.
-#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq, Default)]
-#[serde(rename_all = "lowercase")]
-pub enum StressFreeAltitude {
-    /// The current smallest altitude (the default).
-    #[default]
-    Current,
-    /// The undeformed smallest altitude (or the current, if larger).
-    Initial,
 }
 
 /// Time stepping scheme.

@@ -14,10 +14,13 @@
 //! Erosion: an element whose volume ratio falls below
 //! `erosion_volume_ratio`, that inverts, or (target elements, with
 //! `target.erosion_stretch` > 0) whose largest principal stretch exceeds
-//! `erosion_stretch`, is switched off (no stress, no
-//! contact as a target); its nodes keep their mass and momentum and still take
-//! part in contact as contactor points. This keeps mass and momentum exact and
-//! stops one inverted tet from ending a run; the count is reported.
+//! `erosion_stretch`, is switched off (no stress, no contact as a target);
+//! its nodes keep their mass and momentum. By default they then fly on
+//! untouched; with `target.eroded_nodes = "contact"` each is a contact point
+//! against the active elements (see `contact::penalty`), and the element
+//! keeps a stable step from its last modulus and initial altitude for
+//! them. This keeps mass and momentum exact and stops one inverted tet from
+//! ending a run; the count is reported.
 //!
 //! Optional effects on target elements (both exactly absent by default):
 //! the depth factor `f` ([`crate::model`], "Depth-dependent stiffness")
@@ -331,23 +334,6 @@ fn element_update(
     } else {
         0.0
     };
-    // A stress-free target element (no tension, no cohesion, no viscosity
-    // now) may take its step from its initial altitude: see
-    // `TimeConfig::stress_free_altitude`.
-    let h_step = if body == Body::Target
-        && inp.mat.stress_free_initial_altitude
-        && *o.pressure == 0.0
-        && *o.q == 0.0
-        && o.dev.iter().all(|&s| s == 0.0)
-    {
-        let g_max = grad0
-            .iter()
-            .map(|g| (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt())
-            .fold(0.0, f64::max);
-        h.max(1.0 / g_max)
-    } else {
-        h
-    };
     let factor = if body == Body::Target {
         if inp.against_impactor[el] {
             // Its springs against the impactor are stiffer by the ratio of
@@ -355,7 +341,7 @@ fn element_update(
             // scales with the square root): the impactor's M / h with the
             // stiffer rule, rho v^2 / (beta p_f) at the impactor's speed
             // with the dynamic one.
-            let own = o.p_modulus.max(1e-300) / h_step;
+            let own = o.p_modulus.max(1e-300) / h;
             let mut ratio = 1.0f64;
             if inp.impactor_stiffness > 0.0 {
                 ratio = ratio.max(inp.impactor_stiffness / own);
@@ -363,7 +349,7 @@ fn element_update(
             if inp.mat.dynamic_overlap > 0.0 {
                 ratio = ratio.max(
                     rho0 * inp.impactor_speed * inp.impactor_speed
-                        / (inp.mat.dynamic_overlap * inp.mat.penalty_factor * h_step * own),
+                        / (inp.mat.dynamic_overlap * inp.mat.penalty_factor * h * own),
                 );
                 // With the incremental normal law, slots keep the stiffness
                 // of their first contact (per unit area, 0.5 p_f k).
@@ -383,7 +369,7 @@ fn element_update(
         // A rigid body has no internal stiffness to resolve.
         f64::INFINITY
     } else {
-        factor * h_step / (qq + (qq * qq + c * c).sqrt())
+        factor * h / (qq + (qq * qq + c * c).sqrt())
     };
     if body == Body::Impactor {
         // Kinematic limit: the impactor may not move more than a fraction of

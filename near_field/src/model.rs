@@ -197,9 +197,6 @@ pub struct MaterialSet {
     /// penalty spring `k_n A / 3` with `k_n = p_f M / h` on each side has the
     /// frequency `sqrt(2 p_f) c / h` on top of the element's own `c / h`.
     pub contact_dt_factor: f64,
-    /// Stress-free target elements take their step from their initial
-    /// altitude (`time.stress_free_altitude = "initial"`).
-    pub stress_free_initial_altitude: bool,
     /// The contact penalty factor `p_f` (for the stable step of target
     /// elements against the impactor's stiffer penalty).
     pub penalty_factor: f64,
@@ -371,8 +368,6 @@ impl Model {
             unloading: t.unloading,
             stress_rate: t.stress_rate,
             contact_dt_factor: 1.0 / (1.0 + 2.0 * cfg.contact.penalty_factor).sqrt(),
-            stress_free_initial_altitude: cfg.time.stress_free_altitude
-                == crate::config::StressFreeAltitude::Initial,
             penalty_factor: cfg.contact.penalty_factor,
             dynamic_overlap: cfg.contact.dynamic_overlap,
             attenuation: t.attenuation(),

@@ -257,12 +257,6 @@ fn bead_contact_keys_are_checked() {
         ),
         ("[target]\n", "eroded_nodes = \"contact\"\n", None),
         ("[target]\n", "eroded_nodes = \"kept\"\n", Some("kept")),
-        ("[time]\n", "stress_free_altitude = \"initial\"\n", None),
-        (
-            "[time]\n",
-            "stress_free_altitude = \"reference\"\n",
-            Some("reference"),
-        ),
     ] {
         let text = std::fs::read_to_string(QUICK_TOML).unwrap().replacen(
             section,
