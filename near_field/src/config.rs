@@ -271,26 +271,29 @@ pub struct ContactConfig {
     /// `"stiffer"` (the bead's). See [`ImpactorPenalty`].
     #[serde(default)]
     pub impactor_penalty: ImpactorPenalty,
-    /// Optional, 0 = off (the default and the examples). Experimental:
-    /// a dynamic penalty of impactor-target pairs, dimensionless `beta`: the
-    /// normal penalty of such a pair is raised to `rho v^2 / (beta h)` when
-    /// that is larger, `v` the impactor's largest node speed (at the
-    /// broad-phase updates, never rising again once the bead moves), `rho`
-    /// the target's density, `h` the target element's size, so that the
-    /// overlap under the dynamic pressure `rho v^2` stays near `beta h`
-    /// instead of exceeding the element (see [`ImpactorPenalty`] for why the
-    /// static penalty lets the bead tunnel). Target elements with a candidate
-    /// pair with the impactor take a stable step for the stiffer springs.
-    /// Measured on the 7 mm default mesh without gravity, beta = 0.1: the
-    /// bead slows from 980 to ~300 m/s in 30-60 us and stops at ~3 cm depth
-    /// (21-36 cm and still moving without it); with an earlier form (the
-    /// pair's own relative speed) the peak pressure at 20 cm off the axis
-    /// was 5.3 kPa for K_trans 7.9 MPa (the paper's Table 1: 5.15 kPa; 18 kPa
-    /// without). Not yet usable: energy errors of 3-6e-2 over 3 ms (1e-2
-    /// without), bursts of kinetic energy (up to 8 J of the 10.9 J impact, at
-    /// 2.5 ms, K_trans 4.9 MPa) and base steps down to 2e-9 s (3-4x the run
-    /// time); the energy is gained while the stiffened springs are loaded,
-    /// which a stiffness fixed per pair at first contact would avoid.
+    /// Optional, 0 = off (the default and the embedded example; the
+    /// parametric studies' base uses 0.1). A dynamic penalty of
+    /// impactor-target pairs, dimensionless `beta`: the normal penalty of
+    /// such a pair is raised to `rho v^2 / (beta h)` when that is larger,
+    /// `v` the impactor's largest node speed (at the broad-phase updates,
+    /// never rising again once the bead moves), `rho` the target's density,
+    /// `h` the target element's size, so that the overlap under the dynamic
+    /// pressure `rho v^2` stays near `beta h` instead of exceeding the
+    /// element (see [`ImpactorPenalty`] for why the static penalty lets the
+    /// bead tunnel). Target elements with a candidate pair with the impactor
+    /// take a stable step for the stiffer springs.
+    ///
+    /// Use it with `normal_law = "incremental"`, which fixes the stiffness
+    /// of each slot at its first contact (the early, fast contacts keep
+    /// theirs while the bead slows) and cannot create energy. With the total
+    /// law (measured, 7 mm default mesh, beta = 0.1) the bead stops at ~3 cm
+    /// but energy errors reach 3-6e-2 over 3 ms, kinetic energy bursts (8 J
+    /// of the 10.9 J impact at 2.5 ms) and base steps fall to 2e-9 s: the
+    /// springs are stiffened while loaded. With the incremental law, stretch
+    /// erosion and eroded nodes in contact (3 mm mesh, Table 1 run 1, no
+    /// gravity) the bead is 3.9 cm deep at 0.25 ms and slower than 100 m/s,
+    /// the energy error is 1.1e-2 and the base step 4-8e-8 s
+    /// (`tests/verify_bead_contact.rs`).
     #[serde(default)]
     pub dynamic_overlap: f64,
     /// Optional. How a slot's penetration depth becomes a traction:
