@@ -130,6 +130,8 @@ pub struct ContactState {
     /// stored at their next due time); empty means zero. Set before a
     /// refresh.
     pub behind: Vec<f64>,
+    /// Target elements flagged by the last `mark_against_impactor`.
+    pub marked: Vec<u32>,
     /// The broad-phase grid of the last rebuild (boxes re-inserted since).
     pub grid: Option<broad_phase::Grid>,
     /// Slots given to a new pair by the last incremental update (all others
@@ -230,6 +232,7 @@ impl ContactState {
             buf: Vec::new(),
             grid: None,
             behind: Vec::new(),
+            marked: Vec::new(),
             prev_index: Vec::new(),
             dead: Vec::new(),
             mode: model.mode,
@@ -338,20 +341,22 @@ impl ContactState {
     /// largest `M / h` (`Model::impactor_stiffness`, with the stiffer rule)
     /// and its largest node speed (`Model::impactor_speed`, with the dynamic
     /// penalty), when either raises the penalty of impactor-target pairs;
-    /// call after every broad-phase update. O(elements) to clear, O(impactor
+    /// call after every broad-phase update. O(marked) to clear, O(impactor
     /// pairs) to set.
-    pub fn mark_against_impactor(&self, model: &mut Model) {
+    pub fn mark_against_impactor(&mut self, model: &mut Model) {
         let stiffer = self.params.impactor_stiffer;
         let dynamic = self.params.dynamic_overlap > 0.0;
         if !stiffer && !dynamic {
             // Never set: nothing to clear.
             return;
         }
-        model.against_impactor.fill(false);
+        // Clear the previous marks only (not O(elements)).
         let slot_k = dynamic && self.incremental();
-        if slot_k {
-            model.impactor_slot_stiffness.fill(0.0);
+        for &el in &self.marked {
+            model.against_impactor[el as usize] = false;
+            model.impactor_slot_stiffness[el as usize] = 0.0;
         }
+        self.marked.clear();
         let (mut kmax, mut vmax) = (0.0f64, 0.0f64);
         let first = model.impactor.first_elem;
         for el in first..first + model.impactor.n_elems {
@@ -364,6 +369,9 @@ impl ContactState {
                 let (a, b) = self.pairs[pi];
                 let other = if a as usize == el { b } else { a } as usize;
                 if model.elems.body[other] == Body::Target {
+                    if !model.against_impactor[other] {
+                        self.marked.push(other as u32);
+                    }
                     model.against_impactor[other] = true;
                     if slot_k {
                         // The stiffest ratcheted slot of the pair (per unit
@@ -396,23 +404,59 @@ impl ContactState {
     /// reach of something new). Falls back to [`ContactState::rebuild`] when
     /// many elements are dirty or the grid cannot answer cheaply.
     pub fn refresh(&mut self, model: &Model, dt: f64) {
+        self.refresh_lagged(model, dt, None, None);
+    }
+
+    /// [`ContactState::refresh`] under local time stepping. `lag` is the
+    /// time each level's nodes are read behind their stored positions and
+    /// the node levels: a node's lag `lag[level] |v|` widens the boxes of
+    /// its elements (computed for the boxed elements' nodes only).
+    /// `candidates`, when given, holds every node that can have gone beyond
+    /// half its buffer since the last update (the kicks list them): the
+    /// dirty elements are looked for among their elements, not among all.
+    /// Both only save work: the pairs found are those of the full scan.
+    pub fn refresh_lagged(
+        &mut self,
+        model: &Model,
+        dt: f64,
+        lag: Option<(&[f64], &[u8])>,
+        candidates: Option<&[u32]>,
+    ) {
         let ne = model.n_elems();
         if self.x_build.len() != model.n_nodes() || self.boxes.len() != ne || self.grid.is_none() {
+            self.fill_behind(model, lag, None);
             self.rebuild(model, dt);
             return;
         }
         use rayon::prelude::*;
         let e = &model.elems;
         let (x, xb, hb) = (&model.nodes.x, &self.x_build, &self.half_buffer);
-        let dirty: Vec<u32> = (0..ne as u32)
-            .into_par_iter()
-            .filter(|&el| {
-                e.nodes[el as usize].iter().any(|&n| {
-                    let d = crate::tet_geometry::sub(x[n as usize], xb[n as usize]);
-                    crate::tet_geometry::dot(d, d) > hb[n as usize] * hb[n as usize]
-                })
-            })
-            .collect();
+        let beyond = |n: u32| {
+            let d = crate::tet_geometry::sub(x[n as usize], xb[n as usize]);
+            crate::tet_geometry::dot(d, d) > hb[n as usize] * hb[n as usize]
+        };
+        let dirty: Vec<u32> = match candidates {
+            None => (0..ne as u32)
+                .into_par_iter()
+                .filter(|&el| e.nodes[el as usize].iter().any(|&n| beyond(n)))
+                .collect(),
+            Some(nodes) => {
+                let mut d: Vec<u32> = nodes
+                    .iter()
+                    .filter(|&&n| beyond(n))
+                    .flat_map(|&n| {
+                        let n = n as usize;
+                        model.node_elem_entries[model.node_elem_start[n] as usize
+                            ..model.node_elem_start[n + 1] as usize]
+                            .iter()
+                            .map(|&entry| entry / 4)
+                    })
+                    .collect();
+                d.sort_unstable();
+                d.dedup();
+                d
+            }
+        };
         if dirty.is_empty() {
             return;
         }
@@ -444,9 +488,11 @@ impl ContactState {
         }
         dirty.sort_unstable();
         if dirty.len() * INCREMENTAL_FRACTION > ne {
+            self.fill_behind(model, lag, None);
             self.rebuild(model, dt);
             return;
         }
+        self.fill_behind(model, lag, Some(&dirty));
         // New boxes for the dirty elements, registered in the grid.
         let mut grid = self.grid.take().expect("grid");
         for &d in &dirty {
@@ -474,6 +520,7 @@ impl ContactState {
             .collect();
         self.grid = Some(grid);
         if found.iter().any(Option::is_none) {
+            self.fill_behind(model, lag, None);
             self.rebuild(model, dt);
             return;
         }
@@ -730,6 +777,34 @@ impl ContactState {
         self.last_full = true;
         self.changed.clear();
         self.build_csr(ne);
+    }
+
+    /// Set `behind` (how far short of its stored position the contact may
+    /// read a node, m) from the lag of its level and its speed, for the
+    /// nodes of `elems` (all nodes when `None`); nothing without a lag
+    /// (global stepping: `behind` stays empty).
+    fn fill_behind(&mut self, model: &Model, lag: Option<(&[f64], &[u8])>, elems: Option<&[u32]>) {
+        let Some((lag, level)) = lag else {
+            return;
+        };
+        use rayon::prelude::*;
+        let v = &model.nodes.v;
+        let of = |n: usize| lag[level[n] as usize] * crate::tet_geometry::norm(v[n]);
+        self.behind.resize(model.n_nodes(), 0.0);
+        match elems {
+            None => self
+                .behind
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(n, b)| *b = of(n)),
+            Some(list) => {
+                for &el in list {
+                    for &n in &model.elems.nodes[el as usize] {
+                        self.behind[n as usize] = of(n as usize);
+                    }
+                }
+            }
+        }
     }
 
     /// Is the normal law the incremental one (with per-slot histories)?

@@ -23,13 +23,16 @@ fn due_level(k: u64, top: usize) -> usize {
 }
 
 /// Sums returned by a kick-drift pass.
-#[derive(Clone, Copy, Default)]
+#[derive(Clone, Default)]
 struct KickSums {
     gravity: f64,
     contact: f64,
     dashpot: f64,
     bad: usize,
     rebuild: bool,
+    /// Nodes now beyond half their search buffer (in node order per chunk):
+    /// the broad phase's candidates for its next incremental update.
+    moved: Vec<u32>,
 }
 
 /// Kick and drift the nodes of levels `0..=l`.
@@ -165,9 +168,12 @@ fn kick_drift(s: &mut Solver, mr: &mut MultiRate, l: usize, t_now: f64) -> KickS
                 *j = [0.0; 3];
                 *jmo = [0.0; 3];
                 *dprev = dnew;
-                if check_rebuild && !out.rebuild {
+                if check_rebuild {
                     let dx = crate::tet_geometry::sub(*x, x_build[n]);
-                    out.rebuild = crate::tet_geometry::dot(dx, dx) > half[n] * half[n];
+                    if crate::tet_geometry::dot(dx, dx) > half[n] * half[n] {
+                        out.rebuild = true;
+                        out.moved.push(nu);
+                    }
                 }
             }
             out
@@ -184,6 +190,7 @@ fn kick_drift(s: &mut Solver, mr: &mut MultiRate, l: usize, t_now: f64) -> KickS
         sum.dashpot += p.dashpot;
         sum.bad = sum.bad.min(p.bad);
         sum.rebuild |= p.rebuild;
+        mr.moved.extend_from_slice(&p.moved);
     }
     mr.stats.node_updates += list.len() as u64;
     mr.due = list;
@@ -370,7 +377,7 @@ fn evaluate_pairs(s: &mut Solver, mr: &mut MultiRate, l: usize, k: u64, t: f64) 
     mr.due = list.to_vec();
 }
 
-fn rebuild_contact(s: &mut Solver, mr: &mut MultiRate, t: f64) {
+fn rebuild_contact(s: &mut Solver, mr: &mut MultiRate, t: f64, full_scan: bool) {
     let t0 = Instant::now();
     // How far behind its stored (next-due) position each node is read now.
     let k = ((t - mr.t_start) / mr.dt0).round() as u64;
@@ -379,16 +386,16 @@ fn rebuild_contact(s: &mut Solver, mr: &mut MultiRate, t: f64) {
         let p = 1u64 << l;
         *g = (k.div_ceil(p) * p - k) as f64 * mr.dt0;
     }
-    let mut behind = std::mem::take(&mut s.contact.behind);
-    behind.resize(s.model.n_nodes(), 0.0);
-    {
-        let (v, lv) = (&s.model.nodes.v, &mr.node_level);
-        behind.par_iter_mut().enumerate().for_each(|(n, b)| {
-            *b = lag[lv[n] as usize] * crate::tet_geometry::norm(v[n]);
-        });
-    }
-    s.contact.behind = behind;
-    s.contact.refresh(&s.model, mr.dt0);
+    // The broad phase reads each node's lag (`lag[level] |v|`) for the
+    // elements it boxes only, and looks for dirty elements among the nodes
+    // the kicks found beyond their buffers since its last update (positions
+    // change in the kicks only), unless `full_scan`.
+    let moved = std::mem::take(&mut mr.moved);
+    let candidates = (!full_scan).then_some(&moved[..]);
+    s.contact
+        .refresh_lagged(&s.model, mr.dt0, Some((&lag, &mr.node_level)), candidates);
+    mr.moved = moved;
+    mr.moved.clear();
     s.contact.mark_against_impactor(&mut s.model);
     mr.follow_rebuild(s, t);
     s.timers.broad_phase += t0.elapsed();
@@ -435,7 +442,7 @@ pub fn step_cycle(s: &mut Solver, mr: &mut MultiRate) -> Result<(), BlowUp> {
         }
         s.timers.elements += t0.elapsed();
         if rebuild {
-            rebuild_contact(s, mr, t1);
+            rebuild_contact(s, mr, t1, false);
             rebuild = false;
         }
         let t0 = Instant::now();
@@ -464,8 +471,11 @@ fn sync(
     let dt_used = mr.dt0;
     s.time = ts;
     mr.relevel(s);
-    if rebuild || s.contact.needs_rebuild(&s.model) {
-        rebuild_contact(s, mr, ts);
+    if rebuild {
+        rebuild_contact(s, mr, ts, false);
+    } else if s.contact.needs_rebuild(&s.model) {
+        // Not found by the kicks (a safety net): scan every element.
+        rebuild_contact(s, mr, ts, true);
     }
     let t0 = Instant::now();
     // Every pair at ts (all nodes are there: no lag).

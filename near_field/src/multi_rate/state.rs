@@ -107,6 +107,9 @@ pub struct MultiRate {
     pub v_eff: Vec<[f64; 3]>,
     /// Scratch: the items due at a substep.
     pub(super) due: Vec<u32>,
+    /// Nodes the kicks found beyond half their search buffer since the last
+    /// broad-phase update (the candidates of the next one).
+    pub(super) moved: Vec<u32>,
     /// Pairs of target elements that share a vertex in the initial heap.
     pub vertex_neighbours: Vec<(u32, u32)>,
     /// Per node, its dashpots (CSR start).
@@ -192,6 +195,7 @@ impl MultiRate {
             impulse_fwd_prev: vec![[0.0; 3]; nn],
             scratch: Vec::new(),
             due: Vec::new(),
+            moved: Vec::new(),
             x_eval: solver.model.nodes.x.clone(),
             node_t_eval: vec![solver.time; nn],
             v_eff: solver.model.nodes.v.clone(),
