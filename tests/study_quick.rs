@@ -9,8 +9,9 @@
 //! - Table 1: the peak pressure at 20 cm falls with K_trans (run 1, 7.9 MPa,
 //!   against run 4, 0.9 MPa: the paper's ratio is 6.1, a linear Hugoniot
 //!   P ~ v sqrt(K rho) gives 3.0; we require more than 2), the plastic wave
-//!   of run 1 is faster than that of run 4, and where K_trans <= 1.5 MPa the
-//!   elastic wave outruns the plastic one;
+//!   velocity falls with K_trans over runs 1-4 (each step is 2.5-4 standard
+//!   errors at this size: 115, 101, 82, 64 m/s), and the elastic wave
+//!   outruns the plastic one in every run;
 //! - transition: peak pressure falls with distance at least as 1/r over the
 //!   binned range (the break in its slope is reported, not asserted: at
 //!   this size it is not resolved);
@@ -106,9 +107,16 @@ fn table1_quick() {
         p20(0),
         p20(3)
     );
-    let (p1, p4) = (v(0, "plastic").unwrap(), v(3, "plastic").unwrap());
-    assert!(p1 > p4, "plastic wave: run 1 {p1} against run 4 {p4}");
-    for k in 3..8 {
+    for k in 0..3 {
+        let (a, b) = (v(k, "plastic").unwrap(), v(k + 1, "plastic").unwrap());
+        assert!(
+            a > b,
+            "plastic wave not slower with lower K_trans: run {} {a} against run {} {b}",
+            k + 1,
+            k + 2
+        );
+    }
+    for k in 0..8 {
         let (e, p) = (v(k, "elastic").unwrap(), v(k, "plastic").unwrap());
         assert!(
             e > p,
