@@ -107,3 +107,39 @@ fn preload_converges_with_reactions_on_walls() {
 fn relaxed_discrete_column_has_lithostatic_stress() {
     relaxed_column(TargetMode::Discrete, "discrete");
 }
+
+/// The relaxed state under the incremental normal law is cached with its
+/// normal-law histories and read back exactly: a second preload of the same
+/// config loads the file and has the same positions, pairs, stick and
+/// normal histories (reference: the first solver's state, bit for bit).
+#[test]
+fn preload_cache_keeps_the_incremental_law_histories() {
+    let (a, n) = (0.05, 6);
+    let mut cfg = column_config(TargetMode::Discrete, a, n, false);
+    cfg.gravity.enabled = true;
+    cfg.gravity.relax_max_steps = 400;
+    cfg.contact.normal_law = near_field::contact::normal_law::NormalLaw::Incremental;
+    let dir = temp_dir("preload_incremental");
+    cfg.gravity.state_dir = dir.to_string_lossy().into_owned();
+    let g = cfg.gravity.g;
+    let mesh = column(a, n, TargetMode::Discrete);
+    let mut first = solver(&cfg, &mesh, &no_impactor(), [0.0, 0.0, -g]);
+    let info1 = preload(&mut first, &cfg, |line| println!("{line}")).expect("preload");
+    assert!(!info1.from_cache);
+    let mut second = solver(&cfg, &mesh, &no_impactor(), [0.0, 0.0, -g]);
+    let info2 = preload(&mut second, &cfg, |line| println!("{line}")).expect("reload");
+    assert!(info2.from_cache, "the cached state was not used");
+    let (c1, c2) = (&first.contact, &second.contact);
+    assert_eq!(c1.pairs, c2.pairs);
+    assert_eq!(c1.normal.len(), c1.pairs.len());
+    assert_eq!(c1.normal, c2.normal);
+    assert_eq!(c1.tangential, c2.tangential);
+    let loaded = c1.normal.iter().flatten().filter(|h| h[0] > 0.0).count();
+    println!(
+        "{} pairs, {loaded} slots holding a normal traction",
+        c1.pairs.len()
+    );
+    assert!(loaded > 0, "no slot carries the column's weight");
+    assert_eq!(first.model.nodes.x, second.model.nodes.x);
+    let _ = std::fs::remove_dir_all(&dir);
+}
