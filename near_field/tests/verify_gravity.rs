@@ -141,5 +141,20 @@ fn preload_cache_keeps_the_incremental_law_histories() {
     );
     assert!(loaded > 0, "no slot carries the column's weight");
     assert_eq!(first.model.nodes.x, second.model.nodes.x);
+    // And they go on alike (the loaded histories survive the first rebuild).
+    for _ in 0..20 {
+        first.step().expect("stable");
+        second.step().expect("stable");
+    }
+    assert_eq!(first.contact.pairs, second.contact.pairs);
+    assert_eq!(
+        first.contact.tangential, second.contact.tangential,
+        "stick histories differ after stepping"
+    );
+    assert_eq!(
+        first.contact.normal, second.contact.normal,
+        "normal histories differ after stepping"
+    );
+    assert_eq!(first.model.nodes.x, second.model.nodes.x);
     let _ = std::fs::remove_dir_all(&dir);
 }
