@@ -9,7 +9,7 @@
 //! - Table 1: the peak pressure at 20 cm falls with K_trans (run 1, 7.9 MPa,
 //!   against run 4, 0.9 MPa: the paper's ratio is 6.1, a linear Hugoniot
 //!   P ~ v sqrt(K rho) gives 3.0; we require more than 2), the plastic wave
-//!   velocity falls with K_trans over runs 1-4 (each step is 2.5-4 standard
+//!   velocity falls with K_trans over runs 1-4 (each step is 2.6-4.5 standard
 //!   errors at this size: 115, 101, 82, 64 m/s), and the elastic wave
 //!   outruns the plastic one in every run;
 //! - transition: peak pressure falls with distance at least as 1/r over the
