@@ -154,14 +154,7 @@ struct ElemOut<'a> {
 /// eigenvalues are only computed when the trace exceeds `limit^2`).
 #[inline]
 fn largest_stretch_exceeds(x: &[[f64; 3]; 4], grad0: &[[f64; 3]; 4], limit: f64) -> bool {
-    let mut f = Matrix3::<f64>::zeros();
-    for a in 0..4 {
-        for i in 0..3 {
-            for j in 0..3 {
-                f[(i, j)] += x[a][i] * grad0[a][j];
-            }
-        }
-    }
+    let f = crate::tet_geometry::deformation_gradient(x, grad0);
     let c = f.transpose() * f;
     let l2 = limit * limit;
     if c.trace() <= l2 {
@@ -188,11 +181,8 @@ fn element_update(
             // Its nodes are contact points (`target.eroded_nodes`): step as
             // for contact springs of its last modulus over its initial
             // altitude (its shape is no longer meaningful).
-            let g_max = grad0
-                .iter()
-                .map(|g| (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt())
-                .fold(0.0, f64::max);
-            inp.mat.contact_dt_factor / g_max / (o.p_modulus.max(1e-300) / rho0).sqrt()
+            let h0 = crate::tet_geometry::min_altitude(grad0);
+            inp.mat.contact_dt_factor * h0 / (o.p_modulus.max(1e-300) / rho0).sqrt()
         } else {
             f64::INFINITY
         };
@@ -289,15 +279,7 @@ fn element_update(
         }
         Body::Impactor => {
             let nh: &NeoHookean = &inp.mat.impactor;
-            // F = sum_a x_a (grad0 N_a)^T
-            let mut f = Matrix3::<f64>::zeros();
-            for a in 0..4 {
-                for i in 0..3 {
-                    for j in 0..3 {
-                        f[(i, j)] += x[a][i] * grad0[a][j];
-                    }
-                }
-            }
+            let f = crate::tet_geometry::deformation_gradient(&x, grad0);
             let sigma = nh
                 .cauchy(&f)
                 .unwrap_or_else(|| Matrix3::from_element(f64::NAN));

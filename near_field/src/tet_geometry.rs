@@ -82,15 +82,10 @@ impl TetShape {
         [1.0 - l1 - l2 - l3, l1, l2, l3]
     }
 
-    /// Smallest altitude, m: 1 / max |grad N_a| (the distance from a vertex to
-    /// its opposite face is 1 / |grad N_a|).
+    /// Smallest altitude, m: see [`min_altitude`].
     #[inline]
     pub fn min_altitude(&self) -> f64 {
-        let mut g2 = 0.0f64;
-        for g in &self.grad {
-            g2 = g2.max(dot(*g, *g));
-        }
-        1.0 / g2.sqrt()
+        min_altitude(&self.grad)
     }
 
     /// Velocity gradient L_ij = sum_a v_a,i dN_a/dx_j, 1/s.
@@ -104,6 +99,33 @@ impl TetShape {
         }
         l
     }
+}
+
+/// Smallest altitude of a tet with shape gradients `grad`, m: 1 / max
+/// |grad N_a| (the distance from a vertex to its opposite face is
+/// 1 / |grad N_a|).
+#[inline]
+pub fn min_altitude(grad: &[[f64; 3]; 4]) -> f64 {
+    let mut g2 = 0.0f64;
+    for g in grad {
+        g2 = g2.max(dot(*g, *g));
+    }
+    1.0 / g2.sqrt()
+}
+
+/// Deformation gradient `F = sum_a x_a (grad0 N_a)^T` of a tet with current
+/// vertices `x` and reference shape gradients `grad0`.
+#[inline]
+pub fn deformation_gradient(x: &[[f64; 3]; 4], grad0: &[[f64; 3]; 4]) -> Matrix3<f64> {
+    let mut f = Matrix3::<f64>::zeros();
+    for a in 0..4 {
+        for i in 0..3 {
+            for j in 0..3 {
+                f[(i, j)] += x[a][i] * grad0[a][j];
+            }
+        }
+    }
+    f
 }
 
 /// Face `j` of a tet is the face opposite vertex `j`; these are its vertices

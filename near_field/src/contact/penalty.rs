@@ -175,10 +175,7 @@ fn point_in_tet<V: NodeView>(
             0.0
         };
         if lam[k] <= lim {
-            *ft_hist = [0.0; 3];
-            if let Some(h) = n_hist {
-                *h = [0.0; 3];
-            }
+            clear_slot(ft_hist, n_hist);
             return (0.0, 0.0, false);
         }
     }
@@ -202,10 +199,7 @@ fn point_in_tet<V: NodeView>(
         }
     }
     if j == 4 {
-        *ft_hist = [0.0; 3];
-        if let Some(h) = n_hist {
-            *h = [0.0; 3];
-        }
+        clear_slot(ft_hist, n_hist);
         return (0.0, 0.0, false);
     }
     let g = sb.grad[j];
@@ -217,10 +211,7 @@ fn point_in_tet<V: NodeView>(
         None => area3,
     };
     if a <= 0.0 {
-        *ft_hist = [0.0; 3];
-        if let Some(h) = n_hist {
-            *h = [0.0; 3];
-        }
+        clear_slot(ft_hist, n_hist);
         return (0.0, 0.0, false);
     }
     let k = k_area * a;
@@ -299,6 +290,24 @@ fn point_in_tet<V: NodeView>(
         elastic += 0.5 * dot(ft, ft) / kt;
     }
     (elastic, friction, true)
+}
+
+/// A slot out of contact: no stick force, no normal-law history.
+#[inline]
+fn clear_slot(ft_hist: &mut [f64; 3], n_hist: Option<&mut NormalHistory>) {
+    *ft_hist = [0.0; 3];
+    if let Some(h) = n_hist {
+        *h = [0.0; 3];
+    }
+}
+
+/// The pair's force outputs split for pass `side`: the source element's
+/// four vertices and the destination's (0-3 are A's, 4-7 B's).
+#[inline]
+fn side_outputs(out: &mut [[f64; 3]; 8], side: usize) -> (&mut [[f64; 3]], &mut [[f64; 3]; 4]) {
+    let (lo, hi) = out.split_at_mut(4);
+    let (src_out, dst_out) = if side == 0 { (lo, hi) } else { (hi, lo) };
+    (src_out, dst_out.try_into().expect("4 vertices"))
 }
 
 /// The read-only part of the contact state that a pair evaluation needs.
@@ -380,18 +389,13 @@ fn pair_forces<V: NodeView>(
             continue;
         }
         if !e.active[dst] || !e.active[src] {
-            for s in 0..SLOTS_PER_SIDE {
-                tang[side * SLOTS_PER_SIDE + s] = [0.0; 3];
-                if let Some(nh) = norm.as_deref_mut() {
-                    nh[side * SLOTS_PER_SIDE + s] = [0.0; 3];
-                }
+            for s in side * SLOTS_PER_SIDE..(side + 1) * SLOTS_PER_SIDE {
+                clear_slot(&mut tang[s], norm.as_deref_mut().map(|nh| &mut nh[s]));
             }
             continue;
         }
         let exits = exterior[dst] & !mirror[dst];
-        let (lo, hi) = out.split_at_mut(4);
-        let (src_out, dst_out) = if side == 0 { (lo, hi) } else { (hi, lo) };
-        let dst_arr: &mut [[f64; 3]; 4] = dst_out.try_into().expect("4 vertices");
+        let (src_out, dst_arr) = side_outputs(out, side);
         for f in 0..4 {
             if exterior[src] & (1 << f) == 0 {
                 continue;
@@ -464,15 +468,11 @@ fn eroded_node_points<V: NodeView>(
     // Mean face area 3 V0 |grad N_f| / 4 over the faces, times 2/3.
     let a_node = 2.0 / 3.0 * 0.75 * e.volume0[src] * face_sum;
     let exits = cx.exterior[dst] & !cx.mirror[dst];
-    let (lo, hi) = out.split_at_mut(4);
-    let (src_out, dst_out) = if side == 0 { (lo, hi) } else { (hi, lo) };
-    let dst_arr: &mut [[f64; 3]; 4] = dst_out.try_into().expect("4 vertices");
+    let (src_out, dst_arr) = side_outputs(out, side);
     for s in 0..SLOTS_PER_SIDE {
         if s % POINTS_PER_FACE != 0 {
-            tang[side * SLOTS_PER_SIDE + s] = [0.0; 3];
-            if let Some(nh) = norm.as_deref_mut() {
-                nh[side * SLOTS_PER_SIDE + s] = [0.0; 3];
-            }
+            let s = side * SLOTS_PER_SIDE + s;
+            clear_slot(&mut tang[s], norm.as_deref_mut().map(|nh| &mut nh[s]));
         }
     }
     for m in 0..4 {
