@@ -71,6 +71,18 @@ pub struct MeshConfig {
     pub h_max: f64,
     /// Growth of edge length with distance from the impact point, m per m.
     pub growth: f64,
+    /// Outer zone, m from the impact point: beyond it the edge length grows
+    /// again from its value there by `growth`, up to `h_far` (measurements
+    /// inside, a cheaper mesh outside). 0 (the default): `h_max` everywhere.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub fine_radius: f64,
+    /// Largest edge length beyond `fine_radius`, m (>= `h_max`).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub h_far: f64,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 /// Element mode of the target.
@@ -208,6 +220,28 @@ fn default_attenuation_mechanisms() -> usize {
 }
 
 impl TargetConfig {
+    /// Its equation of state.
+    pub fn eos(&self) -> crate::material::PorousEos {
+        crate::material::PorousEos {
+            k_el: self.k_el,
+            p_el: self.p_el,
+            k_trans: self.k_trans,
+            m: self.m,
+            eps_fc: self.eps_fc,
+            k_fc: self.k_fc,
+            k_unload: self.k_unload,
+        }
+    }
+
+    /// Its strength.
+    pub fn strength(&self) -> crate::material::Strength {
+        crate::material::Strength {
+            s_c: self.s_c,
+            s_max: self.s_max,
+            p_smax: self.p_smax,
+        }
+    }
+
     /// The depth-dependent stiffness factor `(1 + d / z_ref)^n` at depth `d`
     /// (m, positive down; negative depths count as 0). Exactly 1.0 when
     /// `depth_stiffness_exponent` is 0, so multiplying by it changes nothing.

@@ -334,20 +334,8 @@ impl Model {
     /// The impactor mesh is given in its initial position (touching z = 0).
     pub fn build(cfg: &NearFieldConfig, target: &TetMesh, impactor: &TetMesh) -> Model {
         let t = &cfg.target;
-        let eos = PorousEos {
-            k_el: t.k_el,
-            p_el: t.p_el,
-            k_trans: t.k_trans,
-            m: t.m,
-            eps_fc: t.eps_fc,
-            k_fc: t.k_fc,
-            k_unload: t.k_unload,
-        };
-        let strength = Strength {
-            s_c: t.s_c,
-            s_max: t.s_max,
-            p_smax: t.p_smax,
-        };
+        let eos = t.eos();
+        let strength = t.strength();
         let imp_mat = NeoHookean {
             young: cfg.impactor.young,
             poisson: cfg.impactor.poisson,

@@ -106,6 +106,8 @@ pub fn sector_spec(cfg: &NearFieldConfig) -> SectorMeshSpec {
         h_min: cfg.mesh.h_min,
         h_max: cfg.mesh.h_max,
         growth: cfg.mesh.growth,
+        fine_radius: cfg.mesh.fine_radius,
+        h_far: cfg.mesh.h_far,
     }
 }
 
@@ -153,7 +155,7 @@ struct Recording {
 }
 
 /// Summary figures of a run.
-#[derive(Clone, Debug, Default, serde::Serialize)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct RunStats {
     /// Elements (target + impactor).
     pub n_elements: usize,

@@ -13,6 +13,8 @@ fn spec() -> SectorMeshSpec {
         h_min: 0.004,
         h_max: 0.02,
         growth: 0.3,
+        fine_radius: 0.0,
+        h_far: 0.0,
     }
 }
 

@@ -110,6 +110,30 @@ fn h_max_below_h_min_names_the_key() {
 }
 
 #[test]
+fn outer_zone_keys_are_checked() {
+    // h_far below h_max with an outer zone.
+    let mut c = base_config();
+    c.mesh.fine_radius = 0.2;
+    c.mesh.h_far = 0.5 * c.mesh.h_max;
+    let msg = expect_key(&c, "mesh.h_far");
+    assert!(msg.contains("h_max"), "{msg}");
+    // h_far without an outer zone does nothing: refused, saying why.
+    let mut c = base_config();
+    c.mesh.h_far = 0.1;
+    let msg = expect_key(&c, "mesh.h_far");
+    assert!(msg.contains("fine_radius"), "{msg}");
+    // A negative outer radius.
+    let mut c = base_config();
+    c.mesh.fine_radius = -0.1;
+    expect_key(&c, "mesh.fine_radius");
+    // A valid outer zone passes.
+    let mut c = base_config();
+    c.mesh.fine_radius = 0.2;
+    c.mesh.h_far = c.mesh.h_max * 1.5;
+    c.validate().expect("valid outer zone");
+}
+
+#[test]
 fn eps_fc_out_of_range_names_the_key() {
     for v in [0.0, 1.0, 1.5, -0.2] {
         let mut c = base_config();
@@ -144,6 +168,8 @@ fn spec() -> SectorMeshSpec {
         h_min: 0.004,
         h_max: 0.02,
         growth: 0.3,
+        fine_radius: 0.0,
+        h_far: 0.0,
     }
 }
 

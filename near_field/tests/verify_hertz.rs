@@ -46,6 +46,8 @@ fn hertz_contact_duration() {
         h_min: 0.1e-3,
         h_max: 1.5e-3,
         growth: 0.08,
+        fine_radius: 0.0,
+        h_far: 0.0,
     };
     let target = generate_sector(&spec).expect("target mesh");
     let r = cfg.impactor.radius;

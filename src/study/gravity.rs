@@ -208,7 +208,7 @@ pub fn run(a: GravityArgs) -> anyhow::Result<()> {
             }
         })
         .collect();
-    let results = run_all(&base, &variants, &a.common.out, "gravity")?;
+    let results = run_all(&base, &variants, &a.common, "gravity")?;
     let end = cfg0.time.end;
     let g = row(&results[0], true, end)?;
     let n = row(&results[1], false, end)?;

@@ -16,11 +16,13 @@
 
 pub mod figures;
 pub mod gravity;
+pub mod hugoniot;
 pub mod layout;
 pub mod line_measures;
 pub mod peak_decay;
 pub mod picks;
 pub mod report;
+pub mod reuse;
 pub mod table1;
 pub mod transition;
 pub mod variant;
@@ -42,6 +44,10 @@ pub struct CommonArgs {
     /// Cut-down version: coarse mesh, short time (checks the qualitative relations only).
     #[arg(long)]
     pub quick: bool,
+    /// Measure again from the complete run files already in `OUT/runs` whose
+    /// config is the one the study would run (the others are run).
+    #[arg(long)]
+    pub reuse: bool,
 }
 
 /// The studies.

@@ -20,6 +20,7 @@
 //! - **Threshold** of the elastic pick: 10 % of each trace's peak |a|.
 
 use super::figures::Figure;
+use super::hugoniot::{compaction_wave, CompactionWave};
 use super::layout::{Ray, DEFAULT_LINE_POLAR_DEG};
 use super::line_measures::{line_arrivals, magnitudes, LineArrivals, Window};
 use super::picks::Moveout;
@@ -166,6 +167,15 @@ pub struct Table1Row {
     /// Largest distance from the impact point of an element whose peak
     /// pressure exceeded 1 MPa, m (the paper: only a few elements within 5 cm).
     pub megapascal_extent: f64,
+    /// The elastic move-out on the measuring line picked at other fractions
+    /// of each trace's peak |a| ([`SENSITIVITY_THRESHOLDS`]): a velocity that
+    /// changes with the threshold belongs to a front that changes shape as
+    /// it travels.
+    pub elastic_by_threshold: Vec<(f64, Option<Moveout>)>,
+    /// The plane compaction wave at the median peak pressure of the
+    /// plastic fit's sensors ([`super::hugoniot`]): the speeds the plastic
+    /// move-out should approach without and with the shear strength.
+    pub compaction_wave: Option<CompactionWave>,
     /// Arrivals on the measuring line.
     pub line: LineArrivals,
     /// Wall time of the run, s.
@@ -183,6 +193,10 @@ impl Table1Row {
         self.p20.map(|p| p / self.paper.p20)
     }
 }
+
+/// Thresholds of the elastic pick's sensitivity table (fractions of each
+/// trace's peak |a|).
+pub const SENSITIVITY_THRESHOLDS: [f64; 5] = [0.03, 0.1, 0.3, 0.5, 0.9];
 
 /// The measuring line and the axis of a config.
 pub fn lines(angle_deg: f64, polar_deg: f64) -> (Ray, Ray) {
@@ -242,7 +256,7 @@ pub fn run(a: Table1Args) -> anyhow::Result<()> {
             }
         })
         .collect();
-    let results = run_all(&base, &variants, &a.common.out, "table1")?;
+    let results = run_all(&base, &variants, &a.common, "table1")?;
     let pw = Window {
         from: a.plastic_window[0],
         to: a.plastic_window[1],
@@ -255,6 +269,22 @@ pub fn run(a: Table1Args) -> anyhow::Result<()> {
     for (p, r) in chosen.iter().zip(&results) {
         let la = line_arrivals(r, &line, a.threshold)?;
         let za = line_arrivals(r, &axis, a.threshold)?;
+        let mut elastic_by_threshold = Vec::new();
+        for th in SENSITIVITY_THRESHOLDS {
+            elastic_by_threshold.push((th, line_arrivals(r, &line, th)?.elastic(ew)));
+        }
+        let mut fit_peaks: Vec<f64> = (0..la.range.len())
+            .filter(|&i| {
+                la.range[i] >= pw.from - 1e-9
+                    && la.range[i] <= pw.to + 1e-9
+                    && la.peak_pressure[i] > a.p_el
+            })
+            .map(|i| la.peak_pressure[i])
+            .collect();
+        fit_peaks.sort_by(f64::total_cmp);
+        let wave = fit_peaks
+            .get(fit_peaks.len() / 2)
+            .and_then(|&p| compaction_wave(&r.config.target, p));
         rows.push(Table1Row {
             paper: *p,
             sqrt_ktrans_rho: (p.k_trans / cfg0.target.density).sqrt(),
@@ -265,6 +295,8 @@ pub fn run(a: Table1Args) -> anyhow::Result<()> {
             axis_elastic: za.elastic(ew),
             axis_p20: za.peak_pressure_at(0.20),
             megapascal_extent: extent_above(r, 1.0e6),
+            elastic_by_threshold,
+            compaction_wave: wave,
             line: la,
             wall_s: r.stats.wall_s,
         });
@@ -488,6 +520,51 @@ pub fn checks(rows: &[Table1Row]) -> Vec<Check> {
     c
 }
 
+/// The plastic move-out against the plane compaction wave's speeds.
+fn compaction_md(rows: &[Table1Row]) -> String {
+    let mut s = String::from("\n## The plastic wave against the jump conditions\n\nThe speed of a plane steady compaction wave follows from the jump conditions at the peak pressure it carries (`src/study/hugoniot.rs`): without shear stress behind the front (acoustic) and with this model's strength at full use (Y(P) = S_max P / P_Smax, slope S_max / P_Smax; the paper gives P_Smax but not S_max). The pressure is the median peak pressure of the sensors in the plastic fit. On a resolved mesh our plastic move-out should approach the second; where the paper's value sits near the first, the paper's compaction wave carries (nearly) no shear stress.\n\n| run | median peak P kPa | acoustic m/s | with strength m/s | ours m/s | paper m/s | paper / acoustic |\n|---|---|---|---|---|---|---|\n");
+    for r in rows {
+        let w = r.compaction_wave;
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} | {} |",
+            r.paper.run,
+            opt(w.map(|w| w.pressure / 1e3), 3),
+            opt(w.map(|w| w.acoustic), 3),
+            opt(w.map(|w| w.with_strength), 3),
+            opt(r.plastic.map(|m| m.velocity), 3),
+            r.paper.plastic.0,
+            opt(w.map(|w| r.paper.plastic.0 / w.acoustic), 3),
+        );
+    }
+    s
+}
+
+/// The elastic velocity picked at several thresholds, per run.
+fn sensitivity_md(rows: &[Table1Row]) -> String {
+    let mut s = String::from("\n## The elastic pick against its threshold\n\nThe paper does not give its threshold. A pulse that kept its shape would give the same move-out at every threshold; here it does not. A low threshold keys on the foot of the front, which the mesh spreads ahead of the wave as it travels (the dispersion of elements no smaller than the pulse), so it moves out faster than any wave of the medium; a high one keys on the crest, which lags as the pulse broadens. The spread between the columns measures how far the front is from resolved.\n\n| run |");
+    let ths: Vec<f64> = rows
+        .first()
+        .map(|r| r.elastic_by_threshold.iter().map(|t| t.0).collect())
+        .unwrap_or_default();
+    for t in &ths {
+        let _ = write!(s, " {} % m/s |", sig(100.0 * t, 2));
+    }
+    s += "\n|---|";
+    for _ in &ths {
+        s += "---|";
+    }
+    s += "\n";
+    for r in rows {
+        let _ = write!(s, "| {} |", r.paper.run);
+        for (_, m) in &r.elastic_by_threshold {
+            let _ = write!(s, " {} |", mo(*m));
+        }
+        s += "\n";
+    }
+    s
+}
+
 fn report_md(
     a: &Table1Args,
     rows: &[Table1Row],
@@ -524,6 +601,8 @@ fn report_md(
             opt(r.axis_p20.map(|p| p / 1e3), 3)
         );
     }
+    s += &sensitivity_md(rows);
+    s += &compaction_md(rows);
     s += &super::report::report_tail(results, checks, "- `table1_moveout.png`: arrival times against range for each run (red: peak pressure, blue: acceleration pick; dashed: the fits).\n- `table1_summary.png`: velocities and peak pressures, ours against the paper's.\n- `table1_waveforms.png`: pressure and |a| at 20 cm on the measuring line.\n");
     s
 }
@@ -675,4 +754,30 @@ fn plot_waveforms(
         false,
     );
     fig.save(path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fine_base_differs_from_the_base_only_in_its_mesh() {
+        // `examples/paper_table1/fine.toml` says so in its header; the
+        // Table 1 comparison between the two references rests on it.
+        let parse = |t: &str| {
+            crate::config_file::parse(t, "test", std::path::Path::new("."))
+                .unwrap()
+                .config
+        };
+        let base = parse(EMBEDDED);
+        let mut fine = parse(include_str!("../../examples/paper_table1/fine.toml"));
+        // Its fine zone covers the sensor lines (to 40 cm) and the elements
+        // that hold the last sensors.
+        let (line, _) = lines(fine.mesh.angle_deg, DEFAULT_LINE_POLAR_DEG);
+        let last = line.ranges.last().copied().unwrap();
+        assert!(fine.mesh.fine_radius >= last + 2.0 * fine.mesh.h_max);
+        assert!(fine.mesh.h_max < base.mesh.h_max);
+        fine.mesh = base.mesh.clone();
+        assert_eq!(fine, base);
+    }
 }

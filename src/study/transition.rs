@@ -91,7 +91,7 @@ pub fn run(a: TransitionArgs) -> anyhow::Result<()> {
             }
         })
         .collect();
-    let results = run_all(&base, &variants, &a.common.out, "transition")?;
+    let results = run_all(&base, &variants, &a.common, "transition")?;
     // Out to where the elastic wave has passed by the end (at the heap's
     // ~0.85 of the continuum P speed), and inside the walls.
     let t = &cfg0.target;

@@ -50,12 +50,14 @@ impl VariantResult {
     }
 }
 
-/// Run the variants in order, saying which is running (`k/n`) on the
-/// terminal; a run that stops early fails the study with its name.
+/// Run the variants in order into `common.out`, saying which is running
+/// (`k/n`) on the terminal; a run that stops early fails the study with its
+/// name. With `common.reuse`, a complete run file of the same config is
+/// read back instead of run again ([`super::reuse`]).
 pub fn run_all(
     base: &LoadedConfig,
     variants: &[Variant],
-    out: &Path,
+    common: &super::CommonArgs,
     study: &str,
 ) -> anyhow::Result<Vec<VariantResult>> {
     let mut res = Vec::with_capacity(variants.len());
@@ -67,17 +69,30 @@ pub fn run_all(
             v.name,
             v.label
         );
-        res.push(run_variant(base, v, out)?);
+        res.push(run_variant(base, v, &common.out, common.reuse)?);
     }
     Ok(res)
 }
 
-/// Run one variant into `out/runs/NAME`.
-pub fn run_variant(base: &LoadedConfig, v: &Variant, out: &Path) -> anyhow::Result<VariantResult> {
+/// Run one variant into `out/runs/NAME` (or, with `reuse`, read back the
+/// complete run of the same config that is there).
+pub fn run_variant(
+    base: &LoadedConfig,
+    v: &Variant,
+    out: &Path,
+    reuse: bool,
+) -> anyhow::Result<VariantResult> {
     let text = toml::to_string(&v.config).context("serialising a study config")?;
     let origin = format!("{} (study run {})", base.origin, v.name);
     let loaded = config_file::parse(&text, &origin, &base.dir)?;
     let dir = out.join("runs").join(&v.name);
+    if reuse {
+        if let Some(r) = super::reuse::load_if_same(&dir.join("run.h5"), v, &loaded.resolved_toml)?
+        {
+            eprintln!("  reuse: read back {}", r.run_file.display());
+            return Ok(r);
+        }
+    }
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
     std::fs::write(dir.join("config.toml"), &loaded.resolved_toml)
         .with_context(|| format!("cannot write {}", dir.join("config.toml").display()))?;

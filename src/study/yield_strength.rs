@@ -114,7 +114,7 @@ pub fn run(a: YieldArgs) -> anyhow::Result<()> {
             }
         })
         .collect();
-    let results = run_all(&base, &variants, &a.common.out, "yield")?;
+    let results = run_all(&base, &variants, &a.common, "yield")?;
     let names: Vec<String> = RANGES
         .iter()
         .filter_map(|r| {

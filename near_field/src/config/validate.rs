@@ -67,6 +67,36 @@ impl NearFieldConfig {
                 format!("must be >= mesh.h_min ({}), got {}", m.h_min, m.h_max),
             ));
         }
+        non_negative("mesh.fine_radius", m.fine_radius, "m (0: no outer zone)")?;
+        if m.fine_radius > 0.0 {
+            if m.h_far.is_nan() || m.h_far < m.h_max {
+                return Err(err(
+                    "mesh.h_far",
+                    format!(
+                        "with mesh.fine_radius set, must be >= mesh.h_max ({} m), got {}",
+                        m.h_max, m.h_far
+                    ),
+                ));
+            }
+            if m.h_far > 0.5 * m.radius.min(m.depth) {
+                return Err(err(
+                    "mesh.h_far",
+                    format!(
+                        "must be at most half the domain size ({} m), got {}",
+                        0.5 * m.radius.min(m.depth),
+                        m.h_far
+                    ),
+                ));
+            }
+        } else if m.h_far != 0.0 {
+            return Err(err(
+                "mesh.h_far",
+                format!(
+                    "is used only with mesh.fine_radius > 0 (the outer zone); got h_far = {} without it",
+                    m.h_far
+                ),
+            ));
+        }
         if m.h_max > 0.5 * m.radius.min(m.depth) {
             return Err(err(
                 "mesh.h_max",

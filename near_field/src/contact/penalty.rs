@@ -44,7 +44,7 @@
 use super::normal_law::{incremental_traction, stored_energy_density, NormalHistory};
 use super::{ContactParams, ContactState};
 use crate::model::{Body, Model};
-use crate::tet_geometry::{dot, FACE_VERTICES};
+use crate::tet_geometry::{dot, TetShape, FACE_VERTICES};
 use rayon::prelude::*;
 
 /// Barycentric tolerance for points on a mirror (symmetry-plane) face.
@@ -138,22 +138,113 @@ pub fn face_point<V: NodeView>(
     (q, vq, nf, area, fv)
 }
 
-/// One quadrature point `q` of a face of A (outward normal `nf`, weight
-/// `area3`) against element `b`. Adds the force on the point into `out_q`
-/// and the reactions into `out_b`; returns (elastic energy, friction, in contact).
-#[allow(clippy::too_many_arguments)]
-#[inline]
-fn point_in_tet<V: NodeView>(
-    model: &Model,
-    view: &V,
-    st: &ContactParams,
+/// The element a pass tests points against: its shape, its four nodes as
+/// read through the view once per pair, the lengths of its shape gradients
+/// (`|grad N_k|`, the inverse distances to its faces per unit barycentric
+/// coordinate) and the faces a point can leave through.
+struct DestTet<'a> {
+    shape: &'a TetShape,
+    x: &'a [[f64; 3]],
+    v: &'a [[f64; 3]],
+    grad_len: [f64; 4],
     exits: u8,
     mirror: u8,
+}
+
+impl<'a> DestTet<'a> {
+    fn new(
+        shape: &'a TetShape,
+        x: &'a [[f64; 3]],
+        v: &'a [[f64; 3]],
+        exits: u8,
+        mirror: u8,
+    ) -> Self {
+        let grad_len = shape.grad.map(|g| dot(g, g).sqrt());
+        DestTet {
+            shape,
+            x,
+            v,
+            grad_len,
+            exits,
+            mirror,
+        }
+    }
+}
+
+/// The eight nodes of a pair (0-3 A's, 4-7 B's) read through the view once:
+/// every quadrature point of the pair uses them (under local stepping a
+/// read is a path extrapolation with the gathered impulses, not a load).
+struct PairNodes {
+    x: [[f64; 3]; 8],
+    v: [[f64; 3]; 8],
+}
+
+impl PairNodes {
+    fn read<V: NodeView>(model: &Model, view: &V, a: usize, b: usize) -> Self {
+        let (na, nb) = (model.elems.nodes[a], model.elems.nodes[b]);
+        let mut x = [[0.0; 3]; 8];
+        let mut v = [[0.0; 3]; 8];
+        for m in 0..4 {
+            x[m] = view.x(na[m] as usize);
+            v[m] = view.v(na[m] as usize);
+            x[4 + m] = view.x(nb[m] as usize);
+            v[4 + m] = view.v(nb[m] as usize);
+        }
+        PairNodes { x, v }
+    }
+
+    /// Positions and velocities of the source's and the destination's
+    /// vertices for pass `side`.
+    #[allow(clippy::type_complexity)]
+    fn side(&self, side: usize) -> ((&[[f64; 3]], &[[f64; 3]]), (&[[f64; 3]], &[[f64; 3]])) {
+        let (a, b) = if side == 0 { (0, 4) } else { (4, 0) };
+        (
+            (&self.x[a..a + 4], &self.v[a..a + 4]),
+            (&self.x[b..b + 4], &self.v[b..b + 4]),
+        )
+    }
+}
+
+/// Quadrature point `k` of face `f` of a source element with vertices at
+/// `x` moving with `v`: its position and velocity (the same sums as
+/// [`face_point`]).
+#[inline]
+fn face_point_of(x: &[[f64; 3]], v: &[[f64; 3]], f: usize, k: usize) -> ([f64; 3], [f64; 3]) {
+    let fv = FACE_VERTICES[f];
+    let w = FACE_POINTS[k];
+    let mut q = [0.0; 3];
+    let mut vq = [0.0; 3];
+    for m in 0..3 {
+        let (xm, vm) = (x[fv[m]], v[fv[m]]);
+        for c in 0..3 {
+            q[c] += w[m] * xm[c];
+            vq[c] += w[m] * vm[c];
+        }
+    }
+    (q, vq)
+}
+
+/// Outward unit normal and area of face `f` of `sh` (as in [`face_point`]).
+#[inline]
+fn face_normal_area(sh: &TetShape, f: usize) -> ([f64; 3], f64) {
+    let g = sh.grad[f];
+    let gl = dot(g, g).sqrt();
+    ([-g[0] / gl, -g[1] / gl, -g[2] / gl], 3.0 * sh.volume * gl)
+}
+
+/// One quadrature point `q` of a face of A (outward normal `nf`, weight
+/// `area3`) against the destination element `dst`. Adds the force on the
+/// point into `out_q` and the reactions into `out_b`; returns (elastic
+/// energy, friction, in contact).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn point_in_tet(
+    dst: &DestTet,
+    st: &ContactParams,
     q: [f64; 3],
     vq: [f64; 3],
     nf: Option<[f64; 3]>,
     area3: f64,
-    b: usize,
     k_area: f64,
     ft_hist: &mut [f64; 3],
     mut n_hist: Option<&mut NormalHistory>,
@@ -161,11 +252,8 @@ fn point_in_tet<V: NodeView>(
     out_q: &mut [f64; 3],
     out_b: &mut [[f64; 3]; 4],
 ) -> (f64, f64, bool) {
-    let e = &model.elems;
-    let sb = &e.shape[b];
-    let bn = e.nodes[b];
-    let x0 = view.x(bn[0] as usize);
-    let lam = sb.barycentric(x0, q);
+    let (sb, exits, mirror) = (dst.shape, dst.exits, dst.mirror);
+    let lam = sb.barycentric(dst.x[0], q);
     // Inside: strictly inside every face but the mirror faces, on whose
     // plane a point may lie (within round-off).
     for k in 0..4 {
@@ -189,8 +277,7 @@ fn point_in_tet<V: NodeView>(
         if exits & (1 << k) == 0 {
             continue;
         }
-        let g = sb.grad[k];
-        let gl = dot(g, g).sqrt();
+        let gl = dst.grad_len[k];
         let dk = lam[k] / gl;
         if dk < d {
             d = dk;
@@ -229,7 +316,7 @@ fn point_in_tet<V: NodeView>(
     }
     let mut vb = [0.0; 3];
     for m in 0..4 {
-        let vm = view.v(bn[m] as usize);
+        let vm = dst.v[m];
         for c in 0..3 {
             vb[c] += w[m] * vm[c];
         }
@@ -363,6 +450,7 @@ fn pair_forces<V: NodeView>(
         k_static = k_static.max(rho * v * v / (params.dynamic_overlap * h * params.penalty_factor));
     }
     let k_area = 0.5 * params.penalty_factor * k_static;
+    let nodes = PairNodes::read(model, cx.view, a, b);
     for side in 0..2 {
         let (src, dst) = if side == 0 { (a, b) } else { (b, a) };
         let side_mask = (mask >> (side * SLOTS_PER_SIDE)) & ((1 << SLOTS_PER_SIDE) - 1);
@@ -376,6 +464,7 @@ fn pair_forces<V: NodeView>(
         {
             eroded_node_points(
                 cx,
+                &nodes,
                 src,
                 dst,
                 side,
@@ -394,30 +483,39 @@ fn pair_forces<V: NodeView>(
             }
             continue;
         }
-        let exits = exterior[dst] & !mirror[dst];
+        let ((sx, sv), (dx, dv)) = nodes.side(side);
+        let dest = DestTet::new(
+            &e.shape[dst],
+            dx,
+            dv,
+            exterior[dst] & !mirror[dst],
+            mirror[dst],
+        );
         let (src_out, dst_arr) = side_outputs(out, side);
         for f in 0..4 {
             if exterior[src] & (1 << f) == 0 {
                 continue;
             }
+            let face_slots = (side_mask >> (f * POINTS_PER_FACE)) & ((1 << POINTS_PER_FACE) - 1);
+            if face_slots == 0 {
+                continue;
+            }
+            let fv = FACE_VERTICES[f];
+            let (nf, area) = face_normal_area(&e.shape[src], f);
             for qk in 0..POINTS_PER_FACE {
                 let slot = f * POINTS_PER_FACE + qk;
                 if side_mask & (1 << slot) == 0 {
                     continue;
                 }
-                let (q, vq, nf, area, fv) = face_point(model, cx.view, src, f, qk);
+                let (q, vq) = face_point_of(sx, sv, f, qk);
                 let mut fq = [0.0; 3];
                 let (el, fr, act) = point_in_tet(
-                    model,
-                    cx.view,
+                    &dest,
                     params,
-                    exits,
-                    mirror[dst],
                     q,
                     vq,
                     Some(nf),
                     area / POINTS_PER_FACE as f64,
-                    dst,
                     k_area,
                     &mut tang[side * SLOTS_PER_SIDE + slot],
                     norm.as_deref_mut()
@@ -451,6 +549,7 @@ fn pair_forces<V: NodeView>(
 #[allow(clippy::too_many_arguments)]
 fn eroded_node_points<V: NodeView>(
     cx: &PairContext<V>,
+    nodes: &PairNodes,
     src: usize,
     dst: usize,
     side: usize,
@@ -467,7 +566,14 @@ fn eroded_node_points<V: NodeView>(
     let face_sum: f64 = g0.iter().map(|g| dot(*g, *g).sqrt()).sum();
     // Mean face area 3 V0 |grad N_f| / 4 over the faces, times 2/3.
     let a_node = 2.0 / 3.0 * 0.75 * e.volume0[src] * face_sum;
-    let exits = cx.exterior[dst] & !cx.mirror[dst];
+    let ((sx, sv), (dx, dv)) = nodes.side(side);
+    let dest = DestTet::new(
+        &e.shape[dst],
+        dx,
+        dv,
+        cx.exterior[dst] & !cx.mirror[dst],
+        cx.mirror[dst],
+    );
     let (src_out, dst_arr) = side_outputs(out, side);
     for s in 0..SLOTS_PER_SIDE {
         if s % POINTS_PER_FACE != 0 {
@@ -476,20 +582,15 @@ fn eroded_node_points<V: NodeView>(
         }
     }
     for m in 0..4 {
-        let n = e.nodes[src][m] as usize;
         let slot = side * SLOTS_PER_SIDE + m * POINTS_PER_FACE;
         let mut fq = [0.0; 3];
         let (el, fr, act) = point_in_tet(
-            model,
-            cx.view,
+            &dest,
             params,
-            exits,
-            cx.mirror[dst],
-            cx.view.x(n),
-            cx.view.v(n),
+            sx[m],
+            sv[m],
             None,
             a_node,
-            dst,
             k_area,
             &mut tang[slot],
             norm.as_deref_mut().map(|nh| &mut nh[slot]),

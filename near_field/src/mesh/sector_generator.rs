@@ -5,7 +5,8 @@
 //!
 //! Method (no external mesher):
 //! 1. *Initial mesh.* The circular-sector cross-section is triangulated
-//!    quasi-uniformly with spacing `INITIAL_SPACING * h_max`: concentric rings
+//!    quasi-uniformly with spacing `INITIAL_SPACING` times the largest size
+//!    (`h_max`, or `h_far` with an outer zone): concentric rings
 //!    of points (ring k at radius `k dr`, with about `k dr theta / dr` arc
 //!    segments), neighbouring rings joined by a triangle strip that advances
 //!    along whichever ring's next point has the smaller angle. The
@@ -16,7 +17,13 @@
 //!    therefore cut their shared quad the same way and the mesh conforms.
 //! 2. *Grading.* Conforming longest-edge bisection ([`super::bisection`])
 //!    until every tet's longest edge is at most `SPLIT_FACTOR * h(centroid)`,
-//!    `h(d) = min(h_max, h_min + growth * d)`, d = distance from the origin.
+//!    `h(d) = min(h_max, h_min + growth * d)`, d = distance from the origin;
+//!    with an outer zone (`fine_radius > 0`), beyond `fine_radius` the size
+//!    grows again from `h(fine_radius)` by `growth` up to `h_far`
+//!    ([`SectorMeshSpec::size_at`]). The outer zone is for runs whose
+//!    measurements lie within `fine_radius` (the parametric studies' sensor
+//!    lines end at 40 cm): there the waves need elements no larger than their
+//!    pulse, beyond it the mesh only has to carry them away.
 //!    `SPLIT_FACTOR` is chosen so that the mean edge length of a tet is about
 //!    h (a bisection mesh has longest edge / mean edge of about 1.3).
 //!    Midpoints of edges on the outer wall are projected radially onto
@@ -64,13 +71,40 @@ pub struct SectorMeshSpec {
     /// Growth of the target edge length with distance d from the origin
     /// (dimensionless): h(d) = min(h_max, h_min + growth * d).
     pub growth: f64,
+    /// Outer zone (m): beyond this distance from the origin the edge length
+    /// grows again, from its value here by `growth`, up to `h_far`. 0 (the
+    /// default): no outer zone, `h_max` caps the size everywhere.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub fine_radius: f64,
+    /// Largest edge length in the outer zone (m), at least `h_max`; used
+    /// only with `fine_radius > 0`.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub h_far: f64,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 impl SectorMeshSpec {
     /// Target edge length (m) at point `p` (m).
     pub fn size_at(&self, p: &[f64; 3]) -> f64 {
         let d = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
-        (self.h_min + self.growth * d).min(self.h_max)
+        let inner = |d: f64| (self.h_min + self.growth * d).min(self.h_max);
+        if self.fine_radius > 0.0 && d > self.fine_radius {
+            (inner(self.fine_radius) + self.growth * (d - self.fine_radius)).min(self.h_far)
+        } else {
+            inner(d)
+        }
+    }
+
+    /// The largest edge length the size function reaches (m).
+    pub fn largest_size(&self) -> f64 {
+        if self.fine_radius > 0.0 {
+            self.h_max.max(self.h_far)
+        } else {
+            self.h_max
+        }
     }
 
     /// Exact volume of the sector (m^3).
@@ -105,6 +139,20 @@ impl SectorMeshSpec {
         }
         if !(self.growth.is_finite() && self.growth >= 0.0) {
             return bad("growth", self.growth, "must be >= 0 (dimensionless)");
+        }
+        if !(self.fine_radius.is_finite() && self.fine_radius >= 0.0) {
+            return bad(
+                "fine_radius",
+                self.fine_radius,
+                "must be 0 (no outer zone) or a positive length (m)",
+            );
+        }
+        if self.fine_radius > 0.0 && !(self.h_far.is_finite() && self.h_far >= self.h_max) {
+            return bad(
+                "h_far",
+                self.h_far,
+                "must be a length (m) >= h_max when fine_radius is set",
+            );
         }
         Ok(())
     }
@@ -177,7 +225,7 @@ pub fn generate_sector(spec: &SectorMeshSpec) -> Result<TetMesh, MeshError> {
             limit: MAX_TETS,
         });
     }
-    let spacing = (INITIAL_SPACING * spec.h_max)
+    let spacing = (INITIAL_SPACING * spec.largest_size())
         .min(spec.radius)
         .min(spec.depth);
     let (nodes, node_tags, tets) = initial_mesh(spec, spacing);

@@ -16,6 +16,8 @@ pub(crate) fn small_spec() -> SectorMeshSpec {
         h_min: 0.003,
         h_max: 0.02,
         growth: 0.3,
+        fine_radius: 0.0,
+        h_far: 0.0,
     }
 }
 
@@ -128,6 +130,68 @@ fn volume_matches_sector_within_faceting_error() {
 }
 
 #[test]
+fn outer_zone_coarsens_beyond_the_fine_radius() {
+    // The size function is continuous at fine_radius and grows from there
+    // by `growth` up to h_far; the mesh follows it: inside the fine radius
+    // the same sizes as without the zone, beyond it larger elements, fewer
+    // tets in all, still conforming.
+    let plain = SectorMeshSpec {
+        radius: 0.3,
+        depth: 0.2,
+        h_max: 0.02,
+        ..small_spec()
+    };
+    let zoned = SectorMeshSpec {
+        fine_radius: 0.12,
+        h_far: 0.06,
+        ..plain.clone()
+    };
+    let at = |s: &SectorMeshSpec, d: f64| s.size_at(&[d, 0.0, 0.0]);
+    assert_eq!(at(&zoned, 0.12), at(&plain, 0.12));
+    assert!((at(&zoned, 0.12 + 1e-9) - at(&zoned, 0.12)).abs() < 1e-9);
+    assert!((at(&zoned, 0.17) - (0.02 + 0.3 * 0.05)).abs() < 1e-12);
+    assert_eq!(at(&zoned, 0.29), 0.06);
+    assert_eq!(at(&zoned, 0.05), at(&plain, 0.05));
+    let (mp, mz) = (
+        generate_sector(&plain).unwrap(),
+        generate_sector(&zoned).unwrap(),
+    );
+    check_conforming_sector(&mz, &zoned);
+    assert!(
+        mz.tets.len() < mp.tets.len() / 2,
+        "{} against {}",
+        mz.tets.len(),
+        mp.tets.len()
+    );
+    let mean_edge = |m: &TetMesh, e: usize| {
+        let t = m.tets[e];
+        super::bisection::EDGES
+            .iter()
+            .map(|&(i, j)| dist2(&m.nodes[t[i] as usize], &m.nodes[t[j] as usize]).sqrt())
+            .sum::<f64>()
+            / 6.0
+    };
+    let shell = |m: &TetMesh, lo: f64, hi: f64| {
+        let (mut sum, mut n) = (0.0, 0);
+        for e in 0..m.tets.len() {
+            let d = m.centroid(e).iter().map(|x| x * x).sum::<f64>().sqrt();
+            if d > lo && d < hi {
+                sum += mean_edge(m, e);
+                n += 1;
+            }
+        }
+        sum / n as f64
+    };
+    // Inside: within 15 % of the plain mesh's sizes (the zone's coarser
+    // initial mesh is bisected down to the same size limit).
+    let (ip, iz) = (shell(&mp, 0.06, 0.10), shell(&mz, 0.06, 0.10));
+    assert!((iz / ip - 1.0).abs() < 0.15, "inside {iz} against {ip}");
+    // Outside, near the far cap: clearly coarser.
+    let (op, oz) = (shell(&mp, 0.26, 0.29), shell(&mz, 0.26, 0.29));
+    assert!(oz > 1.8 * op, "outside {oz} against {op}");
+}
+
+#[test]
 fn grading_follows_size_function() {
     // Mean edge length of each tet over the target h at its centroid, in
     // the graded zone and in the far zone, and the tets at the origin.
@@ -202,6 +266,8 @@ fn other_angles_and_uniform_sizes_work() {
             h_min: 0.02,
             h_max: 0.02,
             growth: 0.0,
+            fine_radius: 0.0,
+            h_far: 0.0,
         };
         let mesh = generate_sector(&s).unwrap();
         check_conforming_sector(&mesh, &s);
@@ -225,6 +291,8 @@ fn odd_shapes_are_valid() {
             h_min,
             h_max,
             growth,
+            fine_radius: 0.0,
+            h_far: 0.0,
         };
         let mesh = generate_sector(&s).unwrap();
         check_conforming_sector(&mesh, &s);

@@ -284,6 +284,8 @@ pub fn discrete_impact(radius: f64, g: [f64; 3]) -> Solver {
         h_min: 0.004,
         h_max: 0.008,
         growth: 0.2,
+        fine_radius: 0.0,
+        h_far: 0.0,
     };
     let target = generate_sector(&spec).expect("sector mesh");
     let r = cfg.impactor.radius;
