@@ -63,8 +63,18 @@ fn wave_speed(mode: TargetMode, n_layers: usize, penalty: f64) -> WaveRun {
     let a = LENGTH / n_layers as f64;
     let mut cfg = column_config(mode, a, n_layers, true);
     cfg.contact.penalty_factor = penalty;
+    wave_speed_of(&cfg, mode, n_layers)
+}
+
+/// [`wave_speed`] for a column of `n_layers` cubes with the material of `cfg`.
+fn wave_speed_of(
+    cfg: &near_field::config::NearFieldConfig,
+    mode: TargetMode,
+    n_layers: usize,
+) -> WaveRun {
+    let a = LENGTH / n_layers as f64;
     let mesh = column(a, n_layers, mode);
-    let mut s = solver_with(&cfg, &mesh, &no_impactor(), [0.0; 3], |m| {
+    let mut s = solver_with(cfg, &mesh, &no_impactor(), [0.0; 3], |m| {
         for n in 0..m.n_target_nodes {
             if m.nodes.x0[n][2].abs() < 1e-9 {
                 m.nodes.inertia[n] = 1e30 * m.nodes.mass[n];
@@ -83,7 +93,7 @@ fn wave_speed(mode: TargetMode, n_layers: usize, penalty: f64) -> WaveRun {
     };
     let (st1, st2) = (at(z1), at(z2));
     assert!(!st1.is_empty() && !st2.is_empty());
-    let c_ref = p_wave_speed(&cfg);
+    let c_ref = p_wave_speed(cfg);
     let t_max = 3.0 * z2.abs() / c_ref;
     let mut arrival = [f64::NAN; 2];
     let mut prev = [(0.0f64, 0.0f64); 2];
@@ -214,5 +224,61 @@ fn discrete_wave_speed_against_penalty() {
     assert!(
         (last - c_ref).abs() < 0.05 * c_ref,
         "p = 30: c = {last}, not within 5 % of {c_ref}"
+    );
+}
+
+/// The studies' material (PHYSICS.md section 3: P_el 1 kPa, strength line
+/// Y = 1.5 P from zero cohesion) carries the same weak wave (P ~ 700 Pa,
+/// below P_el) with its shear stress capped: in one-dimensional strain the
+/// elastic deviator would be q = 2 G eps = 2 P (K = G), above Y, so the
+/// axial stress is P + (2/3) Y and the wave's modulus K + (2/3) min(1.5 K,
+/// 2 G) = 2 K, not K + 4/3 G (the jump conditions of a steady front;
+/// `src/study/hugoniot.rs` of the cosim crate computes the same). Reference:
+/// c = sqrt(2 K / rho) = 150.8 m/s. The continuum column must give it within
+/// 2 % (item 3's tolerance), and the heap (p = 5.5) must be slowed by the
+/// same factor sqrt(2 K / (K + 4/3 G)) = 0.926 within 1 % of its elastic
+/// speed: the cap acts inside each element, whatever the contact. This is
+/// why the studies' elastic move-out on a resolved mesh tends to ~128 m/s,
+/// not the 137.6 m/s of the calibration (which uses an elastic material).
+/// Bulk viscosity off, as in the elastic runs (it rounds the front only).
+#[test]
+fn strength_capped_wave_speed_matches_the_jump_conditions() {
+    let n = 40;
+    let a = LENGTH / n as f64;
+    let mut speeds = Vec::new();
+    for (mode, p) in [(TargetMode::Continuum, 2.3), (TargetMode::Discrete, 5.5)] {
+        let elastic = wave_speed(mode, n, p).c;
+        let mut cfg = column_config(mode, a, n, false);
+        cfg.target.viscosity_linear = 0.0;
+        cfg.target.viscosity_quadratic = 0.0;
+        cfg.contact.penalty_factor = p;
+        let t = &cfg.target;
+        assert_eq!(t.s_c, 0.0);
+        let slope = t.s_max / t.p_smax;
+        let modulus = t.k_el + 2.0 / 3.0 * (slope * t.k_el).min(2.0 * t.shear_modulus);
+        let c_cap = (modulus / t.density).sqrt();
+        let ratio = c_cap / p_wave_speed(&cfg);
+        let capped = wave_speed_of(&cfg, mode, n).c;
+        println!(
+            "{mode:?}, p = {p}: elastic {elastic:.2} m/s, capped {capped:.2} m/s (ratio {:.4}; jump conditions sqrt({:.1} MPa / rho) = {c_cap:.2} m/s, ratio {ratio:.4})",
+            capped / elastic,
+            modulus / 1e6
+        );
+        speeds.push(serde_json::json!({"mode": format!("{mode:?}"), "penalty_factor": p, "elastic": elastic, "capped": capped, "reference": c_cap}));
+        if mode == TargetMode::Continuum {
+            assert!(
+                (capped / c_cap - 1.0).abs() < 0.02,
+                "{capped} against {c_cap}"
+            );
+        }
+        assert!(
+            (capped / elastic / ratio - 1.0).abs() < 0.01,
+            "{mode:?}: capped / elastic = {} against {ratio}",
+            capped / elastic
+        );
+    }
+    report_json(
+        "verify_strength_capped_wave_speed",
+        &serde_json::json!({ "runs": speeds }),
     );
 }

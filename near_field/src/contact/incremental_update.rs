@@ -145,8 +145,24 @@ impl ContactState {
             x,
             v: &model.nodes.v,
         };
-        let planes = |el: usize| element_planes(model, el);
-        let points = |el: usize| element_points(model, &view, el);
+        // Planes and points once per element of the fresh pairs (each is in
+        // several), looked up by binary search.
+        let mut els: Vec<u32> = fresh.iter().flat_map(|&(a, b)| [a, b]).collect();
+        els.sort_unstable();
+        els.dedup();
+        let geo: Vec<([[f64; 4]; 4], [[f64; 3]; SLOTS_PER_SIDE])> = els
+            .par_iter()
+            .map(|&el| {
+                let el = el as usize;
+                (element_planes(model, el), element_points(model, &view, el))
+            })
+            .collect();
+        let at = |el: usize| {
+            els.binary_search(&(el as u32))
+                .expect("element of a fresh pair")
+        };
+        let planes = |el: usize| geo[at(el)].0;
+        let points = |el: usize| geo[at(el)].1;
         let masks: Vec<u32> = fresh
             .par_iter()
             .map(|&(a, b)| self.pair_mask(model, (a as usize, b as usize), &planes, &points))

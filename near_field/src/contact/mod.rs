@@ -48,10 +48,13 @@ pub fn element_points<V: NodeView>(
     view: &V,
     el: usize,
 ) -> [[f64; 3]; SLOTS_PER_SIDE] {
+    // Its four nodes read once (the same sums as `penalty::face_point`).
+    let en = model.elems.nodes[el];
+    let x = en.map(|n| view.x(n as usize));
     let mut q = [[0.0; 3]; SLOTS_PER_SIDE];
     for f in 0..4 {
         for qk in 0..penalty::POINTS_PER_FACE {
-            q[f * penalty::POINTS_PER_FACE + qk] = penalty::face_point(model, view, el, f, qk).0;
+            q[f * penalty::POINTS_PER_FACE + qk] = penalty::face_point_position(&x, f, qk);
         }
     }
     q

@@ -224,6 +224,22 @@ fn face_point_of(x: &[[f64; 3]], v: &[[f64; 3]], f: usize, k: usize) -> ([f64; 3
     (q, vq)
 }
 
+/// Position of quadrature point `k` of face `f` of an element with
+/// vertices at `x` (the same sums as [`face_point`]).
+#[inline]
+pub fn face_point_position(x: &[[f64; 3]], f: usize, k: usize) -> [f64; 3] {
+    let fv = FACE_VERTICES[f];
+    let w = FACE_POINTS[k];
+    let mut q = [0.0; 3];
+    for m in 0..3 {
+        let xm = x[fv[m]];
+        for c in 0..3 {
+            q[c] += w[m] * xm[c];
+        }
+    }
+    q
+}
+
 /// Outward unit normal and area of face `f` of `sh` (as in [`face_point`]).
 #[inline]
 fn face_normal_area(sh: &TetShape, f: usize) -> ([f64; 3], f64) {
