@@ -166,6 +166,21 @@ pub struct TargetConfig {
     /// `"contact"` is what keeps the momentum in the target.
     #[serde(default)]
     pub eroded_nodes: ErodedNodes,
+    /// Optional. The deviatoric stress of a target element while its pores
+    /// collapse (its strain passes the largest reached so far beyond the
+    /// elastic limit, i.e. it is on the crush curve and loading):
+    /// `"strength"` (the default: the strength line caps it there as
+    /// everywhere, PHYSICS.md section 3) or `"relaxed"` (it is set to zero:
+    /// a grain skeleton that is collapsing carries no shear; it builds up
+    /// again elastically, under the strength line, once the element stops
+    /// crushing). The paper leaves this open. What decides it: with the
+    /// strength at full use a plane compaction wave moves sqrt(1 + 2 s / 3)
+    /// times faster than without shear (s the strength slope; 1.41x at
+    /// s = 1.5), and the paper's Table 1 plastic velocities lie near the
+    /// shear-free speeds (`cosim study table1`, "The plastic wave against
+    /// the jump conditions").
+    #[serde(default, skip_serializing_if = "CrushShear::is_default")]
+    pub crush_shear: CrushShear,
     /// Optional, dimensionless exponent `n` of the depth-dependent stiffness
     /// from confinement: every target element's pressure-strain curve and
     /// shear modulus are multiplied by `f = (1 + d / z_ref)^n`, `d` the depth
@@ -271,6 +286,23 @@ impl TargetConfig {
         } else {
             None
         }
+    }
+}
+
+/// The deviatoric stress of crushing elements (`target.crush_shear`).
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum CrushShear {
+    /// Capped by the strength line, as everywhere (the default).
+    #[default]
+    Strength,
+    /// Relaxed to zero while the element crushes.
+    Relaxed,
+}
+
+impl CrushShear {
+    fn is_default(&self) -> bool {
+        *self == CrushShear::Strength
     }
 }
 

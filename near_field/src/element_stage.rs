@@ -22,6 +22,12 @@
 //! them. This keeps mass and momentum exact and stops one inverted tet from
 //! ending a run; the count is reported.
 //!
+//! With `target.crush_shear = "relaxed"` a target element that is crushing
+//! (its volumetric strain beyond `eps_el` and above the largest reached
+//! before this step) has its deviatoric stress set to zero after the stress
+//! rate update, instead of the radial return; the work it loses is in the
+//! internal work like any plastic work (see `TargetConfig::crush_shear`).
+//!
 //! Optional effects on target elements (both exactly absent by default):
 //! the depth factor `f` ([`crate::model`], "Depth-dependent stiffness")
 //! multiplies the EOS pressure and tangent and the shear modulus, so the
@@ -231,13 +237,22 @@ fn element_update(
             let f = inp.stiffness_scale[el];
             let shear = m.shear * f;
             let eps = 1.0 - vol / volume0;
+            let eps_max_before = *o.eps_max;
             let (p, k_t) = m.eos.pressure_with(eps, o.eps_max, m.unloading);
+            // Crushing: on the crush curve and loading this step.
+            let crushing = eps > eps_max_before && eps > m.eos.eps_el();
             let (p, k_t) = (p * f, k_t * f);
             // Material stress at the start of the step (for attenuation).
             let (dev0, p0) = (*o.dev, *o.pressure);
             let mut s = to_mat(o.dev);
             m.stress_rate.update(&mut s, &l, shear, inp.dt);
-            if m.strength.radial_return(&mut s, p) {
+            if m.crush_shear_relaxed && crushing {
+                // `target.crush_shear = "relaxed"`: no shear while crushing.
+                if s != Matrix3::zeros() {
+                    *o.yielded = true;
+                }
+                s = Matrix3::zeros();
+            } else if m.strength.radial_return(&mut s, p) {
                 *o.yielded = true;
             }
             *o.dev = from_mat(&s);

@@ -6,6 +6,7 @@
 //! in plain arrays), [`element_stage`], [`contact`], [`solver`] (the stepping
 //! pipeline), [`probes`], [`coupling_surface`], [`energy`], [`config`].
 
+pub mod compaction_wave;
 pub mod config;
 pub mod contact;
 pub mod coupling_surface;

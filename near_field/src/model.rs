@@ -192,6 +192,9 @@ pub struct MaterialSet {
     pub unloading: crate::material::Unloading,
     /// Objective stress rate.
     pub stress_rate: crate::material::StressRate,
+    /// Crushing elements carry no deviatoric stress
+    /// (`target.crush_shear = "relaxed"`).
+    pub crush_shear_relaxed: bool,
     /// Factor on the stable step of target elements for their contact
     /// springs: `1 / sqrt(1 + 2 p_f)`. A node of mass `rho V / 4` held by a
     /// penalty spring `k_n A / 3` with `k_n = p_f M / h` on each side has the
@@ -355,6 +358,7 @@ impl Model {
             eroded_nodes_contact: t.eroded_nodes == crate::config::ErodedNodes::Contact,
             unloading: t.unloading,
             stress_rate: t.stress_rate,
+            crush_shear_relaxed: t.crush_shear == crate::config::CrushShear::Relaxed,
             contact_dt_factor: 1.0 / (1.0 + 2.0 * cfg.contact.penalty_factor).sqrt(),
             penalty_factor: cfg.contact.penalty_factor,
             dynamic_overlap: cfg.contact.dynamic_overlap,

@@ -72,13 +72,25 @@ fn wave_speed_of(
     mode: TargetMode,
     n_layers: usize,
 ) -> WaveRun {
+    front_speed(cfg, mode, n_layers, V0, 0.5 * V0)
+}
+
+/// The column driven at `v0` (m/s, downward); the front is where the mean
+/// downward velocity at a station first reaches `level` (m/s).
+fn front_speed(
+    cfg: &near_field::config::NearFieldConfig,
+    mode: TargetMode,
+    n_layers: usize,
+    v0: f64,
+    level: f64,
+) -> WaveRun {
     let a = LENGTH / n_layers as f64;
     let mesh = column(a, n_layers, mode);
     let mut s = solver_with(cfg, &mesh, &no_impactor(), [0.0; 3], |m| {
         for n in 0..m.n_target_nodes {
             if m.nodes.x0[n][2].abs() < 1e-9 {
                 m.nodes.inertia[n] = 1e30 * m.nodes.mass[n];
-                m.nodes.v[n] = [0.0, 0.0, -V0];
+                m.nodes.v[n] = [0.0, 0.0, -v0];
             }
         }
     });
@@ -103,9 +115,9 @@ fn wave_speed_of(
         let t = s.time - 0.5 * s.dt_prev;
         for (k, st) in [&st1, &st2].into_iter().enumerate() {
             let v = station_velocity(&s, st);
-            if arrival[k].is_nan() && v <= -0.5 * V0 {
+            if arrival[k].is_nan() && v <= -level {
                 let (tp, vp) = prev[k];
-                let f = (-0.5 * V0 - vp) / (v - vp);
+                let f = (-level - vp) / (v - vp);
                 arrival[k] = tp + f * (t - tp);
             }
             prev[k] = (t, v);
@@ -280,5 +292,54 @@ fn strength_capped_wave_speed_matches_the_jump_conditions() {
     report_json(
         "verify_strength_capped_wave_speed",
         &serde_json::json!({ "runs": speeds }),
+    );
+}
+
+/// A compaction wave: the column of the studies' material (Table 1 run 1:
+/// K_trans 7.9 MPa, m 5, P_el 1 kPa, strength slope 1.5) driven at 0.1 m/s,
+/// far above the elastic limit's particle velocity (0.015 m/s). An elastic
+/// precursor runs ahead and a compaction front follows; the front's speed
+/// is measured at the velocity halfway between the precursor's and the
+/// piston's. Reference: the jump conditions behind the precursor
+/// (`near_field::compaction_wave::piston_wave`), with the strength at full
+/// use (`target.crush_shear = "strength"`, the default) and without shear
+/// behind the front (`"relaxed"`). Tolerance 3 %: the continuum's 1-2 % of
+/// item 3, and the bulk viscosity's spread front, whose crossing point sits
+/// where the state is not yet the final one.
+#[test]
+fn compaction_front_speed_matches_the_jump_conditions() {
+    use near_field::compaction_wave::piston_wave;
+    use near_field::config::CrushShear;
+    let n = 60;
+    let a = LENGTH / n as f64;
+    let v0 = 0.1;
+    let mut rows = Vec::new();
+    let mut speeds = Vec::new();
+    for crush in [CrushShear::Strength, CrushShear::Relaxed] {
+        let mut cfg = column_config(TargetMode::Continuum, a, n, false);
+        cfg.target.k_trans = 7.9e6;
+        cfg.target.m = 5.0;
+        cfg.target.p_el = 1.0e3;
+        cfg.target.crush_shear = crush;
+        let shear = crush == CrushShear::Strength;
+        let (c_el, u_el, u, p) = piston_wave(&cfg.target, v0, shear).expect("a crushing piston");
+        let run = front_speed(&cfg, TargetMode::Continuum, n, v0, u_el + 0.5 * (v0 - u_el));
+        println!(
+            "crush_shear {crush:?}: compaction front {:.2} m/s against {u:.2} m/s from the jump conditions (peak {:.1} kPa; precursor {c_el:.1} m/s, {u_el:.4} m/s)",
+            run.c,
+            p / 1e3
+        );
+        rows.push(serde_json::json!({"crush_shear": format!("{crush:?}"), "measured": run.c, "jump_conditions": u, "peak_pressure": p, "precursor_speed": c_el}));
+        assert!(
+            (run.c / u - 1.0).abs() < 0.03,
+            "{crush:?}: {} against {u}",
+            run.c
+        );
+        speeds.push(run.c);
+    }
+    assert!(speeds[0] > 1.3 * speeds[1], "{speeds:?}");
+    report_json(
+        "verify_compaction_front_speed",
+        &serde_json::json!({ "runs": rows }),
     );
 }

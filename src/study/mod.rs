@@ -16,7 +16,6 @@
 
 pub mod figures;
 pub mod gravity;
-pub mod hugoniot;
 pub mod layout;
 pub mod line_measures;
 pub mod peak_decay;
@@ -48,6 +47,12 @@ pub struct CommonArgs {
     /// config is the one the study would run (the others are run).
     #[arg(long)]
     pub reuse: bool,
+    /// Change a key of the base config, `SECTION.KEY=VALUE` (repeatable;
+    /// VALUE as in TOML, a bare word is a string), e.g.
+    /// `--set target.crush_shear=relaxed`. The runs' configs and the
+    /// report's provenance record it.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
 }
 
 /// The studies.
@@ -73,12 +78,57 @@ pub fn run(cmd: StudyCmd) -> anyhow::Result<()> {
     }
 }
 
-/// The base config of a study: `--config`, or the embedded text.
+/// The base config of a study: `--config`, or the embedded text, with the
+/// `--set` changes.
 pub fn base_config(c: &CommonArgs, embedded: &str, name: &str) -> anyhow::Result<LoadedConfig> {
-    match &c.config {
-        Some(p) => config_file::load(Some(p)),
-        None => config_file::parse(embedded, &format!("<embedded {name}>"), &PathBuf::from(".")),
+    use anyhow::Context;
+    let (text, origin, dir) = match &c.config {
+        Some(p) => (
+            std::fs::read_to_string(p)
+                .with_context(|| format!("cannot read config file {}", p.display()))?,
+            p.display().to_string(),
+            p.parent()
+                .map(std::path::Path::to_path_buf)
+                .unwrap_or_else(|| PathBuf::from(".")),
+        ),
+        None => (
+            embedded.to_string(),
+            format!("<embedded {name}>"),
+            PathBuf::from("."),
+        ),
+    };
+    if c.set.is_empty() {
+        return config_file::parse(&text, &origin, &dir);
     }
+    let text = apply_sets(&text, &c.set, &origin)?;
+    let origin = format!("{origin} with --set {}", c.set.join(" --set "));
+    config_file::parse(&text, &origin, &dir)
+}
+
+/// The config text with `SECTION.KEY=VALUE` changes. An unknown section is
+/// an error here; an unknown key in a known section is refused by the
+/// config's own check, which names it.
+pub fn apply_sets(text: &str, sets: &[String], origin: &str) -> anyhow::Result<String> {
+    use anyhow::anyhow;
+    let mut doc: toml::Table = toml::from_str(text).map_err(|e| anyhow!("{origin}: {e}"))?;
+    for s in sets {
+        let (key, val) = s.split_once('=').ok_or_else(|| {
+            anyhow!("--set {s:?}: expected SECTION.KEY=VALUE, e.g. target.crush_shear=relaxed")
+        })?;
+        let (section, name) = key.trim().split_once('.').ok_or_else(|| {
+            anyhow!("--set {s:?}: the key must name its section, e.g. target.crush_shear")
+        })?;
+        let value = toml::from_str::<toml::Table>(&format!("v = {}", val.trim()))
+            .ok()
+            .and_then(|mut t| t.remove("v"))
+            .unwrap_or_else(|| toml::Value::String(val.trim().to_string()));
+        let table = doc
+            .get_mut(section)
+            .and_then(toml::Value::as_table_mut)
+            .ok_or_else(|| anyhow!("--set {s:?}: {origin} has no [{section}] section"))?;
+        table.insert(name.to_string(), value);
+    }
+    toml::to_string(&doc).map_err(|e| anyhow!("--set: {e}"))
 }
 
 /// The base of the parametric studies (Table 1, transition, yield): the
@@ -115,4 +165,34 @@ pub fn make_quick(cfg: &mut NearFieldConfig, end: f64) {
 pub fn create_out(c: &CommonArgs) -> anyhow::Result<()> {
     use anyhow::Context;
     std::fs::create_dir_all(&c.out).with_context(|| format!("cannot create {}", c.out.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sets_change_keys_and_bad_ones_are_named() {
+        let base = table1::EMBEDDED;
+        let sets = vec![
+            "target.crush_shear=relaxed".to_string(),
+            "target.p_el = 1e4".to_string(),
+        ];
+        let text = apply_sets(base, &sets, "base").unwrap();
+        let cfg = config_file::parse(&text, "t", std::path::Path::new("."))
+            .unwrap()
+            .config;
+        assert_eq!(
+            cfg.target.crush_shear,
+            near_field::config::CrushShear::Relaxed
+        );
+        assert_eq!(cfg.target.p_el, 1e4);
+        let e = apply_sets(base, &["nosuch.key=1".into()], "base").unwrap_err();
+        assert!(e.to_string().contains("[nosuch]"), "{e}");
+        let e = apply_sets(base, &["p_el=1".into()], "base").unwrap_err();
+        assert!(e.to_string().contains("section"), "{e}");
+        let text = apply_sets(base, &["target.k_ell=1".into()], "base").unwrap();
+        let e = config_file::parse(&text, "t", std::path::Path::new(".")).unwrap_err();
+        assert!(e.to_string().contains("k_ell"), "{e}");
+    }
 }

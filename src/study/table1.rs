@@ -20,7 +20,6 @@
 //! - **Threshold** of the elastic pick: 10 % of each trace's peak |a|.
 
 use super::figures::Figure;
-use super::hugoniot::{compaction_wave, CompactionWave};
 use super::layout::{Ray, DEFAULT_LINE_POLAR_DEG};
 use super::line_measures::{line_arrivals, magnitudes, LineArrivals, Window};
 use super::picks::Moveout;
@@ -28,6 +27,7 @@ use super::report::{provenance, sig, write_json, write_whole, Check};
 use super::variant::{run_all, Variant, VariantResult};
 use super::CommonArgs;
 use far_field::plot::{Curve, COLOURS};
+use near_field::compaction_wave::{compaction_wave, CompactionWave};
 use serde::Serialize;
 use std::fmt::Write as _;
 
@@ -173,7 +173,7 @@ pub struct Table1Row {
     /// it travels.
     pub elastic_by_threshold: Vec<(f64, Option<Moveout>)>,
     /// The plane compaction wave at the median peak pressure of the
-    /// plastic fit's sensors ([`super::hugoniot`]): the speeds the plastic
+    /// plastic fit's sensors ([`near_field::compaction_wave`]): the speeds the plastic
     /// move-out should approach without and with the shear strength.
     pub compaction_wave: Option<CompactionWave>,
     /// Arrivals on the measuring line.
@@ -522,19 +522,21 @@ pub fn checks(rows: &[Table1Row]) -> Vec<Check> {
 
 /// The plastic move-out against the plane compaction wave's speeds.
 fn compaction_md(rows: &[Table1Row]) -> String {
-    let mut s = String::from("\n## The plastic wave against the jump conditions\n\nThe speed of a plane steady compaction wave follows from the jump conditions at the peak pressure it carries (`src/study/hugoniot.rs`): without shear stress behind the front (acoustic) and with this model's strength at full use (Y(P) = S_max P / P_Smax, slope S_max / P_Smax; the paper gives P_Smax but not S_max). The pressure is the median peak pressure of the sensors in the plastic fit. On a resolved mesh our plastic move-out should approach the second; where the paper's value sits near the first, the paper's compaction wave carries (nearly) no shear stress.\n\n| run | median peak P kPa | acoustic m/s | with strength m/s | ours m/s | paper m/s | paper / acoustic |\n|---|---|---|---|---|---|---|\n");
+    let mut s = String::from("\n## The plastic wave against the jump conditions\n\nThe speed of a plane steady compaction wave follows from the jump conditions at the peak pressure it carries (`src/study/hugoniot.rs`), here the median peak pressure of the sensors in the plastic fit. Each cell gives two bounds: one front from rest, and a front behind the elastic precursor (from the state at P_el, whose uncrushed elements keep their shear). Without shear: no shear stress behind the front. With strength: this model's strength line at full use (slope S_max / P_Smax; the paper gives P_Smax but not S_max). A decaying spherical pulse need not sit on either bound; the bounds close up where the pressure is many times P_el. On a resolved mesh our plastic move-out should approach the with-strength column; where the paper's value lies in the shear-free one, the paper's compaction wave carries little shear stress.\n\n| run | median peak P kPa | without shear m/s | with strength m/s | ours m/s | paper m/s |\n|---|---|---|---|---|---|\n");
+    let pair = |a: f64, b: f64| format!("{}-{}", sig(a.min(b), 3), sig(a.max(b), 3));
     for r in rows {
         let w = r.compaction_wave;
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} |",
             r.paper.run,
             opt(w.map(|w| w.pressure / 1e3), 3),
-            opt(w.map(|w| w.acoustic), 3),
-            opt(w.map(|w| w.with_strength), 3),
+            w.map(|w| pair(w.acoustic_behind_precursor, w.acoustic_from_rest))
+                .unwrap_or_else(|| "-".into()),
+            w.map(|w| pair(w.strength_behind_precursor, w.strength_from_rest))
+                .unwrap_or_else(|| "-".into()),
             opt(r.plastic.map(|m| m.velocity), 3),
             r.paper.plastic.0,
-            opt(w.map(|w| r.paper.plastic.0 / w.acoustic), 3),
         );
     }
     s
