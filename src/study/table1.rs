@@ -521,8 +521,13 @@ pub fn checks(rows: &[Table1Row]) -> Vec<Check> {
 }
 
 /// The plastic move-out against the plane compaction wave's speeds.
-fn compaction_md(rows: &[Table1Row]) -> String {
-    let mut s = String::from("\n## The plastic wave against the jump conditions\n\nThe speed of a plane steady compaction wave follows from the jump conditions at the peak pressure it carries (`src/study/hugoniot.rs`), here the median peak pressure of the sensors in the plastic fit. Each cell gives two bounds: one front from rest, and a front behind the elastic precursor (from the state at P_el, whose uncrushed elements keep their shear). Without shear: no shear stress behind the front. With strength: this model's strength line at full use (slope S_max / P_Smax; the paper gives P_Smax but not S_max). A decaying spherical pulse need not sit on either bound; the bounds close up where the pressure is many times P_el. On a resolved mesh our plastic move-out should approach the with-strength column; where the paper's value lies in the shear-free one, the paper's compaction wave carries little shear stress.\n\n| run | median peak P kPa | without shear m/s | with strength m/s | ours m/s | paper m/s |\n|---|---|---|---|---|---|\n");
+fn compaction_md(rows: &[Table1Row], relaxed: bool) -> String {
+    let ours = if relaxed {
+        "These runs relax the shear of crushing elements (`target.crush_shear = \"relaxed\"`): on a resolved mesh their plastic move-out should approach the shear-free column."
+    } else {
+        "These runs keep the strength while crushing (`target.crush_shear = \"strength\"`, the default): on a resolved mesh their plastic move-out should approach the with-strength column."
+    };
+    let mut s = format!("\n## The plastic wave against the jump conditions\n\nThe speed of a plane steady compaction wave follows from the jump conditions at the peak pressure it carries (`near_field/src/compaction_wave.rs`), here the median peak pressure of the sensors in the plastic fit. Each cell gives two bounds: one front from rest, and a front behind the elastic precursor (from the state at P_el, whose uncrushed elements keep their shear). Without shear: no shear stress behind the front. With strength: this model's strength line at full use (slope S_max / P_Smax; the paper gives P_Smax but not S_max). A decaying spherical pulse need not sit on either bound; the bounds close up where the pressure is many times P_el. Where the paper's value lies in the shear-free column, the paper's compaction wave carries little shear stress. {}\n\n| run | median peak P kPa | without shear m/s | with strength m/s | ours m/s | paper m/s |\n|---|---|---|---|---|---|\n", ours);
     let pair = |a: f64, b: f64| format!("{}-{}", sig(a.min(b), 3), sig(a.max(b), 3));
     for r in rows {
         let w = r.compaction_wave;
@@ -604,7 +609,12 @@ fn report_md(
         );
     }
     s += &sensitivity_md(rows);
-    s += &compaction_md(rows);
+    s += &compaction_md(
+        rows,
+        results
+            .first()
+            .is_some_and(|r| r.config.target.crush_shear == near_field::config::CrushShear::Relaxed),
+    );
     s += &super::report::report_tail(results, checks, "- `table1_moveout.png`: arrival times against range for each run (red: peak pressure, blue: acceleration pick; dashed: the fits).\n- `table1_summary.png`: velocities and peak pressures, ours against the paper's.\n- `table1_waveforms.png`: pressure and |a| at 20 cm on the measuring line.\n");
     s
 }
