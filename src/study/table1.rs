@@ -611,9 +611,9 @@ fn report_md(
     s += &sensitivity_md(rows);
     s += &compaction_md(
         rows,
-        results
-            .first()
-            .is_some_and(|r| r.config.target.crush_shear == near_field::config::CrushShear::Relaxed),
+        results.first().is_some_and(|r| {
+            r.config.target.crush_shear == near_field::config::CrushShear::Relaxed
+        }),
     );
     s += &super::report::report_tail(results, checks, "- `table1_moveout.png`: arrival times against range for each run (red: peak pressure, blue: acceleration pick; dashed: the fits).\n- `table1_summary.png`: velocities and peak pressures, ours against the paper's.\n- `table1_waveforms.png`: pressure and |a| at 20 cm on the measuring line.\n");
     s
