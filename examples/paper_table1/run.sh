@@ -3,16 +3,15 @@
 # (about 9 minutes on 2 cores; `--quick` for a cut-down).
 #
 # With FINE=1, also the resolved mesh (fine.toml: 1.2 cm out to 45 cm,
-# 178,463 elements, about 25 minutes a run on 2 cores), run 1 only, into
-# reference_fine/ (the calibrated strength) and reference_fine_relaxed/
-# (target.crush_shear = "relaxed"). FINE_RUNS=1,4 picks other runs.
+# 178,463 elements, 21-28 minutes a run on 2 cores): runs 1 and 4 into
+# reference_fine/ (the calibrated strength), run 1 into
+# reference_fine_relaxed/ (target.crush_shear = "relaxed").
 set -euo pipefail
 cd "$(dirname "$0")"
 cosim() { cargo run --release --quiet --manifest-path ../../Cargo.toml -- "$@"; }
 cosim study table1 --config cosim.toml --out "${OUT:-reference}" "$@"
 if [[ "${FINE:-0}" == 1 ]]; then
-  runs="${FINE_RUNS:-1}"
-  cosim study table1 --config fine.toml --runs "$runs" --out reference_fine
-  cosim study table1 --config fine.toml --runs "$runs" \
+  cosim study table1 --config fine.toml --runs 1,4 --out reference_fine
+  cosim study table1 --config fine.toml --runs 1 \
     --set target.crush_shear=relaxed --out reference_fine_relaxed
 fi

@@ -31,7 +31,11 @@
 //! estimate (measured by the discrete column test, `tests/verify_waves.rs`:
 //! 0.57 c at p_f = 1, 0.76 c at 3, 0.845 c at 5.5, 0.90 c at 10, 0.96 c at
 //! 30). The paper's heap (133-138 m/s against 162 m/s for the continuum,
-//! 0.82-0.85 c) is matched by p_f = 5.5, the default (137.6 m/s).
+//! 0.82-0.85 c) is matched by p_f = 5.5, the default (137.6 m/s). That is
+//! the elastic material's heap: with the studies' strength line (Y = 1.5 P
+//! from zero cohesion) the weak wave's shear is capped and the same heap
+//! carries it at 127.9 m/s (`verify_waves.rs`,
+//! `strength_capped_wave_speed_matches_the_jump_conditions`).
 //!
 //! Normal law: `t = k_n d` (the default) or the incremental law with memory
 //! of [`super::normal_law`] (`contact.normal_law`), which cannot create
