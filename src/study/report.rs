@@ -79,14 +79,19 @@ pub fn runs_md(results: &[super::variant::VariantResult]) -> String {
     );
     for r in results {
         s += &format!(
-            "| {} | {} | {} | {:.0} | {:.2e} | {:.1e} | `{}` |\n",
+            "| {} | {} | {} | {:.0} | {:.2e} | {:.1e} | `{}`{} |\n",
             r.name,
             r.label,
             r.stats.n_elements,
             r.stats.wall_s,
             r.stats.element_updates as f64,
             r.stats.max_energy_error,
-            r.run_file.display()
+            r.run_file.display(),
+            if r.reused {
+                " (read back with `--reuse`)"
+            } else {
+                ""
+            }
         );
     }
     s

@@ -65,6 +65,7 @@ pub fn load_if_same(
         peak: read_peak(&f, path)?,
         stats,
         run_file: path.to_path_buf(),
+        reused: true,
     }))
 }
 

@@ -38,6 +38,8 @@ pub struct VariantResult {
     pub stats: RunStats,
     /// Its run file.
     pub run_file: PathBuf,
+    /// Read back from an earlier run file (`--reuse`), not run now.
+    pub reused: bool,
 }
 
 impl VariantResult {
@@ -106,5 +108,6 @@ pub fn run_variant(
         peak: o.peak,
         stats: o.stats,
         run_file: o.path,
+        reused: false,
     })
 }
