@@ -343,11 +343,12 @@ impl ContactState {
                 for qk in 0..penalty::POINTS_PER_FACE {
                     let slot = f * penalty::POINTS_PER_FACE + qk;
                     let q = pts[slot];
-                    let mut d = f64::NEG_INFINITY;
-                    for p in &pl {
-                        d = d.max(p[0] * q[0] + p[1] * q[1] + p[2] * q[2] - p[3]);
-                    }
-                    if d <= reach {
+                    // The largest plane distance is within reach exactly when
+                    // every one is: stop at the first beyond it.
+                    let beyond = pl
+                        .iter()
+                        .any(|p| p[0] * q[0] + p[1] * q[1] + p[2] * q[2] - p[3] > reach);
+                    if !beyond {
                         m |= 1 << (side * SLOTS_PER_SIDE + slot);
                     }
                 }
