@@ -3,7 +3,7 @@
 # (about 9 minutes on 2 cores; `--quick` for a cut-down).
 #
 # With FINE=1, also the resolved mesh (fine.toml: 1.2 cm out to 45 cm,
-# 178,463 elements, 21-28 minutes a run on 2 cores): runs 1 and 4 into
+# 178,463 elements, 21-28 minutes a run on 2 cores): runs 1, 4 and 8 into
 # reference_fine/ (the calibrated strength), run 1 into
 # reference_fine_relaxed/ (target.crush_shear = "relaxed").
 set -euo pipefail
@@ -11,7 +11,7 @@ cd "$(dirname "$0")"
 cosim() { cargo run --release --quiet --manifest-path ../../Cargo.toml -- "$@"; }
 cosim study table1 --config cosim.toml --out "${OUT:-reference}" "$@"
 if [[ "${FINE:-0}" == 1 ]]; then
-  cosim study table1 --config fine.toml --runs 1,4 --out reference_fine
+  cosim study table1 --config fine.toml --runs 1,4,8 --out reference_fine
   cosim study table1 --config fine.toml --runs 1 \
     --set target.crush_shear=relaxed --out reference_fine_relaxed
 fi
