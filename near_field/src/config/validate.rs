@@ -46,6 +46,18 @@ fn non_negative(key: &str, v: f64, unit: &str) -> Result<(), ConfigError> {
     }
 }
 
+/// An edge length no larger than half the sector's smaller extent.
+fn at_most_half_the_domain(key: &str, h: f64, m: &MeshConfig) -> Result<(), ConfigError> {
+    let half = 0.5 * m.radius.min(m.depth);
+    if h > half {
+        return Err(err(
+            key,
+            format!("must be at most half the domain size ({half} m), got {h}"),
+        ));
+    }
+    Ok(())
+}
+
 impl NearFieldConfig {
     /// Check every value; the error names the first offending key.
     pub fn validate(&self) -> Result<(), ConfigError> {
@@ -78,16 +90,7 @@ impl NearFieldConfig {
                     ),
                 ));
             }
-            if m.h_far > 0.5 * m.radius.min(m.depth) {
-                return Err(err(
-                    "mesh.h_far",
-                    format!(
-                        "must be at most half the domain size ({} m), got {}",
-                        0.5 * m.radius.min(m.depth),
-                        m.h_far
-                    ),
-                ));
-            }
+            at_most_half_the_domain("mesh.h_far", m.h_far, m)?;
         } else if m.h_far != 0.0 {
             return Err(err(
                 "mesh.h_far",
@@ -97,16 +100,7 @@ impl NearFieldConfig {
                 ),
             ));
         }
-        if m.h_max > 0.5 * m.radius.min(m.depth) {
-            return Err(err(
-                "mesh.h_max",
-                format!(
-                    "must be at most half the domain size ({} m), got {}",
-                    0.5 * m.radius.min(m.depth),
-                    m.h_max
-                ),
-            ));
-        }
+        at_most_half_the_domain("mesh.h_max", m.h_max, m)?;
         if m.source == MeshSource::Gmsh && m.file.is_none() {
             return Err(err(
                 "mesh.file",

@@ -48,7 +48,7 @@ pub fn element_points<V: NodeView>(
     view: &V,
     el: usize,
 ) -> [[f64; 3]; SLOTS_PER_SIDE] {
-    // Its four nodes read once (the same sums as `penalty::face_point`).
+    // Its four nodes read once.
     let en = model.elems.nodes[el];
     let x = en.map(|n| view.x(n as usize));
     let mut q = [[0.0; 3]; SLOTS_PER_SIDE];

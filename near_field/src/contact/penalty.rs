@@ -108,40 +108,6 @@ impl NodeView for CurrentNodes<'_> {
     }
 }
 
-/// Position, velocity and outward unit normal of quadrature point `k` of
-/// face `f` of element `a`, and the face area.
-#[inline]
-pub fn face_point<V: NodeView>(
-    model: &Model,
-    view: &V,
-    a: usize,
-    f: usize,
-    k: usize,
-) -> ([f64; 3], [f64; 3], [f64; 3], f64, [usize; 3]) {
-    let en = model.elems.nodes[a];
-    let fv = FACE_VERTICES[f];
-    let w = FACE_POINTS[k];
-    let mut q = [0.0; 3];
-    let mut vq = [0.0; 3];
-    for m in 0..3 {
-        let n = en[fv[m]] as usize;
-        let x = view.x(n);
-        let v = view.v(n);
-        for c in 0..3 {
-            q[c] += w[m] * x[c];
-            vq[c] += w[m] * v[c];
-        }
-    }
-    // Outward normal and area of face f from the shape gradients:
-    // area = 3 V |grad N_f|, normal = -grad N_f / |grad N_f|.
-    let sh = &model.elems.shape[a];
-    let g = sh.grad[f];
-    let gl = dot(g, g).sqrt();
-    let nf = [-g[0] / gl, -g[1] / gl, -g[2] / gl];
-    let area = 3.0 * sh.volume * gl;
-    (q, vq, nf, area, fv)
-}
-
 /// The element a pass tests points against: its shape, its four nodes as
 /// read through the view once per pair, the lengths of its shape gradients
 /// (`|grad N_k|`, the inverse distances to its faces per unit barycentric
@@ -209,27 +175,8 @@ impl PairNodes {
     }
 }
 
-/// Quadrature point `k` of face `f` of a source element with vertices at
-/// `x` moving with `v`: its position and velocity (the same sums as
-/// [`face_point`]).
-#[inline]
-fn face_point_of(x: &[[f64; 3]], v: &[[f64; 3]], f: usize, k: usize) -> ([f64; 3], [f64; 3]) {
-    let fv = FACE_VERTICES[f];
-    let w = FACE_POINTS[k];
-    let mut q = [0.0; 3];
-    let mut vq = [0.0; 3];
-    for m in 0..3 {
-        let (xm, vm) = (x[fv[m]], v[fv[m]]);
-        for c in 0..3 {
-            q[c] += w[m] * xm[c];
-            vq[c] += w[m] * vm[c];
-        }
-    }
-    (q, vq)
-}
-
 /// Position of quadrature point `k` of face `f` of an element with
-/// vertices at `x` (the same sums as [`face_point`]).
+/// vertices at `x` (with the vertex velocities, the point's velocity).
 #[inline]
 pub fn face_point_position(x: &[[f64; 3]], f: usize, k: usize) -> [f64; 3] {
     let fv = FACE_VERTICES[f];
@@ -244,7 +191,8 @@ pub fn face_point_position(x: &[[f64; 3]], f: usize, k: usize) -> [f64; 3] {
     q
 }
 
-/// Outward unit normal and area of face `f` of `sh` (as in [`face_point`]).
+/// Outward unit normal and area of face `f` of `sh`: area = 3 V |grad N_f|,
+/// normal = -grad N_f / |grad N_f|.
 #[inline]
 fn face_normal_area(sh: &TetShape, f: usize) -> ([f64; 3], f64) {
     let g = sh.grad[f];
@@ -527,7 +475,10 @@ fn pair_forces<V: NodeView>(
                 if side_mask & (1 << slot) == 0 {
                     continue;
                 }
-                let (q, vq) = face_point_of(sx, sv, f, qk);
+                let (q, vq) = (
+                    face_point_position(sx, f, qk),
+                    face_point_position(sv, f, qk),
+                );
                 let mut fq = [0.0; 3];
                 let (el, fr, act) = point_in_tet(
                     &dest,
