@@ -70,15 +70,21 @@ impl LineArrivals {
     /// limit there is a plastic wave; below it the pressure peak is the
     /// elastic wave's own).
     pub fn plastic(&self, w: Window, p_el: f64) -> Option<Moveout> {
-        let (r, t): (Vec<f64>, Vec<f64>) = (0..self.range.len())
-            .filter(|&i| {
-                self.range[i] >= w.from - 1e-9
-                    && self.range[i] <= w.to + 1e-9
-                    && self.peak_pressure[i] > p_el
-            })
+        let (r, t): (Vec<f64>, Vec<f64>) = self
+            .plastic_sensors(w, p_el)
             .map(|i| (self.range[i], self.t_peak_pressure[i]))
             .unzip();
         fit_moveout(&r, &t)
+    }
+
+    /// The sensors the plastic move-out uses: inside `w`, peak pressure
+    /// above `p_el`.
+    pub fn plastic_sensors(&self, w: Window, p_el: f64) -> impl Iterator<Item = usize> + '_ {
+        (0..self.range.len()).filter(move |&i| {
+            self.range[i] >= w.from - 1e-9
+                && self.range[i] <= w.to + 1e-9
+                && self.peak_pressure[i] > p_el
+        })
     }
 
     /// Elastic move-out: acceleration picks of the sensors inside `w`.

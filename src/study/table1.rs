@@ -273,12 +273,8 @@ pub fn run(a: Table1Args) -> anyhow::Result<()> {
         for th in SENSITIVITY_THRESHOLDS {
             elastic_by_threshold.push((th, line_arrivals(r, &line, th)?.elastic(ew)));
         }
-        let mut fit_peaks: Vec<f64> = (0..la.range.len())
-            .filter(|&i| {
-                la.range[i] >= pw.from - 1e-9
-                    && la.range[i] <= pw.to + 1e-9
-                    && la.peak_pressure[i] > a.p_el
-            })
+        let mut fit_peaks: Vec<f64> = la
+            .plastic_sensors(pw, a.p_el)
             .map(|i| la.peak_pressure[i])
             .collect();
         fit_peaks.sort_by(f64::total_cmp);
