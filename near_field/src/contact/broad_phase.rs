@@ -8,6 +8,12 @@
 //! touches there. A query visits its own level and the coarser ones (a few
 //! cells each). Cost: O(N * levels), near O(N) for a bounded size ratio.
 //! The result is sorted, so it is independent of the thread count.
+//!
+//! An incremental query from one moved box must also find the finer boxes
+//! (they do not query it back). At a level whose cells are much smaller
+//! than the box, it would visit more cells than that level holds boxes (the
+//! base cell is the smallest box, often a squeezed element): there it tests
+//! the level's boxes one by one instead. Both visits find the same boxes.
 
 use rayon::prelude::*;
 use std::collections::HashMap;
@@ -72,6 +78,11 @@ pub struct Grid {
     /// Cell -> boxes registered there (entries of moved boxes stay behind;
     /// queries test the current boxes, so they only cost time).
     cells: HashMap<CellKey, Vec<u32>, BuildCellHasher>,
+    /// Level -> the boxes registered at it, each once (a box re-inserted at
+    /// another level stays listed at the old one too, as in `cells`).
+    members: Vec<Vec<u32>>,
+    /// Per box, a bit per level whose `members` list holds it.
+    listed: Vec<u32>,
 }
 
 #[inline]
@@ -92,6 +103,8 @@ impl Grid {
             levels: vec![0; boxes.len()],
             used: Vec::new(),
             cells: HashMap::default(),
+            members: Vec::new(),
+            listed: vec![0; boxes.len()],
         };
         for (i, b) in boxes.iter().enumerate() {
             g.insert(i, b);
@@ -125,6 +138,13 @@ impl Grid {
         if let Err(p) = self.used.binary_search(&l) {
             self.used.insert(p, l);
         }
+        if self.listed[i] & (1 << l) == 0 {
+            self.listed[i] |= 1 << l;
+            if self.members.len() <= l as usize {
+                self.members.resize(l as usize + 1, Vec::new());
+            }
+            self.members[l as usize].push(i as u32);
+        }
         let (lo, hi) = self.range(b, l);
         for x in lo[0]..=hi[0] {
             for y in lo[1]..=hi[1] {
@@ -138,38 +158,47 @@ impl Grid {
         }
     }
 
-    /// Boxes registered at levels `>= min_level` in the cells `b` touches
-    /// there whose current box overlaps `b`, into `out` (sorted, no repeats,
-    /// without `me`). `None` when a finer level would need more than
-    /// `max_cells` cells (the caller then rebuilds from scratch).
-    pub fn query(
-        &self,
-        me: usize,
-        b: &Aabb,
-        min_level: u8,
-        boxes: &[Aabb],
-        max_cells: usize,
-        out: &mut Vec<u32>,
-    ) -> Option<()> {
+    /// Number of cells box `b` touches at level `l`.
+    fn cell_count(&self, b: &Aabb, l: u8) -> usize {
+        let (lo, hi) = self.range(b, l);
+        (0..3)
+            .map(|k| (hi[k] - lo[k] + 1) as usize)
+            .product::<usize>()
+    }
+
+    /// The number of entries a [`Grid::query`] of `b` from `min_level`
+    /// visits: per level, the cells it touches or the level's boxes,
+    /// whichever are fewer. A cost estimate that visits nothing.
+    pub fn query_cost(&self, b: &Aabb, min_level: u8) -> usize {
+        self.used
+            .iter()
+            .filter(|&&l| l >= min_level)
+            .map(|&l| self.cell_count(b, l).min(self.members[l as usize].len()))
+            .sum()
+    }
+
+    /// Boxes registered at levels `>= min_level` whose current box overlaps
+    /// `b`, into `out` (sorted, no repeats, without `me`). At each level it
+    /// visits the cells `b` touches there, or the level's boxes where they
+    /// are fewer (the same boxes are found either way).
+    pub fn query(&self, me: usize, b: &Aabb, min_level: u8, boxes: &[Aabb], out: &mut Vec<u32>) {
         out.clear();
         for &l in self.used.iter().filter(|&&l| l >= min_level) {
-            let (lo, hi) = self.range(b, l);
-            let n = (0..3)
-                .map(|k| (hi[k] - lo[k] + 1) as usize)
-                .product::<usize>();
-            if n > max_cells {
-                return None;
+            let hit = |j: u32| {
+                let ju = j as usize;
+                ju != me && self.levels[ju] == l && b.overlaps(&boxes[ju])
+            };
+            let members = &self.members[l as usize];
+            if self.cell_count(b, l) > members.len() {
+                out.extend(members.iter().copied().filter(|&j| hit(j)));
+                continue;
             }
+            let (lo, hi) = self.range(b, l);
             for x in lo[0]..=hi[0] {
                 for y in lo[1]..=hi[1] {
                     for z in lo[2]..=hi[2] {
                         if let Some(list) = self.cells.get(&(l, x, y, z)) {
-                            for &j in list {
-                                let ju = j as usize;
-                                if ju != me && self.levels[ju] == l && b.overlaps(&boxes[ju]) {
-                                    out.push(j);
-                                }
-                            }
+                            out.extend(list.iter().copied().filter(|&j| hit(j)));
                         }
                     }
                 }
@@ -177,7 +206,6 @@ impl Grid {
         }
         out.sort_unstable();
         out.dedup();
-        Some(())
     }
 }
 
@@ -196,7 +224,7 @@ where
         .flat_map_iter(|i| {
             let li = grid.levels[i];
             let mut found: Vec<u32> = Vec::new();
-            grid.query(i, &boxes[i], li, boxes, usize::MAX, &mut found);
+            grid.query(i, &boxes[i], li, boxes, &mut found);
             // Each pair once: from the finer box, or from the lower index
             // at equal levels.
             found.retain(|&j| {
@@ -217,6 +245,17 @@ where
 mod tests {
     use super::*;
 
+    /// A deterministic pseudo-random sequence in [0, 1) (an LCG).
+    fn uniform(seed: u64) -> impl FnMut() -> f64 {
+        let mut s = seed;
+        move || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
     fn brute(boxes: &[Aabb]) -> Vec<(u32, u32)> {
         let mut v = Vec::new();
         for i in 0..boxes.len() {
@@ -232,13 +271,7 @@ mod tests {
     #[test]
     fn matches_brute_force_on_graded_boxes() {
         // Boxes of sizes spanning two decades, on a deterministic pseudo-random layout.
-        let mut s = 12345u64;
-        let mut rnd = || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rnd = uniform(12345);
         let mut boxes = Vec::new();
         for _ in 0..600 {
             let c = [rnd(), rnd(), rnd()];
@@ -249,5 +282,44 @@ mod tests {
             });
         }
         assert_eq!(overlapping_pairs(&boxes, |_, _| true).0, brute(&boxes));
+    }
+
+    #[test]
+    fn a_query_from_every_level_finds_the_finer_boxes_too() {
+        // One tiny box (a squeezed element) makes the base cell so small that
+        // the large boxes touch far more cells of the fine levels than those
+        // levels hold boxes: the query then tests the level's boxes instead.
+        // Either way it must find exactly the overlapping boxes.
+        let mut rnd = uniform(777);
+        let mut boxes = vec![Aabb {
+            lo: [0.5; 3],
+            hi: [0.5001; 3],
+        }];
+        for _ in 0..400 {
+            let c = [rnd(), rnd(), rnd()];
+            let h = 0.003 + 0.15 * rnd().powi(4);
+            boxes.push(Aabb {
+                lo: [c[0] - h, c[1] - h, c[2] - h],
+                hi: [c[0] + h, c[1] + h, c[2] + h],
+            });
+        }
+        let grid = Grid::build(&boxes);
+        let mut scanned = 0;
+        let mut out = Vec::new();
+        for (i, b) in boxes.iter().enumerate() {
+            grid.query(i, b, 0, &boxes, &mut out);
+            let want: Vec<u32> = (0..boxes.len())
+                .filter(|&j| j != i && b.overlaps(&boxes[j]))
+                .map(|j| j as u32)
+                .collect();
+            assert_eq!(out, want, "box {i}");
+            let l = grid.levels[i];
+            scanned += grid
+                .used
+                .iter()
+                .filter(|&&k| k < l && grid.cell_count(b, k) > grid.members[k as usize].len())
+                .count();
+        }
+        assert!(scanned > 0, "no query took the box-list path");
     }
 }

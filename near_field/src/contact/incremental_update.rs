@@ -5,7 +5,7 @@
 
 use super::{element_planes, element_points};
 use super::{
-    may_touch, ContactState, CurrentNodes, INCREMENTAL_FRACTION, INCREMENTAL_MAX_CELLS,
+    may_touch, ContactState, CurrentNodes, INCREMENTAL_FRACTION, INCREMENTAL_VISITS_PER_ELEMENT,
     SLOTS_PER_SIDE,
 };
 use crate::model::Model;
@@ -115,30 +115,35 @@ impl ContactState {
             self.buf[d as usize] = b;
             grid.insert(d as usize, &bx);
         }
-        // Their candidate pairs.
+        // Their candidate pairs, unless finding them would cost more than a
+        // rebuild (the estimate visits nothing, so the choice does not
+        // depend on the thread count).
         let boxes = &self.boxes;
-        let found: Vec<Option<Vec<(u32, u32)>>> = dirty
+        let visits: usize = dirty
             .par_iter()
-            .map(|&d| {
-                let d = d as usize;
-                let mut out = Vec::new();
-                grid.query(d, &boxes[d], 0, boxes, INCREMENTAL_MAX_CELLS, &mut out)?;
-                Some(
-                    out.into_iter()
-                        .map(|j| j as usize)
-                        .filter(|&j| may_touch(model, d, j) && (e.active[d] || e.active[j]))
-                        .map(|j| (d.min(j) as u32, d.max(j) as u32))
-                        .collect(),
-                )
-            })
-            .collect();
-        self.grid = Some(grid);
-        if found.iter().any(Option::is_none) {
+            .map(|&d| grid.query_cost(&boxes[d as usize], 0))
+            .sum();
+        if visits > ne * INCREMENTAL_VISITS_PER_ELEMENT {
+            self.grid = Some(grid);
             self.fill_behind(model, lag, None);
             self.rebuild(model, dt);
             return;
         }
-        let mut fresh: Vec<(u32, u32)> = found.into_iter().flatten().flatten().collect();
+        let found: Vec<Vec<(u32, u32)>> = dirty
+            .par_iter()
+            .map(|&d| {
+                let d = d as usize;
+                let mut out = Vec::new();
+                grid.query(d, &boxes[d], 0, boxes, &mut out);
+                out.into_iter()
+                    .map(|j| j as usize)
+                    .filter(|&j| may_touch(model, d, j) && (e.active[d] || e.active[j]))
+                    .map(|j| (d.min(j) as u32, d.max(j) as u32))
+                    .collect()
+            })
+            .collect();
+        self.grid = Some(grid);
+        let mut fresh: Vec<(u32, u32)> = found.into_iter().flatten().collect();
         fresh.sort_unstable();
         fresh.dedup();
         let view = CurrentNodes {

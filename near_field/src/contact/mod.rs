@@ -23,8 +23,12 @@ pub const FAST_BUFFER_STEPS: f64 = 300.0;
 /// Rebuild from scratch when more than one element in this many is dirty.
 pub const INCREMENTAL_FRACTION: usize = 4;
 
-/// An incremental query may visit at most this many grid cells per level.
-pub const INCREMENTAL_MAX_CELLS: usize = 4096;
+/// Rebuild from scratch when the dirty elements' grid queries would visit
+/// more than this many entries (cells or boxes) per element of the model:
+/// a rebuild visits a few cells per box and level and then tests the face
+/// points of every candidate pair, so beyond this it is the cheaper of the
+/// two.
+pub const INCREMENTAL_VISITS_PER_ELEMENT: usize = 64;
 
 /// Face planes of element `el` (outward unit normal and offset: the signed
 /// distance of `p` is `n . p - c`), from its current shape.
