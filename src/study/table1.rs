@@ -593,15 +593,23 @@ fn report_md(
     );
     s += "## The table\n\n";
     s += &table_md(rows);
-    s += "\nOn the axis (apex edge), for comparison:\n\n| run | plastic v m/s | elastic v m/s | peak P at 20 cm kPa |\n|---|---|---|---|\n";
+    s += "\nOn the axis (apex edge), for comparison. The paper measured along the vertical axis; this study measures on the line above because on a coarse mesh the apex slivers are not representative of the shell at their range (`src/study/layout.rs`). Where the axis's peak pressure at 20 cm agrees with the line's (in brackets), the axis is representative too, and it is where the paper measured. The checks below stay on the line.\n\n| run | plastic v m/s: paper / axis / ratio | elastic v m/s: paper / axis / ratio | peak P at 20 cm kPa: paper / axis / ratio (line) |\n|---|---|---|---|\n";
     for r in rows {
+        let ratio = |m: Option<Moveout>, paper: f64| opt(m.map(|m| m.velocity / paper), 3);
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} |",
+            "| {} | {} / {} / {} | {} / {} / {} | {} / {} / {} ({}) |",
             r.paper.run,
+            r.paper.plastic.0,
             mo(r.axis_plastic),
+            ratio(r.axis_plastic, r.paper.plastic.0),
+            r.paper.elastic.0,
             mo(r.axis_elastic),
-            opt(r.axis_p20.map(|p| p / 1e3), 3)
+            ratio(r.axis_elastic, r.paper.elastic.0),
+            r.paper.p20 / 1e3,
+            opt(r.axis_p20.map(|p| p / 1e3), 3),
+            opt(r.axis_p20.map(|p| p / r.paper.p20), 3),
+            opt(r.p20.map(|p| p / 1e3), 3)
         );
     }
     s += &sensitivity_md(rows);
