@@ -17,14 +17,28 @@ pub struct LevelLists {
 impl LevelLists {
     /// Lists from `level` (one entry per item), each in increasing index.
     pub fn build(level: &[u8]) -> LevelLists {
-        let mut lists = vec![Vec::new(); MAX_LEVELS];
-        let mut pos = vec![0u32; level.len()];
+        let mut ll = LevelLists {
+            lists: vec![Vec::new(); MAX_LEVELS],
+            pos: Vec::new(),
+        };
+        ll.rebuild(level);
+        ll
+    }
+
+    /// The same lists in place, reusing their storage (no allocation once
+    /// the sizes have settled).
+    pub fn rebuild(&mut self, level: &[u8]) {
+        self.lists.resize(MAX_LEVELS, Vec::new());
+        for li in &mut self.lists {
+            li.clear();
+        }
+        self.pos.clear();
+        self.pos.resize(level.len(), 0);
         for (i, &l) in level.iter().enumerate() {
-            let li = &mut lists[l as usize];
-            pos[i] = li.len() as u32;
+            let li = &mut self.lists[l as usize];
+            self.pos[i] = li.len() as u32;
             li.push(i as u32);
         }
-        LevelLists { lists, pos }
     }
 
     /// The items of levels `0..=l` into `out` (cleared first).

@@ -98,6 +98,11 @@ pub struct MultiRate {
     pub impulse_fwd_prev: Vec<[f64; 3]>,
     /// Scratch: per listed pair, the time since its previous evaluation, s.
     pub(super) scratch: Vec<f64>,
+    /// Scratch of [`MultiRate::relevel`]: the previous element levels (kept
+    /// so that a relevel allocates nothing once the sizes have settled).
+    level_scratch: Vec<u8>,
+    /// Scratch of [`MultiRate::relevel`]: the element pairs graded across.
+    touching_scratch: Vec<(usize, usize)>,
     /// Position of each node at its last evaluation, m.
     pub x_eval: Vec<[f64; 3]>,
     /// Time of each node's last evaluation, s.
@@ -194,6 +199,8 @@ impl MultiRate {
             impulse_moment: vec![[0.0; 3]; nn],
             impulse_fwd_prev: vec![[0.0; 3]; nn],
             scratch: Vec::new(),
+            level_scratch: Vec::new(),
+            touching_scratch: Vec::new(),
             due: Vec::new(),
             moved: Vec::new(),
             x_eval: solver.model.nodes.x.clone(),
@@ -290,7 +297,9 @@ impl MultiRate {
         } else {
             (old_dt0 / dt0).log2().round()
         };
-        let mut levels = vec![0u8; e.dt_stable.len()];
+        let mut levels = std::mem::take(&mut self.level_scratch);
+        levels.clear();
+        levels.resize(e.dt_stable.len(), 0);
         levels.par_iter_mut().enumerate().for_each(|(i, l)| {
             let d = e.dt_stable[i];
             let natural = if !e.active[i] {
@@ -320,6 +329,7 @@ impl MultiRate {
             } as u8;
         });
         self.elem_level = levels;
+        self.level_scratch = old_levels;
         let imp = &m.impactor;
         if imp.n_elems > 0 {
             let r = imp.first_elem..imp.first_elem + imp.n_elems;
@@ -342,18 +352,20 @@ impl MultiRate {
             // (the impactor, new contacts): a set that does not depend on the
             // broad phase's history.
             let c = &solver.contact;
-            let mut touching: Vec<(usize, usize)> = c
-                .pairs
-                .iter()
-                .zip(&c.forces)
-                .zip(&c.live)
-                .filter(|((_, f), &m)| {
-                    m != 0
-                        && (GRADE_CANDIDATES
-                            || f.iter().any(|v| v[0] != 0.0 || v[1] != 0.0 || v[2] != 0.0))
-                })
-                .map(|((&(a, b), _), _)| (a as usize, b as usize))
-                .collect();
+            let mut touching = std::mem::take(&mut self.touching_scratch);
+            touching.clear();
+            touching.extend(
+                c.pairs
+                    .iter()
+                    .zip(&c.forces)
+                    .zip(&c.live)
+                    .filter(|((_, f), &m)| {
+                        m != 0
+                            && (GRADE_CANDIDATES
+                                || f.iter().any(|v| v[0] != 0.0 || v[1] != 0.0 || v[2] != 0.0))
+                    })
+                    .map(|((&(a, b), _), _)| (a as usize, b as usize)),
+            );
             touching.extend(
                 self.vertex_neighbours
                     .iter()
@@ -375,6 +387,7 @@ impl MultiRate {
                     break;
                 }
             }
+            self.touching_scratch = touching;
             if imp.n_elems > 0 {
                 let r = imp.first_elem..imp.first_elem + imp.n_elems;
                 let l = self.elem_level[r.clone()]
@@ -402,20 +415,22 @@ impl MultiRate {
                     .unwrap_or(0);
             });
         self.top = self.elem_level.iter().copied().max().unwrap_or(0) as usize;
-        self.elems = LevelLists::build(&self.elem_level);
-        self.nodes = LevelLists::build(&self.node_level);
+        self.elems.rebuild(&self.elem_level);
+        self.nodes.rebuild(&self.node_level);
         self.relevel_pairs(solver);
     }
 
     pub(super) fn relevel_pairs(&mut self, solver: &Solver) {
         let el = &self.elem_level;
-        self.pair_level = solver
-            .contact
-            .pairs
-            .iter()
-            .map(|&(a, b)| el[a as usize].min(el[b as usize]))
-            .collect();
-        self.pairs = LevelLists::build(&self.pair_level);
+        self.pair_level.clear();
+        self.pair_level.extend(
+            solver
+                .contact
+                .pairs
+                .iter()
+                .map(|&(a, b)| el[a as usize].min(el[b as usize])),
+        );
+        self.pairs.rebuild(&self.pair_level);
     }
 
     /// After a broad-phase update at time `t`: per-pair state follows the
