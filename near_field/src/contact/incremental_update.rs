@@ -16,7 +16,9 @@ impl ContactState {
     /// ("dirty") get new boxes and their pairs are found anew; pairs between
     /// two clean elements are kept as they are (neither can have come within
     /// reach of something new). Falls back to [`ContactState::rebuild`] when
-    /// many elements are dirty or the grid cannot answer cheaply.
+    /// a quarter of the elements are dirty ([`INCREMENTAL_FRACTION`]) or
+    /// their grid queries would visit more than
+    /// [`INCREMENTAL_VISITS_PER_ELEMENT`] entries per element of the model.
     pub fn refresh(&mut self, model: &Model, dt: f64) {
         self.refresh_lagged(model, dt, None, None);
     }
