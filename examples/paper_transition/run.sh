@@ -10,5 +10,5 @@ if [[ "${FINE:-0}" == 1 ]]; then
   # The resolved mesh (../paper_table1/fine.toml, 178,463 elements, 15-30
   # minutes a run on 2 cores), P_el 1e3 and 1e4 Pa, into reference_fine/.
   cargo run --release --quiet --manifest-path ../../Cargo.toml -- \
-    study transition --config ../paper_table1/fine.toml --p-el 1000 10000 --out reference_fine
+    study transition --config ../paper_table1/fine.toml --p-el 1000 --p-el 10000 --out reference_fine
 fi
