@@ -423,7 +423,7 @@ impl ContactState {
     }
 
     /// Rebuild the candidate list from scratch; `dt` is the current step
-    /// (see [`ContactState::element_box`]). Stick histories of pairs that
+    /// (see `ContactState::element_box`). Stick histories of pairs that
     /// persist are kept.
     pub fn rebuild(&mut self, model: &Model, dt: f64) {
         use rayon::prelude::*;
