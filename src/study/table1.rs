@@ -184,14 +184,19 @@ pub struct Table1Row {
 
 impl Table1Row {
     fn plastic_ratio(&self) -> Option<f64> {
-        self.plastic.map(|m| m.velocity / self.paper.plastic.0)
+        velocity_ratio(self.plastic, self.paper.plastic.0)
     }
     fn elastic_ratio(&self) -> Option<f64> {
-        self.elastic.map(|m| m.velocity / self.paper.elastic.0)
+        velocity_ratio(self.elastic, self.paper.elastic.0)
     }
     fn p20_ratio(&self) -> Option<f64> {
         self.p20.map(|p| p / self.paper.p20)
     }
+}
+
+/// A move-out's velocity over the paper's value.
+fn velocity_ratio(m: Option<Moveout>, paper: f64) -> Option<f64> {
+    m.map(|m| m.velocity / paper)
 }
 
 /// Thresholds of the elastic pick's sensitivity table (fractions of each
@@ -595,17 +600,16 @@ fn report_md(
     s += &table_md(rows);
     s += "\nOn the axis (apex edge), for comparison. The paper measured along the vertical axis; this study measures on the line above because on a coarse mesh the apex slivers are not representative of the shell at their range (`src/study/layout.rs`). Where the axis's peak pressure at 20 cm agrees with the line's (in brackets), the axis is representative too, and it is where the paper measured. The checks below stay on the line.\n\n| run | plastic v m/s: paper / axis / ratio | elastic v m/s: paper / axis / ratio | peak P at 20 cm kPa: paper / axis / ratio (line) |\n|---|---|---|---|\n";
     for r in rows {
-        let ratio = |m: Option<Moveout>, paper: f64| opt(m.map(|m| m.velocity / paper), 3);
         let _ = writeln!(
             s,
             "| {} | {} / {} / {} | {} / {} / {} | {} / {} / {} ({}) |",
             r.paper.run,
             r.paper.plastic.0,
             mo(r.axis_plastic),
-            ratio(r.axis_plastic, r.paper.plastic.0),
+            opt(velocity_ratio(r.axis_plastic, r.paper.plastic.0), 3),
             r.paper.elastic.0,
             mo(r.axis_elastic),
-            ratio(r.axis_elastic, r.paper.elastic.0),
+            opt(velocity_ratio(r.axis_elastic, r.paper.elastic.0), 3),
             r.paper.p20 / 1e3,
             opt(r.axis_p20.map(|p| p / 1e3), 3),
             opt(r.axis_p20.map(|p| p / r.paper.p20), 3),

@@ -85,6 +85,12 @@ pub struct Grid {
     listed: Vec<u32>,
 }
 
+/// Number of cells from `lo` to `hi` (inclusive) in each direction.
+#[inline]
+fn cells_in(lo: [i32; 3], hi: [i32; 3]) -> usize {
+    (0..3).map(|k| (hi[k] - lo[k] + 1) as usize).product()
+}
+
 #[inline]
 fn box_size(b: &Aabb) -> f64 {
     (0..3).map(|k| b.hi[k] - b.lo[k]).fold(0.0f64, f64::max)
@@ -161,9 +167,7 @@ impl Grid {
     /// Number of cells box `b` touches at level `l`.
     fn cell_count(&self, b: &Aabb, l: u8) -> usize {
         let (lo, hi) = self.range(b, l);
-        (0..3)
-            .map(|k| (hi[k] - lo[k] + 1) as usize)
-            .product::<usize>()
+        cells_in(lo, hi)
     }
 
     /// The number of entries a [`Grid::query`] of `b` from `min_level`
@@ -189,11 +193,11 @@ impl Grid {
                 ju != me && self.levels[ju] == l && b.overlaps(&boxes[ju])
             };
             let members = &self.members[l as usize];
-            if self.cell_count(b, l) > members.len() {
+            let (lo, hi) = self.range(b, l);
+            if cells_in(lo, hi) > members.len() {
                 out.extend(members.iter().copied().filter(|&j| hit(j)));
                 continue;
             }
-            let (lo, hi) = self.range(b, l);
             for x in lo[0]..=hi[0] {
                 for y in lo[1]..=hi[1] {
                     for z in lo[2]..=hi[2] {
