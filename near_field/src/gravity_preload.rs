@@ -13,7 +13,10 @@
 //! during relaxation. Then the velocities are zeroed, the true masses
 //! restored, and the relaxed state (positions, stresses, crushed state,
 //! contact histories) is written to `<state_dir>/preload-<hash>.bin`, the hash
-//! being over every config key that changes the relaxed target.
+//! being over every config key that changes the relaxed target, with how the
+//! relaxation ended (converged or stopped at `relax_max_steps`). A run with a
+//! larger `relax_max_steps` does not reuse an unconverged file: it relaxes
+//! again.
 
 use crate::config::{NearFieldConfig, TargetMode};
 use crate::solver::{BlowUp, Solver};
@@ -37,7 +40,8 @@ pub struct PreloadInfo {
     pub steps: u64,
     /// Relaxation pseudo-time, s.
     pub pseudo_time: f64,
-    /// Wall time of the relaxation, s.
+    /// Wall time of the relaxation, s (when loaded from a state file, that
+    /// of the relaxation that wrote it).
     pub wall_s: f64,
     /// Final kinetic energy over its peak.
     pub ke_ratio: f64,
@@ -86,7 +90,10 @@ pub fn preload_hash(cfg: &NearFieldConfig) -> String {
     d.iter().take(10).map(|b| format!("{b:02x}")).collect()
 }
 
-const MAGIC: &[u8; 16] = b"COSIM-PRELOAD-1\n";
+/// Version 2 records how the relaxation ended (converged or not, steps,
+/// pseudo-time, KE ratio, wall time) after the hash; version 1 files are
+/// relaxed again.
+const MAGIC: &[u8; 16] = b"COSIM-PRELOAD-2\n";
 
 fn put_f64s(out: &mut Vec<u8>, v: impl IntoIterator<Item = f64>) {
     for x in v {
@@ -94,8 +101,8 @@ fn put_f64s(out: &mut Vec<u8>, v: impl IntoIterator<Item = f64>) {
     }
 }
 
-/// Serialise the relaxed target state.
-fn encode(s: &Solver, hash: &str) -> Vec<u8> {
+/// Serialise the relaxed target state and how its relaxation ended.
+fn encode(s: &Solver, hash: &str, info: &PreloadInfo) -> Vec<u8> {
     let m = &s.model;
     let nt = m.n_target_nodes;
     let et = m.n_target_elems;
@@ -103,6 +110,9 @@ fn encode(s: &Solver, hash: &str) -> Vec<u8> {
     let mut out = Vec::new();
     out.extend_from_slice(MAGIC);
     out.extend_from_slice(hash.as_bytes());
+    out.push(info.converged as u8);
+    out.extend_from_slice(&info.steps.to_le_bytes());
+    put_f64s(&mut out, [info.pseudo_time, info.ke_ratio, info.wall_s]);
     for n in [nt as u64, et as u64, c.pairs.len() as u64] {
         out.extend_from_slice(&n.to_le_bytes());
     }
@@ -144,15 +154,43 @@ impl Reader<'_> {
     }
 }
 
-/// Load a relaxed state; `Err` with the reason when it does not fit.
-fn decode(s: &mut Solver, bytes: &[u8], hash: &str) -> Result<(), String> {
+/// Load a relaxed state into `s` and how its relaxation ended into `info`;
+/// `Err` with the reason when it does not fit. A file is what this config's
+/// relaxation would compute (it is deterministic) when it converged within
+/// `max_steps`, or stopped unconverged at exactly `max_steps`; any other is
+/// relaxed again (so raising `relax_max_steps` continues an unconverged
+/// relaxation instead of reusing it).
+fn decode(
+    s: &mut Solver,
+    bytes: &[u8],
+    hash: &str,
+    max_steps: usize,
+    info: &mut PreloadInfo,
+) -> Result<(), String> {
     let mut r = Reader { b: bytes, at: 0 };
     let bad = || "truncated file".to_string();
     if r.take(16).ok_or_else(bad)? != MAGIC {
-        return Err("not a cosim preload file".into());
+        return Err("not a cosim preload file of this version".into());
     }
     if r.take(hash.len()).ok_or_else(bad)? != hash.as_bytes() {
         return Err("hash differs".into());
+    }
+    let converged = r.take(1).ok_or_else(bad)?[0] != 0;
+    let steps = r.u64().ok_or_else(bad)?;
+    let (pseudo_time, ke_ratio, wall_s) = (
+        r.f64().ok_or_else(bad)?,
+        r.f64().ok_or_else(bad)?,
+        r.f64().ok_or_else(bad)?,
+    );
+    if converged && steps as usize > max_steps {
+        return Err(format!(
+            "it converged after {steps} steps, beyond relax_max_steps = {max_steps}"
+        ));
+    }
+    if !converged && steps as usize != max_steps {
+        return Err(format!(
+            "it stopped unconverged at {steps} steps, relax_max_steps is now {max_steps}"
+        ));
     }
     let nt = r.u64().ok_or_else(bad)? as usize;
     let et = r.u64().ok_or_else(bad)? as usize;
@@ -162,6 +200,17 @@ fn decode(s: &mut Solver, bytes: &[u8], hash: &str) -> Result<(), String> {
         return Err(format!(
             "sizes differ: file has {nt} nodes / {et} elements, model {} / {}",
             m.n_target_nodes, m.n_target_elems
+        ));
+    }
+    // The whole length, checked before anything is written into the model:
+    // a file cut short must leave the model as it was, to be relaxed again.
+    let slot_bytes = 2 * crate::contact::SLOTS_PER_SIDE * 3 * 8;
+    let histories = if s.contact.incremental() { 2 } else { 1 };
+    let expected = r.at + nt * 24 + et * (6 * 8 + 8 + 8 + 1) + np * (8 + histories * slot_bytes);
+    if bytes.len() != expected {
+        return Err(format!(
+            "{} bytes where {nt} nodes, {et} elements and {np} pairs take {expected}",
+            bytes.len()
         ));
     }
     for n in 0..nt {
@@ -209,6 +258,11 @@ fn decode(s: &mut Solver, bytes: &[u8], hash: &str) -> Result<(), String> {
     if r.at != bytes.len() {
         return Err("trailing bytes".into());
     }
+    info.converged = converged;
+    info.steps = steps;
+    info.pseudo_time = pseudo_time;
+    info.ke_ratio = ke_ratio;
+    info.wall_s = wall_s;
     // Rebuild contact around the loaded positions, then restore histories.
     s.contact.pairs = pairs;
     s.contact.tangential = tang;
@@ -256,14 +310,20 @@ pub fn preload<F: FnMut(&str)>(
     if let Ok(mut f) = std::fs::File::open(&file) {
         let mut bytes = Vec::new();
         if f.read_to_end(&mut bytes).is_ok() {
-            match decode(s, &bytes, &hash) {
+            match decode(s, &bytes, &hash, cfg.gravity.relax_max_steps, &mut info) {
                 Ok(()) => {
                     info.from_cache = true;
-                    info.converged = true;
                     finish(s);
                     log(&format!(
-                        "gravity preload: loaded relaxed state {}",
-                        file.display()
+                        "gravity preload: loaded relaxed state {} ({} after {} steps, KE/peak = {:.2e})",
+                        file.display(),
+                        if info.converged {
+                            "converged"
+                        } else {
+                            "NOT converged: relax_max_steps reached"
+                        },
+                        info.steps,
+                        info.ke_ratio
                     ));
                     return Ok(info);
                 }
@@ -353,7 +413,7 @@ pub fn preload<F: FnMut(&str)>(
     s.model.elems.density0 = rho_saved;
     s.model.nodes.inertia = s.model.nodes.mass.clone();
     s.damping = 0.0;
-    if let Err(e) = write_atomic(&file, &encode(s, &hash)) {
+    if let Err(e) = write_atomic(&file, &encode(s, &hash, &info)) {
         log(&format!(
             "gravity preload: could not write {}: {e}",
             file.display()

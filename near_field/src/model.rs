@@ -300,16 +300,33 @@ impl Model {
         }
         let mi = nd.inertia[n];
         let f = nd.f[n];
-        let mut dv = [h * f[0] / mi, h * f[1] / mi, h * f[2] / mi];
+        let dv = self.without_constrained(n, [h * f[0] / mi, h * f[1] / mi, h * f[2] / mi]);
+        [v[0] + dv[0], v[1] + dv[1], v[2] + dv[2]]
+    }
+
+    /// `a` with the components along node `n`'s roller normals removed
+    /// (the directions its constraints hold still).
+    #[inline]
+    pub fn without_constrained(&self, n: usize, mut a: [f64; 3]) -> [f64; 3] {
         for c in &self.constraints
             [self.constraint_start[n] as usize..self.constraint_start[n + 1] as usize]
         {
-            let dn = dv[0] * c.n[0] + dv[1] * c.n[1] + dv[2] * c.n[2];
+            let an = a[0] * c.n[0] + a[1] * c.n[1] + a[2] * c.n[2];
             for d in 0..3 {
-                dv[d] -= dn * c.n[d];
+                a[d] -= an * c.n[d];
             }
         }
-        [v[0] + dv[0], v[1] + dv[1], v[2] + dv[2]]
+        a
+    }
+
+    /// Acceleration of node `n` from its current force, m/s^2: `f / m` with
+    /// the roller components removed, so that a node on a symmetry plane or
+    /// a rigid wall reports the acceleration it has, not the wall's reaction
+    /// (a node on the sector's axis, held by both planes, only accelerates
+    /// along z).
+    pub fn acceleration(&self, n: usize) -> [f64; 3] {
+        let (f, m) = (self.nodes.f[n], self.nodes.inertia[n]);
+        self.without_constrained(n, [f[0] / m, f[1] / m, f[2] / m])
     }
 
     /// Kinetic energy from every node's velocity after `half_step(n)` of its

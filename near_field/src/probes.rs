@@ -189,12 +189,11 @@ pub fn probe_values(model: &Model, p: &Probe) -> ProbeValues {
         let x = model.nodes.x[n];
         let x0 = model.nodes.x0[n];
         let v = model.velocity_now(n);
-        let f = model.nodes.f[n];
-        let m = model.nodes.inertia[n];
+        let acc = model.acceleration(n);
         for k in 0..3 {
             out.disp[k] += w * (x[k] - x0[k]);
             out.vel[k] += w * v[k];
-            out.acc[k] += w * f[k] / m;
+            out.acc[k] += w * acc[k];
         }
     }
     let el = &model.elems;

@@ -158,3 +158,87 @@ fn preload_cache_keeps_the_incremental_law_histories() {
     assert_eq!(first.model.nodes.x, second.model.nodes.x);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A state file records how its relaxation ended: an unconverged one is
+/// read back as unconverged (not as converged), and a run with a larger
+/// `relax_max_steps` relaxes again instead of reusing it (the relaxation is
+/// deterministic, so a file is reused only where it is what this config
+/// would compute).
+#[test]
+fn preload_cache_records_how_the_relaxation_ended() {
+    let (a, n) = (0.05, 4);
+    let mut cfg = column_config(TargetMode::Continuum, a, n, false);
+    cfg.gravity.enabled = true;
+    // Far too few steps to converge (four transits of the column alone
+    // take longer).
+    cfg.gravity.relax_max_steps = 50;
+    let dir = temp_dir("preload_ended");
+    cfg.gravity.state_dir = dir.to_string_lossy().into_owned();
+    let g = [0.0, 0.0, -cfg.gravity.g];
+    let mesh = column(a, n, TargetMode::Continuum);
+    let mut first = solver(&cfg, &mesh, &no_impactor(), g);
+    let info1 = preload(&mut first, &cfg, |line| println!("{line}")).expect("preload");
+    assert!(!info1.from_cache && !info1.converged && info1.steps == 50);
+    let mut again = solver(&cfg, &mesh, &no_impactor(), g);
+    let info2 = preload(&mut again, &cfg, |line| println!("{line}")).expect("reload");
+    assert!(info2.from_cache, "the same config did not reuse its file");
+    assert!(
+        !info2.converged,
+        "an unconverged file was read back as converged"
+    );
+    assert_eq!((info2.steps, info2.ke_ratio), (50, info1.ke_ratio));
+    assert_eq!(first.model.nodes.x, again.model.nodes.x);
+    cfg.gravity.relax_max_steps = 80;
+    let mut longer = solver(&cfg, &mesh, &no_impactor(), g);
+    let info3 = preload(&mut longer, &cfg, |line| println!("{line}")).expect("longer");
+    assert!(
+        !info3.from_cache,
+        "a larger relax_max_steps reused the unconverged file"
+    );
+    assert_eq!(info3.steps, 80);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Sensors on the rollers report the motion, not the wall's reaction. In
+/// the relaxed continuum column every node sits on both lateral rollers,
+/// which carry the lateral earth pressure: the nodal forces have lateral
+/// components of the order of the weight, but no node can move sideways.
+/// Reference: the constrained motion, zero lateral acceleration (to
+/// round-off); the raw `f / m` is shown to be large so the check can fail.
+#[test]
+fn sensors_on_the_rollers_report_the_motion_not_the_reaction() {
+    let (a, n) = (0.05, 4);
+    let mut cfg = column_config(TargetMode::Continuum, a, n, false);
+    cfg.gravity.enabled = true;
+    cfg.gravity.relax_max_steps = 400;
+    let dir = temp_dir("preload_rollers");
+    cfg.gravity.state_dir = dir.to_string_lossy().into_owned();
+    let g = cfg.gravity.g;
+    let mesh = column(a, n, TargetMode::Continuum);
+    let mut s = solver(&cfg, &mesh, &no_impactor(), [0.0, 0.0, -g]);
+    preload(&mut s, &cfg, |line| println!("{line}")).expect("preload");
+    let m = &s.model;
+    let (mut raw, mut kept) = (0.0f64, 0.0f64);
+    for k in 0..m.n_target_nodes {
+        let (f, mass) = (m.nodes.f[k], m.nodes.inertia[k]);
+        raw = raw.max(f[0].abs().max(f[1].abs()) / mass);
+        let acc = m.acceleration(k);
+        kept = kept.max(acc[0].abs().max(acc[1].abs()));
+    }
+    println!("largest lateral f/m {raw:.3e} m/s^2, reported {kept:.3e} m/s^2");
+    assert!(raw > 0.1 * g, "the rollers carry no reaction ({raw} m/s^2)");
+    assert!(
+        kept < 1e-9 * raw,
+        "lateral acceleration {kept} m/s^2 reported"
+    );
+    let locator = near_field::probes::Locator::new(m);
+    let probe = locator
+        .locate(m, [0.3 * a, 0.6 * a, -2.5 * a])
+        .expect("inside the column");
+    let acc = near_field::probes::probe_values(m, &probe).acc;
+    assert!(
+        acc[0].abs().max(acc[1].abs()) < 1e-9 * raw,
+        "probe lateral acceleration {acc:?}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

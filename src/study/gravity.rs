@@ -66,11 +66,16 @@ fn moveout(r: &VariantResult, names: &[(&str, f64)]) -> Option<Moveout> {
     for (n, d) in names {
         let Ok(s) = r.sensor(n) else { continue };
         // Under gravity the relaxed heap keeps a residual rattle of the
-        // accelerations (up to ~140 m/s^2 at 60 cm against a 165 m/s^2
-        // pulse): the pick is made on |a - a(0)| with the threshold raised
-        // to twice the largest value before the earliest possible arrival
-        // (range / 300 m/s, twice the fastest wave), and a sensor whose pulse
-        // is not 5x that noise is left out.
+        // accelerations (with the default's tolerance, KE below 1e-6 of its
+        // peak, about 1 m/s^2 on the shallow line against pulses of 3-85
+        // m/s^2 beyond 20 cm; at 1e-4 it was 8-36 m/s^2 and hid the pulses
+        // beyond 40 cm): the pick is made on |a - a(0)| with the threshold
+        // raised to twice the largest value before the earliest possible
+        // arrival, and a sensor whose pulse is not 5x that noise is left
+        // out. The earliest arrival is range / 1500 m/s: on the axis the
+        // front under the bead reaches V15 in 0.13 ms (about 1150 m/s, far
+        // above any wave of the heap; a window of range / 300 m/s held the
+        // pulse itself there and dropped V15-V30 as noisy).
         let a0 = s.acc.first().copied().unwrap_or([0.0; 3]);
         let a: Vec<f64> = s
             .acc
@@ -79,7 +84,7 @@ fn moveout(r: &VariantResult, names: &[(&str, f64)]) -> Option<Moveout> {
                 ((a[0] - a0[0]).powi(2) + (a[1] - a0[1]).powi(2) + (a[2] - a0[2]).powi(2)).sqrt()
             })
             .collect();
-        let t_quiet = d / 300.0;
+        let t_quiet = d / 1500.0;
         let noise = s
             .time
             .iter()
