@@ -199,6 +199,10 @@ pub struct RunStats {
     pub pair_updates: u64,
     /// Local stepping: element evaluations per level.
     pub element_updates_by_level: Vec<u64>,
+    /// Local stepping: contact pair evaluations per pair level (the faster
+    /// partner's level).
+    #[serde(default)]
+    pub pair_updates_by_level: Vec<u64>,
     /// Preload.
     pub preload: PreloadInfo,
 }
@@ -445,13 +449,9 @@ pub fn run(
             stats.demotions = mr.stats.demotions;
             stats.base_splits = mr.stats.base_splits;
             stats.pair_updates = mr.stats.pair_updates;
-            stats.element_updates_by_level = mr.stats.element_updates_by_level[..=mr
-                .stats
-                .element_updates_by_level
-                .iter()
-                .rposition(|&c| c > 0)
-                .unwrap_or(0)]
-                .to_vec();
+            let used = |c: &[u64]| c[..=c.iter().rposition(|&c| c > 0).unwrap_or(0)].to_vec();
+            stats.element_updates_by_level = used(&mr.stats.element_updates_by_level);
+            stats.pair_updates_by_level = used(&mr.stats.pair_updates_by_level);
             "local".into()
         }
         None => "global".into(),

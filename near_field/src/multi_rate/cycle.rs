@@ -372,6 +372,7 @@ fn evaluate_pairs(s: &mut Solver, mr: &mut MultiRate, l: usize, k: u64, t: f64) 
     mr.scatter_impulses(s, list, l, t - mr.t_start);
     for &p in list {
         mr.pair_t_eval[p as usize] = t;
+        mr.stats.pair_updates_by_level[mr.pair_level[p as usize] as usize] += 1;
     }
     mr.stats.pair_updates += list.len() as u64;
     mr.due = list.to_vec();
@@ -506,6 +507,9 @@ fn sync(
     s.energy.contact_stored = cs.elastic;
     s.contact_points = cs.active_points;
     mr.stats.pair_updates += np as u64;
+    for &l in &mr.pair_level {
+        mr.stats.pair_updates_by_level[l as usize] += 1;
+    }
     s.timers.contact += t0.elapsed();
     let t0 = Instant::now();
     gather_forces(s);

@@ -48,6 +48,8 @@ pub struct MultiRateStats {
     pub node_updates: u64,
     /// Element evaluations per level.
     pub element_updates_by_level: [u64; MAX_LEVELS],
+    /// Contact pair evaluations per pair level (the faster partner's).
+    pub pair_updates_by_level: [u64; MAX_LEVELS],
 }
 
 /// State of the local time stepping.
