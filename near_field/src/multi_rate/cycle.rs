@@ -373,6 +373,7 @@ fn evaluate_pairs(s: &mut Solver, mr: &mut MultiRate, l: usize, k: u64, t: f64) 
     for &p in list {
         mr.pair_t_eval[p as usize] = t;
         mr.stats.pair_updates_by_level[mr.pair_level[p as usize] as usize] += 1;
+        mr.stats.idle_pair_updates += (s.contact.live[p as usize] == 0) as u64;
     }
     mr.stats.pair_updates += list.len() as u64;
     mr.due = list.to_vec();
