@@ -255,9 +255,6 @@ fn decode(
             }
         }
     }
-    if r.at != bytes.len() {
-        return Err("trailing bytes".into());
-    }
     info.converged = converged;
     info.steps = steps;
     info.pseudo_time = pseudo_time;

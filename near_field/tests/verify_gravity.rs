@@ -24,19 +24,32 @@ use common::*;
 use near_field::config::TargetMode;
 use near_field::gravity_preload::preload;
 
+/// A column config with gravity on, `relax_max_steps` set and its own state
+/// folder `name`: the set-up of every test here.
+fn gravity_column(
+    mode: TargetMode,
+    a: f64,
+    n: usize,
+    max_steps: usize,
+    name: &str,
+) -> (near_field::config::NearFieldConfig, std::path::PathBuf) {
+    let mut cfg = column_config(mode, a, n, false);
+    cfg.gravity.enabled = true;
+    cfg.gravity.relax_max_steps = max_steps;
+    let dir = temp_dir(name);
+    cfg.gravity.state_dir = dir.to_string_lossy().into_owned();
+    (cfg, dir)
+}
+
 fn relaxed_column(mode: TargetMode, name: &str) -> bool {
     let a = 0.05;
     let n = 10;
-    let mut cfg = column_config(mode, a, n, false);
-    cfg.gravity.enabled = true;
     // The quick config's cap. Mass-proportional damping makes every mode
     // decay at alpha / 2 = omega_1, so 5000 steps (about 0.2 s, ~100
     // e-foldings) are ample; `info.converged` is not asserted here because
     // the preload's kinetic-energy criterion cannot be met on rigid walls
     // (see `preload_converges_with_reactions_on_walls` and the report).
-    cfg.gravity.relax_max_steps = 5000;
-    let dir = temp_dir(name);
-    cfg.gravity.state_dir = dir.to_string_lossy().into_owned();
+    let (cfg, dir) = gravity_column(mode, a, n, 5000, name);
     let g = cfg.gravity.g;
     let mesh = column(a, n, mode);
     let mut s = solver(&cfg, &mesh, &no_impactor(), [0.0, 0.0, -g]);
@@ -115,12 +128,8 @@ fn relaxed_discrete_column_has_lithostatic_stress() {
 #[test]
 fn preload_cache_keeps_the_incremental_law_histories() {
     let (a, n) = (0.05, 6);
-    let mut cfg = column_config(TargetMode::Discrete, a, n, false);
-    cfg.gravity.enabled = true;
-    cfg.gravity.relax_max_steps = 400;
+    let (mut cfg, dir) = gravity_column(TargetMode::Discrete, a, n, 400, "preload_incremental");
     cfg.contact.normal_law = near_field::contact::normal_law::NormalLaw::Incremental;
-    let dir = temp_dir("preload_incremental");
-    cfg.gravity.state_dir = dir.to_string_lossy().into_owned();
     let g = cfg.gravity.g;
     let mesh = column(a, n, TargetMode::Discrete);
     let mut first = solver(&cfg, &mesh, &no_impactor(), [0.0, 0.0, -g]);
@@ -167,13 +176,9 @@ fn preload_cache_keeps_the_incremental_law_histories() {
 #[test]
 fn preload_cache_records_how_the_relaxation_ended() {
     let (a, n) = (0.05, 4);
-    let mut cfg = column_config(TargetMode::Continuum, a, n, false);
-    cfg.gravity.enabled = true;
     // Far too few steps to converge (four transits of the column alone
     // take longer).
-    cfg.gravity.relax_max_steps = 50;
-    let dir = temp_dir("preload_ended");
-    cfg.gravity.state_dir = dir.to_string_lossy().into_owned();
+    let (mut cfg, dir) = gravity_column(TargetMode::Continuum, a, n, 50, "preload_ended");
     let g = [0.0, 0.0, -cfg.gravity.g];
     let mesh = column(a, n, TargetMode::Continuum);
     let mut first = solver(&cfg, &mesh, &no_impactor(), g);
@@ -208,11 +213,7 @@ fn preload_cache_records_how_the_relaxation_ended() {
 #[test]
 fn sensors_on_the_rollers_report_the_motion_not_the_reaction() {
     let (a, n) = (0.05, 4);
-    let mut cfg = column_config(TargetMode::Continuum, a, n, false);
-    cfg.gravity.enabled = true;
-    cfg.gravity.relax_max_steps = 400;
-    let dir = temp_dir("preload_rollers");
-    cfg.gravity.state_dir = dir.to_string_lossy().into_owned();
+    let (cfg, dir) = gravity_column(TargetMode::Continuum, a, n, 400, "preload_rollers");
     let g = cfg.gravity.g;
     let mesh = column(a, n, TargetMode::Continuum);
     let mut s = solver(&cfg, &mesh, &no_impactor(), [0.0, 0.0, -g]);

@@ -24,10 +24,9 @@ pub(super) struct LaggedNodes<'a> {
     t_rel: f64,
     /// Nodes from here on move rigidly (the rigid impactor).
     rigid_from: usize,
-    /// Roller constraints (the corrections keep to the planes).
-    constraints: &'a [crate::model::Constraint],
-    /// Per node, its constraints (CSR start).
-    constraint_start: &'a [u32],
+    /// The model, for its roller constraints (the corrections keep to the
+    /// planes).
+    model: &'a Model,
 }
 
 impl<'a> LaggedNodes<'a> {
@@ -51,24 +50,8 @@ impl<'a> LaggedNodes<'a> {
             inertia: &model.nodes.inertia,
             t_rel,
             rigid_from: rigid_from(model),
-            constraints: &model.constraints,
-            constraint_start: &model.constraint_start,
+            model,
         }
-    }
-
-    #[inline]
-    fn project(&self, n: usize, mut a: [f64; 3]) -> [f64; 3] {
-        let (c0, c1) = (
-            self.constraint_start[n] as usize,
-            self.constraint_start[n + 1] as usize,
-        );
-        for c in &self.constraints[c0..c1] {
-            let an = a[0] * c.n[0] + a[1] * c.n[1] + a[2] * c.n[2];
-            for d in 0..3 {
-                a[d] -= an * c.n[d];
-            }
-        }
-        a
     }
 }
 
@@ -83,7 +66,9 @@ impl NodeView for LaggedNodes<'_> {
         let mut p = [x[0] + s * v[0], x[1] + s * v[1], x[2] + s * v[2]];
         if n < self.rigid_from {
             let (j, mo, mi) = (self.impulse[n], self.moment[n], self.inertia[n]);
-            let c = self.project(n, [0, 1, 2].map(|d| (j[d] * self.t_rel - mo[d]) / mi));
+            let c = self
+                .model
+                .without_constrained(n, [0, 1, 2].map(|d| (j[d] * self.t_rel - mo[d]) / mi));
             for d in 0..3 {
                 p[d] += c[d];
             }
@@ -95,7 +80,9 @@ impl NodeView for LaggedNodes<'_> {
         let v = self.v[n];
         if n < self.rigid_from {
             let (j, mi) = (self.impulse[n], self.inertia[n]);
-            let dv = self.project(n, [j[0] / mi, j[1] / mi, j[2] / mi]);
+            let dv = self
+                .model
+                .without_constrained(n, [j[0] / mi, j[1] / mi, j[2] / mi]);
             [v[0] + dv[0], v[1] + dv[1], v[2] + dv[2]]
         } else {
             v
