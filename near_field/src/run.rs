@@ -203,10 +203,10 @@ pub struct RunStats {
     /// partner's level).
     #[serde(default)]
     pub pair_updates_by_level: Vec<u64>,
-    /// Local stepping: evaluations within the cycle of pairs with no live
-    /// slot.
+    /// Local stepping: pairs due within the cycle with no live slot,
+    /// skipped (not in `pair_updates`).
     #[serde(default)]
-    pub idle_pair_updates: u64,
+    pub idle_pairs_skipped: u64,
     /// Preload.
     pub preload: PreloadInfo,
 }
@@ -456,7 +456,7 @@ pub fn run(
             let used = |c: &[u64]| c[..=c.iter().rposition(|&c| c > 0).unwrap_or(0)].to_vec();
             stats.element_updates_by_level = used(&mr.stats.element_updates_by_level);
             stats.pair_updates_by_level = used(&mr.stats.pair_updates_by_level);
-            stats.idle_pair_updates = mr.stats.idle_pair_updates;
+            stats.idle_pairs_skipped = mr.stats.idle_pairs_skipped;
             "local".into()
         }
         None => "global".into(),

@@ -5,7 +5,7 @@
 
 use super::{element_planes, element_points};
 use super::{
-    may_touch, ContactState, CurrentNodes, INCREMENTAL_FRACTION, INCREMENTAL_VISITS_PER_ELEMENT,
+    ContactState, CurrentNodes, INCREMENTAL_FRACTION, INCREMENTAL_VISITS_PER_ELEMENT,
     SLOTS_PER_SIDE,
 };
 use crate::model::Model;
@@ -123,7 +123,10 @@ impl ContactState {
         let boxes = &self.boxes;
         let visits: usize = dirty
             .par_iter()
-            .map(|&d| grid.query_cost(&boxes[d as usize], 0))
+            .map_init(Vec::new, |sb, &d| {
+                self.search_boxes(model, d as usize, sb);
+                sb.iter().map(|b| grid.query_cost(b, 0)).sum::<usize>()
+            })
             .sum();
         if visits > ne * INCREMENTAL_VISITS_PER_ELEMENT {
             self.grid = Some(grid);
@@ -135,11 +138,19 @@ impl ContactState {
             .par_iter()
             .map(|&d| {
                 let d = d as usize;
-                let mut out = Vec::new();
-                grid.query(d, &boxes[d], 0, boxes, &mut out);
-                out.into_iter()
+                let (mut sb, mut one, mut all) = (Vec::new(), Vec::new(), Vec::new());
+                self.search_boxes(model, d, &mut sb);
+                for b in &sb {
+                    grid.query(d, b, 0, boxes, &mut one);
+                    all.extend_from_slice(&one);
+                }
+                if sb.len() > 1 {
+                    all.sort_unstable();
+                    all.dedup();
+                }
+                all.into_iter()
                     .map(|j| j as usize)
-                    .filter(|&j| may_touch(model, d, j) && (e.active[d] || e.active[j]))
+                    .filter(|&j| self.can_touch(model, d, j))
                     .map(|j| (d.min(j) as u32, d.max(j) as u32))
                     .collect()
             })
@@ -217,20 +228,20 @@ impl ContactState {
                 Err(_) => pending.push((*q, mq)),
             }
         }
-        let mut free: Vec<u32> = removed
-            .iter()
-            .zip(&reused)
-            .filter(|(_, &r)| !r)
-            .map(|(r, _)| r.1)
-            .collect();
-        free.sort_unstable();
-        free.append(&mut self.dead);
-        free.sort_unstable();
-        free.dedup();
-        let mut free = free.into_iter();
+        // Slots freed now: no force, no mask, no history (the slots freed
+        // before are so already), then free for reuse, lowest first.
+        for (r, _) in removed.iter().zip(&reused).filter(|(_, &r)| !r) {
+            let f = r.1 as usize;
+            self.forces[f] = [[0.0; 3]; 8];
+            self.tangential[f] = [[0.0; 3]; 2 * SLOTS_PER_SIDE];
+            if self.incremental() {
+                self.normal[f] = [[0.0; 3]; 2 * SLOTS_PER_SIDE];
+            }
+            self.dead.push(std::cmp::Reverse(r.1));
+        }
         for (q, mq) in pending {
-            let slot = match free.next() {
-                Some(f) => f as usize,
+            let slot = match self.dead.pop() {
+                Some(std::cmp::Reverse(f)) => f as usize,
                 None => {
                     self.pairs.push(q);
                     self.live.push(0);
@@ -251,15 +262,6 @@ impl ContactState {
             self.forces[slot] = [[0.0; 3]; 8];
             self.link(slot as u32);
             changed.push(slot as u32);
-        }
-        // Slots left free: no force, no mask; reused by later updates.
-        for f in free {
-            self.forces[f as usize] = [[0.0; 3]; 8];
-            self.tangential[f as usize] = [[0.0; 3]; 2 * SLOTS_PER_SIDE];
-            if self.incremental() {
-                self.normal[f as usize] = [[0.0; 3]; 2 * SLOTS_PER_SIDE];
-            }
-            self.dead.push(f);
         }
         self.changed = changed;
         self.last_full = false;

@@ -20,6 +20,16 @@ use std::collections::HashMap;
 /// `FAST_BUFFER_STEPS / 2` steps at the most.
 pub const FAST_BUFFER_STEPS: f64 = 300.0;
 
+/// The fast buffer of an impactor element is at most this many of its sizes.
+pub const FAST_BUFFER_SIZES_IMPACTOR: f64 = 40.0;
+
+/// The fast buffer of a target element is at most this many of its sizes:
+/// a wider box does not save its own updates (they are incremental) but
+/// multiplies the pairs of every fast element near the bead, evaluated at
+/// the finest step (on the full-resolution case a crushed element boxed at
+/// 40 sizes had up to 1,400 pairs).
+pub const FAST_BUFFER_SIZES_TARGET: f64 = 1.0;
+
 /// Rebuild from scratch when more than one element in this many is dirty.
 pub const INCREMENTAL_FRACTION: usize = 4;
 
@@ -29,6 +39,12 @@ pub const INCREMENTAL_FRACTION: usize = 4;
 /// points of every candidate pair, so beyond this it is the cheaper of the
 /// two.
 pub const INCREMENTAL_VISITS_PER_ELEMENT: usize = 64;
+
+/// Set slot `slot` of side `side` in a live mask.
+#[inline]
+fn m_bit(mask: &mut u32, side: usize, slot: usize) {
+    *mask |= 1 << (side * SLOTS_PER_SIDE + slot);
+}
 
 /// Face planes of element `el` (outward unit normal and offset: the signed
 /// distance of `p` is `n . p - c`), from its current shape.
@@ -150,8 +166,9 @@ pub struct ContactState {
     pub last_full: bool,
     /// Scratch: per element, dirty in the current update.
     dirty_flag: Vec<bool>,
-    /// Free slots of the pair arrays (mask 0), reused by later updates.
-    pub dead: Vec<u32>,
+    /// Free slots of the pair arrays (mask 0, zero forces and histories),
+    /// reused by later updates lowest first.
+    pub dead: std::collections::BinaryHeap<std::cmp::Reverse<u32>>,
     /// Per pair of the last rebuild, its index before that rebuild
     /// (`u32::MAX` for a new pair): per-pair state kept elsewhere follows it.
     pub prev_index: Vec<u32>,
@@ -186,6 +203,44 @@ fn may_touch(model: &Model, a: usize, b: usize) -> bool {
 }
 
 impl ContactState {
+    /// Can elements `a` and `b` exert contact forces on each other now?
+    /// Bodies that may touch ([`may_touch`]), at least one active, and an
+    /// eroded one only where its nodes are contact points (a target element
+    /// with `target.eroded_nodes = "contact"`; otherwise an eroded element
+    /// carries no contact at all, `penalty::pair_forces`).
+    fn can_touch(&self, model: &Model, a: usize, b: usize) -> bool {
+        let e = &model.elems;
+        let eroded_ok = |el: usize| {
+            e.active[el] || (self.params.eroded_nodes_contact && e.body[el] == Body::Target)
+        };
+        may_touch(model, a, b) && (e.active[a] || e.active[b]) && eroded_ok(a) && eroded_ok(b)
+    }
+
+    /// The boxes element `el` searches with, into `out`: its box, or, for
+    /// an eroded element whose nodes touch, a box per node (the node and half
+    /// the element's buffer each way). Such an element's nodes are free
+    /// debris, often centimetres apart, and its nodes are all it touches
+    /// with: its whole box would find hundreds of pairs that cannot touch.
+    fn search_boxes(&self, model: &Model, el: usize, out: &mut Vec<Aabb>) {
+        out.clear();
+        let e = &model.elems;
+        if e.active[el] {
+            out.push(self.boxes[el]);
+            return;
+        }
+        if !(self.params.eroded_nodes_contact && e.body[el] == Body::Target) {
+            return;
+        }
+        let h = 0.5 * self.buf[el];
+        for &n in &e.nodes[el] {
+            let p = model.nodes.x[n as usize];
+            out.push(Aabb {
+                lo: [p[0] - h, p[1] - h, p[2] - h],
+                hi: [p[0] + h, p[1] + h, p[2] + h],
+            });
+        }
+    }
+
     /// Set up contact for a model; call [`ContactState::rebuild`] before use.
     pub fn new(model: &Model, cfg: &ContactConfig) -> ContactState {
         let rigid_walls = model.dashpots.is_empty();
@@ -258,7 +313,7 @@ impl ContactState {
             behind: Vec::new(),
             marked: Vec::new(),
             prev_index: Vec::new(),
-            dead: Vec::new(),
+            dead: Default::default(),
             mode: model.mode,
         }
     }
@@ -283,8 +338,9 @@ impl ContactState {
 
     /// The search box of element `el` and its buffer, m: a fraction of its
     /// size, or [`FAST_BUFFER_STEPS`] steps of `dt` of its fastest node (at
-    /// most 40 sizes) for fast elements such as the impactor, so that
-    /// rebuilds stay rare.
+    /// most [`FAST_BUFFER_SIZES_IMPACTOR`] or [`FAST_BUFFER_SIZES_TARGET`]
+    /// sizes) for fast elements such as the impactor, so that their updates
+    /// stay rare.
     fn element_box(&self, model: &Model, el: usize, dt: f64) -> (Aabb, f64) {
         let e = &model.elems;
         let (x, v) = (&model.nodes.x, &model.nodes.v);
@@ -299,8 +355,13 @@ impl ContactState {
             }
             vmax = vmax.max(crate::tet_geometry::norm(v[n as usize]));
         }
+        let cap = if e.body[el] == Body::Impactor {
+            FAST_BUFFER_SIZES_IMPACTOR
+        } else {
+            FAST_BUFFER_SIZES_TARGET
+        };
         let mut b =
-            (self.params.buffer * e.h[el]).max((FAST_BUFFER_STEPS * dt * vmax).min(40.0 * e.h[el]));
+            (self.params.buffer * e.h[el]).max((FAST_BUFFER_STEPS * dt * vmax).min(cap * e.h[el]));
         if !self.behind.is_empty() {
             // The contact reads a node up to `behind` short of its stored
             // position (local time stepping): its ball must hold both.
@@ -317,8 +378,9 @@ impl ContactState {
         (Aabb { lo, hi }, b)
     }
 
-    /// Live-slot mask of pair `(a, b)`: the slots whose face point can reach
-    /// the other element before the next rebuild. Nodes and elements each
+    /// Live-slot mask of pair `(a, b)`: the slots whose face point (or, for
+    /// an eroded source whose nodes touch, whose node) can reach the other
+    /// element before the next rebuild. Nodes and elements each
     /// move less than half their buffer from where they were at their last
     /// rebuild (at most a whole buffer from now), so a point whose distance
     /// from the other element exceeds the sum of the two buffers stays
@@ -333,12 +395,29 @@ impl ContactState {
     ) -> u32 {
         let e = &model.elems;
         let reach = self.buf[a] + self.buf[b];
-        let mut m = 0u32;
+        let mut m_out = 0u32;
         for (side, (src, dst)) in [(a, b), (b, a)].into_iter().enumerate() {
             if !e.active[dst] {
                 continue;
             }
             let pl = planes(dst);
+            let within = |q: [f64; 3]| {
+                !pl.iter()
+                    .any(|p| p[0] * q[0] + p[1] * q[1] + p[2] * q[2] - p[3] > reach)
+            };
+            if !e.active[src] {
+                // An eroded source touches only through its nodes, and only
+                // with `eroded_nodes = "contact"` (penalty::pair_forces):
+                // node `m` is slot `3 m`, whatever its faces.
+                if self.params.eroded_nodes_contact && e.body[src] == Body::Target {
+                    for (m, &n) in e.nodes[src].iter().enumerate() {
+                        if within(model.nodes.x[n as usize]) {
+                            m_bit(&mut m_out, side, m * penalty::POINTS_PER_FACE);
+                        }
+                    }
+                }
+                continue;
+            }
             let pts = points(src);
             for f in 0..4 {
                 if self.exterior[src] & (1 << f) == 0 {
@@ -346,19 +425,15 @@ impl ContactState {
                 }
                 for qk in 0..penalty::POINTS_PER_FACE {
                     let slot = f * penalty::POINTS_PER_FACE + qk;
-                    let q = pts[slot];
                     // The largest plane distance is within reach exactly when
-                    // every one is: stop at the first beyond it.
-                    let beyond = pl
-                        .iter()
-                        .any(|p| p[0] * q[0] + p[1] * q[1] + p[2] * q[2] - p[3] > reach);
-                    if !beyond {
-                        m |= 1 << (side * SLOTS_PER_SIDE + slot);
+                    // every one is (`within` stops at the first beyond it).
+                    if within(pts[slot]) {
+                        m_bit(&mut m_out, side, slot);
                     }
                 }
             }
         }
-        m
+        m_out
     }
 
     /// Flag the target elements that have a candidate pair with an impactor
@@ -435,9 +510,7 @@ impl ContactState {
             .into_par_iter()
             .map(|el| self.element_box(model, el, dt))
             .unzip();
-        let (candidates, grid) = overlapping_pairs(&boxes, |a, b| {
-            may_touch(model, a, b) && (e.active[a] || e.active[b])
-        });
+        let (candidates, grid) = overlapping_pairs(&boxes, |a, b| self.can_touch(model, a, b));
         self.boxes = boxes;
         self.buf = buf;
         self.grid = Some(grid);

@@ -340,6 +340,14 @@ fn demote(s: &Solver, mr: &mut MultiRate, violated: &[u32]) -> u32 {
 fn evaluate_pairs(s: &mut Solver, mr: &mut MultiRate, l: usize, k: u64, t: f64) {
     let mut list = std::mem::take(&mut mr.due);
     mr.pairs.due_into(l, &mut list);
+    // A pair with no live slot (a free slot of the candidate list, or one
+    // that cannot touch before the next broad-phase update) has zero forces
+    // (`contact::penalty` clears them with the mask): nothing to evaluate
+    // or scatter.
+    let due = list.len();
+    let live = &s.contact.live;
+    list.retain(|&p| live[p as usize] != 0);
+    mr.stats.idle_pairs_skipped += (due - list.len()) as u64;
     let list = &list[..];
     let mut lag = [0.0; MAX_LEVELS];
     for (l, g) in lag.iter_mut().enumerate() {
@@ -373,7 +381,6 @@ fn evaluate_pairs(s: &mut Solver, mr: &mut MultiRate, l: usize, k: u64, t: f64) 
     for &p in list {
         mr.pair_t_eval[p as usize] = t;
         mr.stats.pair_updates_by_level[mr.pair_level[p as usize] as usize] += 1;
-        mr.stats.idle_pair_updates += (s.contact.live[p as usize] == 0) as u64;
     }
     mr.stats.pair_updates += list.len() as u64;
     mr.due = list.to_vec();
@@ -480,11 +487,15 @@ fn sync(
         rebuild_contact(s, mr, ts, true);
     }
     let t0 = Instant::now();
-    // Every pair at ts (all nodes are there: no lag).
+    // Every live pair at ts (all nodes are there: no lag); as in
+    // `evaluate_pairs`, a pair with no live slot has zero forces.
     let np = s.contact.pairs.len() as u32;
-    let all: Vec<u32> = (0..np).collect();
+    let live = &s.contact.live;
+    let all: Vec<u32> = (0..np).filter(|&p| live[p as usize] != 0).collect();
+    mr.stats.idle_pairs_skipped += (np as usize - all.len()) as u64;
     mr.scratch.clear();
-    mr.scratch.extend(mr.pair_t_eval.iter().map(|&t| ts - t));
+    mr.scratch
+        .extend(all.iter().map(|&p| ts - mr.pair_t_eval[p as usize]));
     // No node is behind (k is a multiple of every level's step); impulses
     // gathered since the last kicks are in the view as for any evaluation.
     let view = LaggedNodes::new(
@@ -507,9 +518,9 @@ fn sync(
     s.energy.friction_dissipated += cs.friction;
     s.energy.contact_stored = cs.elastic;
     s.contact_points = cs.active_points;
-    mr.stats.pair_updates += np as u64;
-    for &l in &mr.pair_level {
-        mr.stats.pair_updates_by_level[l as usize] += 1;
+    mr.stats.pair_updates += all.len() as u64;
+    for &p in &all {
+        mr.stats.pair_updates_by_level[mr.pair_level[p as usize] as usize] += 1;
     }
     s.timers.contact += t0.elapsed();
     let t0 = Instant::now();

@@ -50,10 +50,10 @@ pub struct MultiRateStats {
     pub element_updates_by_level: [u64; MAX_LEVELS],
     /// Contact pair evaluations per pair level (the faster partner's).
     pub pair_updates_by_level: [u64; MAX_LEVELS],
-    /// Evaluations within the cycle of pairs with no live slot (free slots
-    /// of the candidate list, or pairs that cannot touch before the next
-    /// broad-phase update).
-    pub idle_pair_updates: u64,
+    /// Pairs due within the cycle with no live slot (free slots of the
+    /// candidate list, or pairs that cannot touch before the next
+    /// broad-phase update), skipped: their forces are zero.
+    pub idle_pairs_skipped: u64,
 }
 
 /// State of the local time stepping.
