@@ -20,15 +20,18 @@ use std::collections::HashMap;
 /// `FAST_BUFFER_STEPS / 2` steps at the most.
 pub const FAST_BUFFER_STEPS: f64 = 300.0;
 
-/// The fast buffer of an impactor element is at most this many of its sizes.
-pub const FAST_BUFFER_SIZES_IMPACTOR: f64 = 40.0;
+/// The fast buffer of an element is at most this many of its sizes.
+pub const FAST_BUFFER_SIZES: f64 = 40.0;
 
-/// The fast buffer of a target element is at most this many of its sizes:
-/// a wider box does not save its own updates (they are incremental) but
-/// multiplies the pairs of every fast element near the bead, evaluated at
-/// the finest step (on the full-resolution case a crushed element boxed at
-/// 40 sizes had up to 1,400 pairs).
-pub const FAST_BUFFER_SIZES_TARGET: f64 = 1.0;
+/// The fast buffer of an eroded element (whose nodes touch, `target.
+/// eroded_nodes = "contact"`) is at most this many of its sizes: its nodes
+/// are debris near the bead, fast and at the finest level, and a wide
+/// buffer multiplies their pairs (on the full-resolution case an eroded
+/// element boxed at 40 sizes had up to 1,400 pairs, 11 mm of buffer). The
+/// candidate pairs also grade the levels (`multi_rate::state::relevel`), so
+/// the buffers are part of the discretization: the active elements keep
+/// theirs.
+pub const FAST_BUFFER_SIZES_ERODED: f64 = 1.0;
 
 /// Rebuild from scratch when more than one element in this many is dirty.
 pub const INCREMENTAL_FRACTION: usize = 4;
@@ -338,8 +341,8 @@ impl ContactState {
 
     /// The search box of element `el` and its buffer, m: a fraction of its
     /// size, or [`FAST_BUFFER_STEPS`] steps of `dt` of its fastest node (at
-    /// most [`FAST_BUFFER_SIZES_IMPACTOR`] or [`FAST_BUFFER_SIZES_TARGET`]
-    /// sizes) for fast elements such as the impactor, so that their updates
+    /// most [`FAST_BUFFER_SIZES`], or [`FAST_BUFFER_SIZES_ERODED`] when
+    /// eroded) for fast elements such as the impactor, so that their updates
     /// stay rare.
     fn element_box(&self, model: &Model, el: usize, dt: f64) -> (Aabb, f64) {
         let e = &model.elems;
@@ -355,10 +358,10 @@ impl ContactState {
             }
             vmax = vmax.max(crate::tet_geometry::norm(v[n as usize]));
         }
-        let cap = if e.body[el] == Body::Impactor {
-            FAST_BUFFER_SIZES_IMPACTOR
+        let cap = if e.active[el] {
+            FAST_BUFFER_SIZES
         } else {
-            FAST_BUFFER_SIZES_TARGET
+            FAST_BUFFER_SIZES_ERODED
         };
         let mut b =
             (self.params.buffer * e.h[el]).max((FAST_BUFFER_STEPS * dt * vmax).min(cap * e.h[el]));

@@ -87,6 +87,12 @@ pub trait NodeView: Sync {
     fn x(&self, n: usize) -> [f64; 3];
     /// Velocity of node `n`, m/s.
     fn v(&self, n: usize) -> [f64; 3];
+    /// Both at once (a view that derives them from the same node data reads
+    /// it once).
+    #[inline]
+    fn xv(&self, n: usize) -> ([f64; 3], [f64; 3]) {
+        (self.x(n), self.v(n))
+    }
 }
 
 /// The node arrays as they are (every node at the evaluation time).
@@ -155,10 +161,8 @@ impl PairNodes {
         let mut x = [[0.0; 3]; 8];
         let mut v = [[0.0; 3]; 8];
         for m in 0..4 {
-            x[m] = view.x(na[m] as usize);
-            v[m] = view.v(na[m] as usize);
-            x[4 + m] = view.x(nb[m] as usize);
-            v[4 + m] = view.v(nb[m] as usize);
+            (x[m], v[m]) = view.xv(na[m] as usize);
+            (x[4 + m], v[4 + m]) = view.xv(nb[m] as usize);
         }
         PairNodes { x, v }
     }

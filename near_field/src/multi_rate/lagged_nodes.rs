@@ -61,32 +61,33 @@ impl NodeView for LaggedNodes<'_> {
     /// stepped with its faster partners; applied to it at its next kick).
     #[inline]
     fn x(&self, n: usize) -> [f64; 3] {
+        self.xv(n).0
+    }
+    /// Its velocity plus the same impulses' response.
+    #[inline]
+    fn v(&self, n: usize) -> [f64; 3] {
+        self.xv(n).1
+    }
+    /// Both from one read of the node's data.
+    #[inline]
+    fn xv(&self, n: usize) -> ([f64; 3], [f64; 3]) {
         let s = self.lag[self.level[n] as usize];
         let (x, v) = (self.x[n], self.v[n]);
         let mut p = [x[0] + s * v[0], x[1] + s * v[1], x[2] + s * v[2]];
-        if n < self.rigid_from {
-            let (j, mo, mi) = (self.impulse[n], self.moment[n], self.inertia[n]);
-            let c = self
-                .model
-                .without_constrained(n, [0, 1, 2].map(|d| (j[d] * self.t_rel - mo[d]) / mi));
-            for d in 0..3 {
-                p[d] += c[d];
-            }
+        if n >= self.rigid_from {
+            return (p, v);
         }
-        p
-    }
-    #[inline]
-    fn v(&self, n: usize) -> [f64; 3] {
-        let v = self.v[n];
-        if n < self.rigid_from {
-            let (j, mi) = (self.impulse[n], self.inertia[n]);
-            let dv = self
-                .model
-                .without_constrained(n, [j[0] / mi, j[1] / mi, j[2] / mi]);
-            [v[0] + dv[0], v[1] + dv[1], v[2] + dv[2]]
-        } else {
-            v
+        let (j, mo, mi) = (self.impulse[n], self.moment[n], self.inertia[n]);
+        let dx = self
+            .model
+            .without_constrained(n, [0, 1, 2].map(|d| (j[d] * self.t_rel - mo[d]) / mi));
+        let dv = self
+            .model
+            .without_constrained(n, [j[0] / mi, j[1] / mi, j[2] / mi]);
+        for d in 0..3 {
+            p[d] += dx[d];
         }
+        (p, [v[0] + dv[0], v[1] + dv[1], v[2] + dv[2]])
     }
 }
 

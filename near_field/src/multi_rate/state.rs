@@ -20,6 +20,17 @@ pub const LEVEL_SLACK: f64 = 1.5;
 pub const GRADE_CONTACT: bool = true;
 
 /// Grade across every candidate contact pair, not only those touching.
+///
+/// The candidates are what the broad phase's search buffers reach, so with
+/// this the levels, and therefore the discretization, depend on those
+/// buffers. Measured on the quick example: 200 steps of fast motion in the
+/// buffer instead of 300 (`contact::FAST_BUFFER_STEPS`) moves the velocity
+/// traces by 15 % relative L2 at V05, 7 % at H10 and 4 % at V21 (and the
+/// energy error from 5.7e-3 to 7.8e-3), while summing the contact impulses in
+/// reverse order moves them by 4e-6 at most: the change is the levels', not
+/// round-off. No pair was already in contact at its first evaluation, with
+/// these buffers or with every fast buffer capped at one element size (the
+/// search stays conservative; the contacts are the same).
 pub const GRADE_CANDIDATES: bool = true;
 
 /// An element climbs a level only if it would qualify with this fraction
