@@ -37,12 +37,7 @@ fn two_tets(a: [[f64; 3]; 4]) -> TetMesh {
     let mut tets = vec![[0, 1, 2, 3], [4, 5, 6, 7]];
     // Positive orientation for both.
     for t in &mut tets {
-        let p = t.map(|n| nodes[n as usize]);
-        let d = |k: usize| [0, 1, 2].map(|c| p[k][c] - p[0][c]);
-        let (a, b, c) = (d(1), d(2), d(3));
-        let vol = a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
-            + a[2] * (b[0] * c[1] - b[1] * c[0]);
-        if vol < 0.0 {
+        if signed_volume(&t.map(|n| nodes[n as usize])) < 0.0 {
             t.swap(1, 2);
         }
     }
@@ -69,23 +64,23 @@ const INSIDE: [[f64; 3]; 4] = [
     [0.1 * CM, 0.1 * CM, 0.3 * CM],
 ];
 
-fn model(a: [[f64; 3]; 4], eroded_nodes: ErodedNodes) -> Model {
+/// The model with A eroded (as the element stage leaves it) and its contact
+/// state after a broad phase from scratch.
+fn eroded_pair(a: [[f64; 3]; 4], eroded_nodes: ErodedNodes) -> (Model, ContactState) {
     let mut cfg = base_config();
     cfg.gravity.enabled = false;
     cfg.target.mode = TargetMode::Discrete;
     cfg.target.eroded_nodes = eroded_nodes;
     let mut m = Model::build(&cfg, &two_tets(a), &no_impactor());
-    // A is eroded (as the element stage leaves it).
     m.elems.active[0] = false;
-    m
+    let mut c = ContactState::new(&m, &cfg.contact);
+    c.rebuild(&m, 1e-7);
+    (m, c)
 }
 
 #[test]
 fn an_eroded_node_inside_an_element_is_found_and_pushed_out() {
-    let cfg = base_config();
-    let m = model(STRETCHED, ErodedNodes::Contact);
-    let mut c = ContactState::new(&m, &cfg.contact);
-    c.rebuild(&m, 1e-7);
+    let (m, mut c) = eroded_pair(STRETCHED, ErodedNodes::Contact);
     let k = c
         .pairs
         .iter()
@@ -119,10 +114,7 @@ fn an_eroded_node_inside_an_element_is_found_and_pushed_out() {
 
 #[test]
 fn an_eroded_element_inside_another_touches_through_its_nodes() {
-    let cfg = base_config();
-    let m = model(INSIDE, ErodedNodes::Contact);
-    let mut c = ContactState::new(&m, &cfg.contact);
-    c.rebuild(&m, 1e-7);
+    let (m, mut c) = eroded_pair(INSIDE, ErodedNodes::Contact);
     assert!(c.pairs.contains(&(0, 1)), "pairs {:?}", c.pairs);
     assert_eq!(
         contact_stage(&m, &mut c, 1e-7).active_points,
@@ -136,10 +128,7 @@ fn an_eroded_element_without_node_contact_has_no_pairs() {
     // With `eroded_nodes = "free"` an eroded element exerts no contact: the
     // broad phase gives it no pair to evaluate, even where it lies inside
     // another element (its pairs were kept and evaluated to nothing).
-    let cfg = base_config();
-    let m = model(INSIDE, ErodedNodes::Free);
-    let mut c = ContactState::new(&m, &cfg.contact);
-    c.rebuild(&m, 1e-7);
+    let (m, mut c) = eroded_pair(INSIDE, ErodedNodes::Free);
     assert!(
         c.pairs.iter().all(|&(a, b)| a != 0 && b != 0),
         "pairs {:?}",

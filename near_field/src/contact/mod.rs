@@ -108,6 +108,16 @@ pub struct ContactParams {
     pub eroded_nodes_contact: bool,
 }
 
+impl ContactParams {
+    /// Does element `el`, eroded, touch through its nodes? A target
+    /// element with `target.eroded_nodes = "contact"`; otherwise an eroded
+    /// element carries no contact at all ([`penalty`]).
+    #[inline]
+    pub fn eroded_touches(&self, model: &Model, el: usize) -> bool {
+        self.eroded_nodes_contact && model.elems.body[el] == Body::Target
+    }
+}
+
 /// The contact state.
 #[derive(Clone, Debug)]
 pub struct ContactState {
@@ -208,15 +218,12 @@ fn may_touch(model: &Model, a: usize, b: usize) -> bool {
 impl ContactState {
     /// Can elements `a` and `b` exert contact forces on each other now?
     /// Bodies that may touch ([`may_touch`]), at least one active, and an
-    /// eroded one only where its nodes are contact points (a target element
-    /// with `target.eroded_nodes = "contact"`; otherwise an eroded element
-    /// carries no contact at all, `penalty::pair_forces`).
+    /// eroded one only where its nodes are contact points
+    /// ([`ContactParams::eroded_touches`]).
     fn can_touch(&self, model: &Model, a: usize, b: usize) -> bool {
         let e = &model.elems;
-        let eroded_ok = |el: usize| {
-            e.active[el] || (self.params.eroded_nodes_contact && e.body[el] == Body::Target)
-        };
-        may_touch(model, a, b) && (e.active[a] || e.active[b]) && eroded_ok(a) && eroded_ok(b)
+        let ok = |el: usize| e.active[el] || self.params.eroded_touches(model, el);
+        may_touch(model, a, b) && (e.active[a] || e.active[b]) && ok(a) && ok(b)
     }
 
     /// The boxes element `el` searches with, into `out`: its box, or, for
@@ -231,7 +238,7 @@ impl ContactState {
             out.push(self.boxes[el]);
             return;
         }
-        if !(self.params.eroded_nodes_contact && e.body[el] == Body::Target) {
+        if !self.params.eroded_touches(model, el) {
             return;
         }
         let h = 0.5 * self.buf[el];
@@ -412,7 +419,7 @@ impl ContactState {
                 // An eroded source touches only through its nodes, and only
                 // with `eroded_nodes = "contact"` (penalty::pair_forces):
                 // node `m` is slot `3 m`, whatever its faces.
-                if self.params.eroded_nodes_contact && e.body[src] == Body::Target {
+                if self.params.eroded_touches(model, src) {
                     for (m, &n) in e.nodes[src].iter().enumerate() {
                         if within(model.nodes.x[n as usize]) {
                             m_bit(&mut m_out, side, m * penalty::POINTS_PER_FACE);

@@ -429,11 +429,7 @@ fn pair_forces<V: NodeView>(
         if side_mask == 0 {
             continue;
         }
-        if e.active[dst]
-            && !e.active[src]
-            && params.eroded_nodes_contact
-            && e.body[src] == Body::Target
-        {
+        if e.active[dst] && !e.active[src] && params.eroded_touches(model, src) {
             eroded_node_points(
                 cx,
                 &nodes,

@@ -65,7 +65,9 @@ pub fn no_impactor() -> TetMesh {
     }
 }
 
-fn signed_volume(p: &[[f64; 3]; 4]) -> f64 {
+/// Signed volume of the tet with vertices `p`, m^3 (positive when
+/// `p[1] - p[0]`, `p[2] - p[0]`, `p[3] - p[0]` are right-handed).
+pub fn signed_volume(p: &[[f64; 3]; 4]) -> f64 {
     let a = [p[1][0] - p[0][0], p[1][1] - p[0][1], p[1][2] - p[0][2]];
     let b = [p[2][0] - p[0][0], p[2][1] - p[0][1], p[2][2] - p[0][2]];
     let c = [p[3][0] - p[0][0], p[3][1] - p[0][1], p[3][2] - p[0][2]];
