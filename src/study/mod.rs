@@ -23,6 +23,7 @@ pub mod picks;
 pub mod report;
 pub mod reuse;
 pub mod table1;
+pub mod table1_report;
 pub mod transition;
 pub mod variant;
 pub mod yield_strength;
