@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The full-resolution case of the performance issue: the paper's 1 mm -> 1 cm
-# mesh in a 0.6 m sector. A short window of it with each time stepping
-# scheme (gravity off: the preload of this mesh alone takes longer than the
-# window), timed; see README.md for what was measured.
+# mesh in a 0.6 m sector, with the bead-contact options (cosim.toml). A window
+# of it with each time stepping scheme (gravity off: the preload of this mesh
+# alone takes hours), timed; see README.md for what was measured. Each stability
+# line of runs/*/near.log ends with the wall time since the time loop began.
 #   bash examples/full_resolution/run.sh [END_LOCAL_S] [END_GLOBAL_S]
 set -euo pipefail
 cd "$(dirname "$0")"

@@ -420,11 +420,16 @@ pub fn run(
             snap_i += 1;
         }
         // A stability line every `stability_every` steps, and at least every
-        // 2 % of the simulated time (a local-stepping step is a whole cycle).
+        // 2 % of the simulated time (a local-stepping step is a whole cycle),
+        // with the wall time since the start of the time loop.
         if solver.step.is_multiple_of(cfg.time.stability_every as u64)
             || solver.time >= next_line_time
         {
-            obs.log(&solver.stability_line(e0));
+            obs.log(&format!(
+                "{}  wall = {:.1} s",
+                solver.stability_line(e0),
+                t_wall.elapsed().as_secs_f64()
+            ));
             next_line_time = solver.time + 0.02 * end;
         }
         if last_progress.elapsed().as_secs_f64() > 0.25 {
