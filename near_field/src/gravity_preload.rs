@@ -268,12 +268,19 @@ fn decode(
     Ok(())
 }
 
-/// Write `bytes` to `path` atomically (temporary file, then rename).
+/// Write `bytes` to `path` atomically (temporary file, then rename). The
+/// temporary name is unique to the process and the call, so that two
+/// writers of the same state file (two runs of one target in one process,
+/// or in two processes) never write into each other's temporary file; the
+/// last rename wins with a whole file either way.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    static CALLS: AtomicU64 = AtomicU64::new(0);
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir)?;
     }
-    let tmp = path.with_extension(format!("tmp{}", std::process::id()));
+    let call = CALLS.fetch_add(1, Ordering::Relaxed);
+    let tmp = path.with_extension(format!("tmp{}-{call}", std::process::id()));
     {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(bytes)?;
@@ -444,4 +451,40 @@ fn finish(s: &mut Solver) {
     // The relaxed state is the attenuation's reference.
     s.model.arm_attenuation();
     s.reset_clock();
+}
+
+#[cfg(test)]
+mod tests {
+    use super::write_atomic;
+
+    /// Writers racing on one state file: every write succeeds and the file
+    /// is always one writer's whole content. With a temporary name per
+    /// process only, the writers shared one temporary file: a rename found
+    /// it gone (an error) or moved another writer's half-written bytes.
+    #[test]
+    fn concurrent_writers_of_one_state_file_each_write_a_whole_file() {
+        let dir = std::env::temp_dir().join(format!("cosim-atomic-{}", std::process::id()));
+        let path = dir.join("preload-test.bin");
+        let len = 1 << 16;
+        std::thread::scope(|sc| {
+            for k in 0..8u8 {
+                let path = &path;
+                sc.spawn(move || {
+                    for _ in 0..20 {
+                        write_atomic(path, &vec![k; len]).expect("every write succeeds");
+                    }
+                });
+            }
+        });
+        let bytes = std::fs::read(&path).unwrap();
+        assert_eq!(bytes.len(), len);
+        assert!(bytes.iter().all(|&b| b == bytes[0]), "mixed content");
+        let leftovers: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(|e| e.file_name() != "preload-test.bin")
+            .collect();
+        assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }
