@@ -9,6 +9,14 @@
 //! cells each). Cost: O(N * levels), near O(N) for a bounded size ratio.
 //! The result is sorted, so it is independent of the thread count.
 //!
+//! A box re-inserted after it moved leaves the cells it was registered in:
+//! the cells hold exactly the current registrations. (They used to keep the
+//! moved boxes' old entries, which queries filtered out: over the
+//! full-resolution case's 23,000 incremental updates in its first 0.9 ms the
+//! cells around the crater filled with them, and `Grid::query` was 55 % of
+//! the run at 1 ms.) Queries return sorted sets, so the order of the entries
+//! in a cell does not matter: the pairs found are the same.
+//!
 //! An incremental query from one moved box must also find the finer boxes
 //! (they do not query it back). At a level whose cells are much smaller
 //! than the box, it would visit more cells than that level holds boxes (the
@@ -75,14 +83,17 @@ pub struct Grid {
     levels: Vec<u8>,
     /// Levels in use, sorted.
     used: Vec<u8>,
-    /// Cell -> boxes registered there (entries of moved boxes stay behind;
-    /// queries test the current boxes, so they only cost time).
+    /// Cell -> boxes registered there now (a re-inserted box leaves its
+    /// old cells; empty cells are dropped).
     cells: HashMap<CellKey, Vec<u32>, BuildCellHasher>,
     /// Level -> the boxes registered at it, each once (a box re-inserted at
     /// another level stays listed at the old one too, as in `cells`).
     members: Vec<Vec<u32>>,
     /// Per box, a bit per level whose `members` list holds it.
     listed: Vec<u32>,
+    /// Per box, the cell range it is registered in at its level (`None`
+    /// before its first insertion).
+    registered: Vec<Option<([i32; 3], [i32; 3])>>,
 }
 
 /// Number of cells from `lo` to `hi` (inclusive) in each direction.
@@ -111,6 +122,7 @@ impl Grid {
             cells: HashMap::default(),
             members: Vec::new(),
             listed: vec![0; boxes.len()],
+            registered: vec![None; boxes.len()],
         };
         for (i, b) in boxes.iter().enumerate() {
             g.insert(i, b);
@@ -137,8 +149,27 @@ impl Grid {
         (lo, hi)
     }
 
-    /// Register box `i` (anew, after it moved or grew).
+    /// Register box `i` (anew, after it moved or grew): out of the cells of
+    /// its previous registration, into those of `b`.
     pub fn insert(&mut self, i: usize, b: &Aabb) {
+        if let Some((lo, hi)) = self.registered[i].take() {
+            let l0 = self.levels[i];
+            for x in lo[0]..=hi[0] {
+                for y in lo[1]..=hi[1] {
+                    for z in lo[2]..=hi[2] {
+                        let key = (l0, x, y, z);
+                        if let Some(v) = self.cells.get_mut(&key) {
+                            if let Some(k) = v.iter().position(|&j| j as usize == i) {
+                                v.swap_remove(k);
+                            }
+                            if v.is_empty() {
+                                self.cells.remove(&key);
+                            }
+                        }
+                    }
+                }
+            }
+        }
         let l = self.level_of(b);
         self.levels[i] = l;
         if let Err(p) = self.used.binary_search(&l) {
@@ -155,13 +186,16 @@ impl Grid {
         for x in lo[0]..=hi[0] {
             for y in lo[1]..=hi[1] {
                 for z in lo[2]..=hi[2] {
-                    let v = self.cells.entry((l, x, y, z)).or_default();
-                    if v.last() != Some(&(i as u32)) {
-                        v.push(i as u32);
-                    }
+                    self.cells.entry((l, x, y, z)).or_default().push(i as u32);
                 }
             }
         }
+        self.registered[i] = Some((lo, hi));
+    }
+
+    /// Entries in all cells (each registration once per cell it touches).
+    pub fn cell_entries(&self) -> usize {
+        self.cells.values().map(Vec::len).sum()
     }
 
     /// Number of cells box `b` touches at level `l`.
@@ -286,6 +320,52 @@ mod tests {
             });
         }
         assert_eq!(overlapping_pairs(&boxes, |_, _| true).0, brute(&boxes));
+    }
+
+    /// Boxes moved and re-inserted many times: every query still finds
+    /// exactly the overlapping boxes (brute force), and the cells hold each
+    /// box once per cell of its current registration, however often it
+    /// moved (before, every move left its old entries behind).
+    #[test]
+    fn reinserted_boxes_leave_their_old_cells() {
+        let mut rnd = uniform(4242);
+        let mut boxes: Vec<Aabb> = (0..300)
+            .map(|_| {
+                let c = [rnd(), rnd(), rnd()];
+                let h = 0.004 + 0.05 * rnd().powi(3);
+                Aabb {
+                    lo: [c[0] - h, c[1] - h, c[2] - h],
+                    hi: [c[0] + h, c[1] + h, c[2] + h],
+                }
+            })
+            .collect();
+        let mut grid = Grid::build(&boxes);
+        let mut out = Vec::new();
+        for round in 0..40 {
+            // A tenth of the boxes drift (some grow, so they change level).
+            for i in (round % 10..boxes.len()).step_by(10) {
+                let d = [rnd() - 0.5, rnd() - 0.5, rnd() - 0.5].map(|x| 0.03 * x);
+                let grow = if rnd() < 0.2 { 0.01 } else { 0.0 };
+                let b = &mut boxes[i];
+                for k in 0..3 {
+                    b.lo[k] += d[k] - grow;
+                    b.hi[k] += d[k] + grow;
+                }
+                grid.insert(i, &boxes[i]);
+            }
+            let want: usize = (0..boxes.len())
+                .map(|i| grid.cell_count(&boxes[i], grid.levels[i]))
+                .sum();
+            assert_eq!(grid.cell_entries(), want, "round {round}");
+            for (i, b) in boxes.iter().enumerate().step_by(7) {
+                grid.query(i, b, 0, &boxes, &mut out);
+                let brute: Vec<u32> = (0..boxes.len())
+                    .filter(|&j| j != i && b.overlaps(&boxes[j]))
+                    .map(|j| j as u32)
+                    .collect();
+                assert_eq!(out, brute, "round {round}, box {i}");
+            }
+        }
     }
 
     #[test]
