@@ -87,13 +87,22 @@ pub struct Grid {
     /// old cells; empty cells are dropped).
     cells: HashMap<CellKey, Vec<u32>, BuildCellHasher>,
     /// Level -> the boxes registered at it, each once (a box re-inserted at
-    /// another level stays listed at the old one too, as in `cells`).
+    /// another level stays listed at the old one too; queries skip it there).
     members: Vec<Vec<u32>>,
     /// Per box, a bit per level whose `members` list holds it.
     listed: Vec<u32>,
     /// Per box, the cell range it is registered in at its level (`None`
     /// before its first insertion).
     registered: Vec<Option<([i32; 3], [i32; 3])>>,
+}
+
+/// The keys of the cells from `lo` to `hi` (inclusive) at level `l`, x
+/// outermost.
+#[inline]
+fn cell_keys(l: u8, lo: [i32; 3], hi: [i32; 3]) -> impl Iterator<Item = CellKey> {
+    (lo[0]..=hi[0]).flat_map(move |x| {
+        (lo[1]..=hi[1]).flat_map(move |y| (lo[2]..=hi[2]).map(move |z| (l, x, y, z)))
+    })
 }
 
 /// Number of cells from `lo` to `hi` (inclusive) in each direction.
@@ -153,19 +162,13 @@ impl Grid {
     /// its previous registration, into those of `b`.
     pub fn insert(&mut self, i: usize, b: &Aabb) {
         if let Some((lo, hi)) = self.registered[i].take() {
-            let l0 = self.levels[i];
-            for x in lo[0]..=hi[0] {
-                for y in lo[1]..=hi[1] {
-                    for z in lo[2]..=hi[2] {
-                        let key = (l0, x, y, z);
-                        if let Some(v) = self.cells.get_mut(&key) {
-                            if let Some(k) = v.iter().position(|&j| j as usize == i) {
-                                v.swap_remove(k);
-                            }
-                            if v.is_empty() {
-                                self.cells.remove(&key);
-                            }
-                        }
+            for key in cell_keys(self.levels[i], lo, hi) {
+                if let Some(v) = self.cells.get_mut(&key) {
+                    if let Some(k) = v.iter().position(|&j| j as usize == i) {
+                        v.swap_remove(k);
+                    }
+                    if v.is_empty() {
+                        self.cells.remove(&key);
                     }
                 }
             }
@@ -183,18 +186,15 @@ impl Grid {
             self.members[l as usize].push(i as u32);
         }
         let (lo, hi) = self.range(b, l);
-        for x in lo[0]..=hi[0] {
-            for y in lo[1]..=hi[1] {
-                for z in lo[2]..=hi[2] {
-                    self.cells.entry((l, x, y, z)).or_default().push(i as u32);
-                }
-            }
+        for key in cell_keys(l, lo, hi) {
+            self.cells.entry(key).or_default().push(i as u32);
         }
         self.registered[i] = Some((lo, hi));
     }
 
     /// Entries in all cells (each registration once per cell it touches).
-    pub fn cell_entries(&self) -> usize {
+    #[cfg(test)]
+    fn cell_entries(&self) -> usize {
         self.cells.values().map(Vec::len).sum()
     }
 
@@ -232,13 +232,9 @@ impl Grid {
                 out.extend(members.iter().copied().filter(|&j| hit(j)));
                 continue;
             }
-            for x in lo[0]..=hi[0] {
-                for y in lo[1]..=hi[1] {
-                    for z in lo[2]..=hi[2] {
-                        if let Some(list) = self.cells.get(&(l, x, y, z)) {
-                            out.extend(list.iter().copied().filter(|&j| hit(j)));
-                        }
-                    }
+            for key in cell_keys(l, lo, hi) {
+                if let Some(list) = self.cells.get(&key) {
+                    out.extend(list.iter().copied().filter(|&j| hit(j)));
                 }
             }
         }
