@@ -483,7 +483,9 @@ pub struct BoundaryConfig {
 pub struct TimeConfig {
     /// Simulated time after first contact, s.
     pub end: f64,
-    /// Courant safety factor on the stable step, dimensionless (< 1).
+    /// Courant safety factor on the stable step, dimensionless: below 1 and
+    /// below `1 / sqrt(1 + contact.tangential_ratio)` (0.707 at the default
+    /// stick; see `element_stage::largest_stable_safety`).
     pub safety: f64,
     /// A stability line is printed every this many steps.
     pub stability_every: usize,

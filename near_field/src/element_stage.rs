@@ -10,6 +10,10 @@
 //! smallest altitude, `c = sqrt((K_t + 4/3 G) / rho)` from the *current*
 //! tangent bulk modulus and `Q = c_lin c + c_quad h |div v|` in compression
 //! (the usual bound for a central-difference scheme with bulk viscosity).
+//! Target elements multiply it by `1 / sqrt(1 + 2 p_f)` for their normal
+//! contact springs (`Model`'s `contact_dt_factor`; more against the
+//! impactor); the stick springs are carried by the safety factor's limit,
+//! [`largest_stable_safety`].
 //!
 //! Erosion: an element whose volume ratio falls below
 //! `erosion_volume_ratio`, that inverts, or (target elements, with
@@ -549,6 +553,29 @@ pub fn element_stage_list(
         })
         .collect();
     ElementStageSums::from_parts(parts)
+}
+
+/// The largest `time.safety` that keeps the contact heap stable with the
+/// stick springs of `contact.tangential_ratio` = `t_r`: `1 / sqrt(1 + t_r)`.
+///
+/// The stable step of a target element (`Elements::dt_stable`, the module
+/// docs) counts the normal penalty springs only: a node is held by
+/// the element (`c / h`) and by springs of `k_n = p_f M / h` on its faces, so
+/// `omega^2 = (1 + 2 p_f) c^2 / h^2`. The stick springs (`k_t = t_r k_n`,
+/// tangential to each face) add to the same node: a vertex lies on three
+/// faces whose normals differ, so one face's stick acts along another's
+/// normal, and `omega^2 = (1 + 2 p_f (1 + t_r)) c^2 / h^2`, which is at most
+/// `(1 + t_r)` times the counted one. The safety factor carries this
+/// (`dt_stable` was left as it is so that the calibrated runs keep their
+/// steps): `safety < 1 / sqrt(1 + t_r)` (0.707 at the default `t_r = 1`).
+///
+/// Measured (`tests/verify_stable_step.rs`): a uniform heap of Kuhn
+/// tetrahedra, every element at the same step, goes unstable at a safety of
+/// 0.9-1.0 without stick and at 0.7-0.8 with `t_r = 1` (predicted 1 and
+/// `sqrt(13 / 25)` = 0.72 at `p_f` = 5.5; at `p_f` = 2, 0.75). The element
+/// bound itself (`t_r` = 0) is thus within 10 % of the heap's critical step.
+pub fn largest_stable_safety(tangential_ratio: f64) -> f64 {
+    1.0 / (1.0 + tangential_ratio.max(0.0)).sqrt()
 }
 
 /// Largest fraction of its smallest altitude that an impactor element may

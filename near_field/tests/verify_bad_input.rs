@@ -302,3 +302,25 @@ fn bead_contact_keys_are_checked() {
         }
     }
 }
+
+/// `time.safety` above the contact heap's limit `1 / sqrt(1 + t_r)` is
+/// refused, naming the stick ratio that sets it (the limit is measured in
+/// `verify_stable_step.rs`).
+#[test]
+fn safety_beyond_the_heaps_stable_limit_names_the_stick_ratio() {
+    let mut c = base_config();
+    c.contact.tangential_ratio = 1.0;
+    c.time.safety = 0.75;
+    let msg = expect_key(&c, "time.safety");
+    assert!(
+        msg.contains("contact.tangential_ratio") && msg.contains("0.707"),
+        "{msg}"
+    );
+    c.time.safety = 0.7;
+    c.validate().expect("0.7 is below 0.707");
+    c.contact.tangential_ratio = 0.0;
+    c.time.safety = 0.95;
+    c.validate().expect("without stick the limit is 1");
+    c.time.safety = 1.0;
+    expect_key(&c, "time.safety");
+}

@@ -276,6 +276,16 @@ impl NearFieldConfig {
                 format!("must be in (0, 1), got {}", tm.safety),
             ));
         }
+        let heap_limit = crate::element_stage::largest_stable_safety(self.contact.tangential_ratio);
+        if tm.safety >= heap_limit {
+            return Err(err(
+                "time.safety",
+                format!(
+                    "must be below 1 / sqrt(1 + contact.tangential_ratio) = {heap_limit:.3} with contact.tangential_ratio = {} (the stick springs stiffen the contact beyond the stable step's estimate; see element_stage::largest_stable_safety), got {}",
+                    self.contact.tangential_ratio, tm.safety
+                ),
+            ));
+        }
         if !(tm.energy_error_limit > 0.0 && tm.energy_error_limit.is_finite()) {
             return Err(err(
                 "time.energy_error_limit",
