@@ -45,6 +45,13 @@ impl EnergyLedger {
             - self.gravity_work
     }
 
+    /// Signed relative energy error against the total `e0` at the start:
+    /// `(total - e0) / scale` (the stability lines, the blow-up check and the
+    /// run's largest error all use it).
+    pub fn relative_error(&self, e0: f64) -> f64 {
+        (self.total() - e0) / self.scale().max(1e-300)
+    }
+
     /// The largest single term (scale for the relative error).
     pub fn scale(&self) -> f64 {
         [

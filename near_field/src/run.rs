@@ -409,7 +409,7 @@ pub fn run(
         }
         stats.dt_min = stats.dt_min.min(solver.dt_prev);
         stats.dt_max = stats.dt_max.max(solver.dt_prev);
-        let err = (solver.energy.total() - e0).abs() / solver.energy.scale().max(1e-300);
+        let err = solver.energy.relative_error(e0).abs();
         if solver.step > 10 {
             stats.max_energy_error = stats.max_energy_error.max(err);
         }

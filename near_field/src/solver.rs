@@ -483,7 +483,7 @@ impl Solver {
     /// never come). The element named is the one of the fastest node.
     pub fn check_energy(&self, e0: f64, limit: f64) -> Result<(), BlowUp> {
         let en = &self.energy;
-        let err = (en.total() - e0).abs() / en.scale().max(1e-300);
+        let err = en.relative_error(e0).abs();
         if err <= limit || self.step < 10 {
             return Ok(());
         }
@@ -528,7 +528,7 @@ impl Solver {
     /// One stability line: step, time, dt and its limiting element, energies.
     pub fn stability_line(&self, e0: f64) -> String {
         let en = &self.energy;
-        let err = (en.total() - e0) / en.scale().max(1e-300);
+        let err = en.relative_error(e0);
         let le = self.limiting.element;
         let body = match self.model.elems.body.get(le) {
             Some(Body::Impactor) => "impactor",

@@ -68,8 +68,7 @@ fn heap_energy_error(safety: f64, t_r: f64, steps: u64) -> Option<f64> {
     let mut worst: f64 = 0.0;
     for _ in 0..steps {
         s.step().ok()?;
-        let en = &s.energy;
-        let err = (en.total() - e0).abs() / en.scale();
+        let err = s.energy.relative_error(e0).abs();
         if !err.is_finite() || err > 0.5 {
             return None;
         }
