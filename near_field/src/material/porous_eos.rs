@@ -53,8 +53,20 @@
 //!   virgin curve (convexity) and unloads compacted material at the matrix stiffness
 //!   (from full compaction `P = 0` at `eps = 0.613`), which is the usual behaviour of
 //!   crushable-foam / P-alpha type models; it should be offered as a config switch.
-//!   With `k_unload != K_el` even a purely elastic excursion (`eps_max < eps_el`) leaves
-//!   a permanent offset; keep `k_unload = K_el` for a strictly reversible elastic domain.
+//!   Only crushed material has an unloading line of its own: an element that never passed
+//!   the elastic limit (`eps_max <= eps_el`) unloads along `K_el`, i.e. on its loading line,
+//!   whatever `k_unload` says, so the elastic domain stays reversible (an earlier version
+//!   used `k_unload` there too, and a `k_unload` above `K_el` then left every elastic
+//!   excursion, the precursor's included, with a permanent compaction). With the default
+//!   `k_unload = K_el` the two rules are the same line.
+//! * **A stiff unloading of crushed material** (`k_unload` above `K_el`). In oedometer and
+//!   crushable-foam data the unloading slope of compacted sand is several times its loading
+//!   slope: the collapsed pores do not reopen. The area between the crush curve (tangent
+//!   near `K_trans` at the Table 1 pressures) and the unloading line is the energy a
+//!   compaction front leaves behind, so the recovered fraction of a crush cycle from
+//!   `P_max` is about `K_trans / k_unload` (0.79 at `k_unload = K_el` for `K_trans` 7.9 MPa,
+//!   0.16 at 50 MPa); the release behind the front also travels at the unloading modulus.
+//!   The paper does not state its unloading slope; PHYSICS.md's default is `K_el`.
 //! * **Tension.** Granular material carries no tension: `P >= 0` always. If the unloading
 //!   line reaches zero the element is *open* and `P = 0` for all smaller strains (it
 //!   recloses on the same line). For `eps < 0` on the virgin curve `P = 0` as well.
@@ -232,7 +244,8 @@ impl PorousEos {
     /// undeformed element) and returns `(P, K_tangent)`. On the virgin curve
     /// (`eps >= eps_max`) this is [`Self::loading`]; below `eps_max` it is the line of
     /// slope `k_unload` through `(eps_max, P_load(eps_max))`, clipped at `P = 0` (open
-    /// element, tangent reported as `k_unload`). A NaN strain returns NaN and leaves
+    /// element, tangent reported as `k_unload`); an element never crushed (`eps_max <=
+    /// eps_el`) unloads along `K_el`, its loading line. A NaN strain returns NaN and leaves
     /// `eps_max` unchanged, so a blown-up element is not hidden.
     /// Same as [`Self::pressure_with`] with [`Unloading::Constant`].
     #[inline]
@@ -251,9 +264,14 @@ impl PorousEos {
             return (f64::NAN, f64::NAN);
         }
         let (p_max, k_max) = self.loading(*eps_max);
-        let k = match rule {
-            Unloading::Constant => self.k_unload,
-            Unloading::Stiffening => self.k_unload.max(k_max),
+        let k = if *eps_max <= self.eps_el() {
+            // Never crushed: the elastic line, reversible (module docs).
+            self.k_el
+        } else {
+            match rule {
+                Unloading::Constant => self.k_unload,
+                Unloading::Stiffening => self.k_unload.max(k_max),
+            }
         };
         let p = p_max - k * (*eps_max - eps);
         (p.max(0.0), k)
@@ -485,6 +503,92 @@ mod tests {
         // Reclosing follows the same line.
         let (p, _) = e.pressure(0.008, &mut eps_max);
         assert!(rel(p, p1 - e.k_unload * 0.002) < 1e-12);
+    }
+
+    #[test]
+    fn elastic_domain_is_reversible_whatever_the_unloading_slope() {
+        // Reference: PHYSICS.md section 3, the elastic domain P = K_el eps is a line
+        // that loading and unloading share; only crushed material keeps a permanent
+        // strain. With a stiff crushed-unloading slope (5 K_el) an excursion to
+        // 0.9 eps_el returns on K_el to zero pressure at zero strain.
+        for rule in [Unloading::Constant, Unloading::Stiffening] {
+            let e = PorousEos {
+                k_unload: 5.0 * PorousEos::pumice_paper().k_el,
+                ..PorousEos::pumice_paper()
+            };
+            let peak = 0.9 * e.eps_el();
+            let mut eps_max = 0.0;
+            let _ = e.pressure_with(peak, &mut eps_max, rule);
+            for &eps in &[0.8 * peak, 0.5 * peak, 1e-9, 0.0] {
+                let (p, k) = e.pressure_with(eps, &mut eps_max, rule);
+                assert!(
+                    (p - e.k_el * eps).abs() <= 1e-12 * e.p_el,
+                    "{rule:?} eps {eps}: {p}"
+                );
+                assert_eq!(k, e.k_el);
+            }
+            // Past the limit, the stiff line: zero pressure at eps_max - P_max / k_unload.
+            let mut eps_max = 0.0;
+            let crushed = 2.0e-3;
+            let _ = e.pressure_with(crushed, &mut eps_max, rule);
+            let p_max = e.loading_pressure(crushed);
+            let zero = crushed - p_max / e.k_unload;
+            let (p, k) = e.pressure_with(0.5 * (crushed + zero), &mut eps_max, rule);
+            assert!(
+                rel(p, 0.5 * p_max) < 1e-9,
+                "{rule:?}: {p} against {}",
+                0.5 * p_max
+            );
+            assert_eq!(k, e.k_unload);
+            assert_eq!(e.pressure_with(zero - 1e-9, &mut eps_max, rule).0, 0.0);
+        }
+    }
+
+    #[test]
+    fn crush_cycle_keeps_the_hysteresis_area() {
+        // Reference: the work of a load-unload cycle is the area between the virgin
+        // curve and the unloading line, integral of P deps (trapezoid rule on 20,000
+        // steps each way, error ~1e-8 of the area). For a nearly linear crush branch
+        // (slope ~K_trans) the recovered fraction is ~K_trans / k_unload.
+        for &k_unload in &[10.0e6, 50.0e6] {
+            let e = PorousEos {
+                k_trans: 7.9e6,
+                k_unload,
+                ..PorousEos::pumice_paper()
+            };
+            let eps_max_target = e.eps_el() + 2.5e-3; // ~21 kPa, run 1's level at 20 cm
+            let n = 20_000;
+            let mut eps_max = 0.0;
+            let (mut work_in, mut work_out) = (0.0, 0.0);
+            let mut prev = (0.0, 0.0);
+            for i in 1..=n {
+                let eps = eps_max_target * i as f64 / n as f64;
+                let p = e.pressure(eps, &mut eps_max).0;
+                work_in += 0.5 * (p + prev.1) * (eps - prev.0);
+                prev = (eps, p);
+            }
+            for i in (0..n).rev() {
+                let eps = eps_max_target * i as f64 / n as f64;
+                let p = e.pressure(eps, &mut eps_max).0;
+                work_out += 0.5 * (p + prev.1) * (prev.0 - eps);
+                prev = (eps, p);
+            }
+            let p_max = e.loading_pressure(eps_max_target);
+            let recovered = 0.5 * p_max * p_max / k_unload;
+            assert!(
+                rel(work_out, recovered) < 1e-6,
+                "{work_out} against {recovered}"
+            );
+            let fraction = work_out / work_in;
+            let estimate = e.k_trans / k_unload;
+            eprintln!(
+                "k_unload {k_unload:e}: recovered {fraction:.3} (K_trans / k_unload {estimate:.3})"
+            );
+            assert!(
+                (fraction - estimate).abs() < 0.15 * estimate,
+                "{fraction} {estimate}"
+            );
+        }
     }
 
     #[test]
