@@ -7,9 +7,24 @@
 # reference_fine/ (the calibrated strength, about 2 hours), run 1 into
 # reference_fine_relaxed/ (target.crush_shear = "relaxed") and into
 # reference_fine_slope05/ (strength slope 0.5: S_max = 0.5 MPa).
+#
+# With DISSIPATIVE=1, only the variant with shear-free crushing and a stiff
+# unloading of crushed material (target.crush_shear = "relaxed",
+# target.k_unload = 5e7): the eight runs on cosim.toml into
+# reference_dissipative/ (about 7 minutes), and with FINE=1 too runs 1, 4, 6
+# and 8 on fine.toml into reference_fine_dissipative/ (about 75 minutes).
 set -euo pipefail
 cd "$(dirname "$0")"
 cosim() { cargo run --release --quiet --manifest-path ../../Cargo.toml -- "$@"; }
+if [[ "${DISSIPATIVE:-0}" == 1 ]]; then
+  variant=(--set target.crush_shear=relaxed --set target.k_unload=5e7)
+  cosim study table1 --config cosim.toml "${variant[@]}" --out reference_dissipative
+  if [[ "${FINE:-0}" == 1 ]]; then
+    cosim study table1 --config fine.toml --runs 1,4,6,8 "${variant[@]}" \
+      --out reference_fine_dissipative
+  fi
+  exit 0
+fi
 cosim study table1 --config cosim.toml --out "${OUT:-reference}" "$@"
 if [[ "${FINE:-0}" == 1 ]]; then
   cosim study table1 --config fine.toml --out reference_fine

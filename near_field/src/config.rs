@@ -118,7 +118,13 @@ pub struct TargetConfig {
     pub eps_fc: f64,
     /// Slope of the fully crushed branch, Pa.
     pub k_fc: f64,
-    /// Unloading / reloading bulk modulus, Pa (default K_el).
+    /// Unloading / reloading bulk modulus of crushed material, Pa (default
+    /// K_el; an element that never passed P_el unloads on K_el whatever this
+    /// says). A crush cycle recovers about `K_trans / k_unload` of its work
+    /// (`material::porous_eos`): 0.79 at K_el for Table 1's run 1, 0.16 at
+    /// 50 MPa. Compacted sand unloads stiffer than it loads; the paper does
+    /// not give the slope (`examples/paper_table1/README.md`, "A dissipative
+    /// unloading").
     pub k_unload: f64,
     /// Unloading rule below the largest strain reached: `constant` (slope
     /// `k_unload`, PHYSICS.md's literal rule) or `stiffening` (slope
