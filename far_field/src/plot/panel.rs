@@ -203,15 +203,19 @@ pub fn panel(
         cv.line(l, yz, r, yz, [210, 210, 210]);
     }
     cv.text(x0 + 70, y0 + 8, title, 2, [0, 0, 0]);
-    let lab = |v: f64, log: bool| fmt(if log { 10f64.powf(v) } else { v });
     let value = |v: f64, log: bool| if log { 10f64.powf(v) } else { v };
+    let lab = |v: f64, log: bool| fmt(value(v, log));
+    // Axis coordinate (log10 of the value on a log axis) to pixel column, and
+    // to the fraction of the height above the bottom.
+    let col = |u: f64| l + (u - xmin) / (xmax - xmin) * (r - l);
+    let height_frac = |u: f64| (u - ymin) / (ymax - ymin);
     let light = [225, 225, 225];
     let (xt, yt) = (ticks(xmin, xmax, logx), ticks(ymin, ymax, logy));
     // Grid lines and labelled ticks where there are at least two ticks; the
     // range's ends otherwise.
     if yt.len() >= 2 {
         for &v in &yt {
-            let y = b - (v - ymin) / (ymax - ymin) * (b - t);
+            let y = b - height_frac(v) * (b - t);
             cv.line(l + 1.0, y, r - 1.0, y, light);
             cv.line(l - 4.0, y, l, y, grey);
             let s = tick_label(value(v, logy));
@@ -223,7 +227,7 @@ pub fn panel(
     }
     if xt.len() >= 2 {
         for &v in &xt {
-            let x = l + (v - xmin) / (xmax - xmin) * (r - l);
+            let x = col(v);
             cv.line(x, t + 1.0, x, b - 1.0, light);
             cv.line(x, b, x, b + 4.0, grey);
             let s = tick_label(value(v, logx));
@@ -235,8 +239,8 @@ pub fn panel(
     }
     let (mut lx, mut ly) = (x0 + 80, b as i64 + 16);
     for c in curves {
-        let px = |x: f64| l + (tx(x) - xmin) / (xmax - xmin) * (r - l);
-        let py = |y: f64| b - ((ty(y) - ymin) / (ymax - ymin)).clamp(-0.05, 1.05) * (b - t);
+        let px = |x: f64| col(tx(x));
+        let py = |y: f64| b - height_frac(ty(y)).clamp(-0.05, 1.05) * (b - t);
         let mut prev: Option<(f64, f64)> = None;
         let mut run = 0.0f64;
         for (x, y) in c.x.iter().zip(&c.y) {
