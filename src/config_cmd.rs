@@ -23,8 +23,12 @@ pub fn run(c: ConfigCmd) -> anyhow::Result<()> {
         }
         ConfigCmd::Check { file } => {
             let c = config_file::load(Some(&file))?;
+            let far = match c.config.target.continuum_beyond {
+                Some(r) => format!(" with a far region beyond {r} m"),
+                None => String::new(),
+            };
             println!(
-                "{}: ok ({} sensors, {} coupling surfaces, mode {:?}, end {} s)",
+                "{}: ok ({} sensors, {} coupling surfaces, mode {:?}{far}, end {} s)",
                 c.origin,
                 c.config.sensors.len(),
                 c.config.coupling.radii.len(),

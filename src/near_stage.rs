@@ -243,6 +243,12 @@ pub fn run_near(
         s.n_elements, s.steps, s.dt_min, s.dt_max, s.wall_s, s.element_steps_per_s, s.max_energy_error, s.eroded, s.rebuilds
     );
     obs.log(&summary);
+    if s.far_elements > 0 {
+        obs.log(&format!(
+            "far region: {} elements share nodes (target.continuum_beyond), largest peak pressure there {:.3e} Pa (P_el {:.3e} Pa)",
+            s.far_elements, s.far_peak_pressure, c.target.p_el
+        ));
+    }
     let mut file = obs.file;
     if !begun {
         file.begin_coupling(&out_run.surfaces, medium.lambda, medium.mu, medium.rho)?;

@@ -187,6 +187,26 @@ pub struct TargetConfig {
     /// the jump conditions").
     #[serde(default, skip_serializing_if = "CrushShear::is_default")]
     pub crush_shear: CrushShear,
+    /// Optional, m: the fast far region. Target elements whose initial
+    /// centroid lies farther than this from the impact point share their
+    /// nodes (a continuum: no contact pairs among them, one node per mesh
+    /// vertex), the others stay the discrete heap; the two meet through the
+    /// ordinary contact of their faces ([`crate::far_continuum`]). Only with
+    /// `mode = "discrete"`. Place it where the peak pressure has fallen
+    /// below the elastic limit (the run reports far-region elements that
+    /// crushed). Default: absent, every element discrete (the paper's
+    /// model; results bitwise those without the key).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub continuum_beyond: Option<f64>,
+    /// Optional, dimensionless: `[g_M, g_G]`, the far region's P-wave
+    /// modulus and shear modulus over its material's, so that its wave
+    /// speeds (`sqrt(g_M)` and `sqrt(g_G)` times the continuum's) are the
+    /// heap's. Default: the heap's measured values at
+    /// `contact.penalty_factor` ([`crate::far_continuum::heap_moduli_ratio`];
+    /// `[0.730, 0.792]` at 5.5). Each in (0, 1], and `g_M (K + 4/3 G) > 4/3
+    /// g_G G` (a positive bulk factor). Only used with `continuum_beyond`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub continuum_stiffness: Option<[f64; 2]>,
     /// Optional, dimensionless exponent `n` of the depth-dependent stiffness
     /// from confinement: every target element's pressure-strain curve and
     /// shear modulus are multiplied by `f = (1 + d / z_ref)^n`, `d` the depth
@@ -272,6 +292,21 @@ impl TargetConfig {
             return 1.0;
         }
         (1.0 + depth.max(0.0) / self.depth_stiffness_reference).powf(n)
+    }
+
+    /// The far region's factors `[g_K, g_G]` on the EOS strain (so its
+    /// bulk tangent) and on the shear modulus, from `continuum_stiffness` or
+    /// the heap's measured ratios at `penalty_factor`: `g_G` as given, `g_K
+    /// = (g_M (K + 4/3 G) - 4/3 g_G G) / K` so that the P-wave modulus is
+    /// `g_M (K + 4/3 G)` ([`crate::far_continuum`]). `None` without a far
+    /// region or without a measured ratio at that penalty.
+    pub fn far_moduli(&self, penalty_factor: f64) -> Option<[f64; 2]> {
+        self.continuum_beyond?;
+        let [g_m, g_g] = self
+            .continuum_stiffness
+            .or_else(|| crate::far_continuum::heap_moduli_ratio(penalty_factor))?;
+        let (k, g) = (self.k_el, self.shear_modulus);
+        Some([(g_m * (k + 4.0 / 3.0 * g) - 4.0 / 3.0 * g_g * g) / k, g_g])
     }
 
     /// The attenuation model of the target, `None` when `inverse_q` is 0.

@@ -41,6 +41,11 @@
 //! q I`, and the stress power uses that stress at both ends of the step (at
 //! the start, with the memory sum the previous evaluation left), so the
 //! energy it dissipates is in the internal work.
+//!
+//! The heap's far region (`target.continuum_beyond`, [`crate::far_continuum`])
+//! evaluates the EOS at `g_K` times the volumetric strain (its tangent times
+//! `g_K`) and has the shear modulus `g_G G` ([`crate::model::Elements`]'
+//! `strain_scale`, `shear_scale`; exactly 1.0 elsewhere).
 
 use crate::disjoint::DisjointSlice;
 use crate::material::{Attenuation, NeoHookean};
@@ -138,6 +143,8 @@ struct ElemInput<'a> {
     impactor_speed: f64,
     impactor_slot_stiffness: &'a [f64],
     stiffness_scale: &'a [f64],
+    strain_scale: &'a [f64],
+    shear_scale: &'a [f64],
     atten: Option<&'a AttenView<'a>>,
 }
 
@@ -239,13 +246,16 @@ fn element_update(
             let m = inp.mat;
             // Depth factor: 1.0 (exact) unless depth stiffness is on.
             let f = inp.stiffness_scale[el];
-            let shear = m.shear * f;
-            let eps = 1.0 - vol / volume0;
+            // Far region: factors on the EOS strain and on G (1.0, exact,
+            // elsewhere).
+            let g = inp.strain_scale[el];
+            let shear = m.shear * f * inp.shear_scale[el];
+            let eps = (1.0 - vol / volume0) * g;
             let eps_max_before = *o.eps_max;
             let (p, k_t) = m.eos.pressure_with(eps, o.eps_max, m.unloading);
             // Crushing: on the crush curve and loading this step.
             let crushing = eps > eps_max_before && eps > m.eos.eps_el();
-            let (p, k_t) = (p * f, k_t * f);
+            let (p, k_t) = (p * f, k_t * f * g);
             // Material stress at the start of the step (for attenuation).
             let (dev0, p0) = (*o.dev, *o.pressure);
             let mut s = to_mat(o.dev);
@@ -410,6 +420,8 @@ pub fn element_stage(model: &mut Model, dt: f64) -> ElementStageSums {
         impactor_speed: model.impactor_speed,
         impactor_slot_stiffness: &model.impactor_slot_stiffness,
         stiffness_scale: &e.stiffness_scale,
+        strain_scale: &e.strain_scale,
+        shear_scale: &e.shear_scale,
         atten: atten.as_ref(),
     };
     // One tuple per element; results are reduced in fixed chunks.
@@ -491,6 +503,8 @@ pub fn element_stage_list(
         impactor_speed: model.impactor_speed,
         impactor_slot_stiffness: &model.impactor_slot_stiffness,
         stiffness_scale: &e.stiffness_scale,
+        strain_scale: &e.strain_scale,
+        shear_scale: &e.shear_scale,
         atten: atten.as_ref(),
     };
     let (nodes, body, volume0, density0, grad0) =

@@ -4,7 +4,8 @@
 //! Modules: [`mesh`] (generation, import, quality), [`material`] (porous EOS,
 //! strength, artificial viscosity, impactor elasticity), [`model`] (the state
 //! in plain arrays), [`element_stage`], [`contact`], [`solver`] (the stepping
-//! pipeline), [`probes`], [`coupling_surface`], [`energy`], [`config`].
+//! pipeline), [`probes`], [`coupling_surface`], [`energy`], [`far_continuum`] (the fast far
+//! region), [`config`].
 
 pub mod compaction_wave;
 pub mod config;
@@ -13,6 +14,7 @@ pub mod coupling_surface;
 pub mod disjoint;
 pub mod element_stage;
 pub mod energy;
+pub mod far_continuum;
 pub mod gravity_preload;
 pub mod material;
 pub mod mesh;

@@ -2,8 +2,10 @@
 //! impactor. Built once from the config and the meshes.
 //!
 //! Layout: in `discrete` mode every target tet owns its four nodes (node
-//! `4 e + a` is vertex `a` of target element `e`); in `continuum` mode target
-//! nodes are the mesh's nodes. Impactor nodes follow the target's, shared
+//! `4 e + a` is vertex `a` of target element `e`), except those of the far
+//! region (`target.continuum_beyond`, [`crate::far_continuum`]): they follow
+//! the heap's and share one node per mesh vertex ([`Model::bonded`]); in
+//! `continuum` mode target nodes are the mesh's nodes. Impactor nodes follow the target's, shared
 //! between impactor elements (the bead is one continuous body). All arrays are
 //! indexed by plain integers so that a partition (an MPI rank later) is the
 //! same solver on a smaller mesh.
@@ -134,6 +136,14 @@ pub struct Elements {
     /// impactor and for every element when the exponent is 0), dimensionless;
     /// see the module docs.
     pub stiffness_scale: Vec<f64>,
+    /// Per element, the far region's strain factor `g`
+    /// ([`crate::far_continuum`]): the EOS is evaluated at `g` times the
+    /// volumetric strain (its tangent times `g`); exactly 1.0 outside the
+    /// far region. Dimensionless.
+    pub strain_scale: Vec<f64>,
+    /// Per element, the far region's factor `g_G` on the shear modulus
+    /// ([`crate::far_continuum`]); exactly 1.0 outside it. Dimensionless.
+    pub shear_scale: Vec<f64>,
     /// Attenuation memory variables `r_k` (xx, yy, zz, xy, yz, zx), Pa:
     /// entries `n_mech * e .. n_mech * (e + 1)` belong to target element `e`.
     /// Empty without attenuation (or while it is suspended: gravity preload).
@@ -254,6 +264,12 @@ pub struct Model {
     pub impactor: Impactor,
     /// Target mode.
     pub mode: TargetMode,
+    /// The target elements that share nodes with their neighbours and form
+    /// no contact pairs among themselves: every target element in the
+    /// continuum target, the far region ([`crate::far_continuum`]) in the
+    /// discrete one (empty without `target.continuum_beyond`). Always the
+    /// last target elements.
+    pub bonded: std::ops::Range<usize>,
     /// For each node, the (element, local vertex) entries that load it, in a
     /// fixed order (CSR): the gather of element forces is deterministic.
     pub node_elem_start: Vec<u32>,
@@ -350,6 +366,21 @@ impl Model {
         parts.iter().sum()
     }
 
+    /// The sets of elements that share nodes among themselves and so must
+    /// step together under local time stepping: the impactor's elements, and
+    /// the heap's far region ([`Model::bonded`] in the discrete target).
+    pub fn level_groups(&self) -> Vec<std::ops::Range<usize>> {
+        let mut g = Vec::new();
+        let imp = &self.impactor;
+        if imp.n_elems > 0 {
+            g.push(imp.first_elem..imp.first_elem + imp.n_elems);
+        }
+        if self.mode == TargetMode::Discrete && !self.bonded.is_empty() {
+            g.push(self.bonded.clone());
+        }
+        g
+    }
+
     /// Build the model from a config and the two meshes (target, impactor).
     /// The impactor mesh is given in its initial position (touching z = 0).
     pub fn build(cfg: &NearFieldConfig, target: &TetMesh, impactor: &TetMesh) -> Model {
@@ -384,27 +415,58 @@ impl Model {
         let mut nodes = Nodes::default();
         let mut elems = Elements::default();
         let mode = t.mode;
-        // Target nodes and elements.
-        match mode {
-            TargetMode::Discrete => {
-                for tet in &target.tets {
-                    let base = nodes.x0.len() as u32;
-                    for &n in tet {
-                        nodes.x0.push(target.nodes[n as usize]);
-                        nodes.tags.push(target.node_tags[n as usize]);
-                    }
-                    elems.nodes.push([base, base + 1, base + 2, base + 3]);
-                    elems.body.push(Body::Target);
-                }
+        // Target nodes and elements: owned by each tet in the heap, shared
+        // in the continuum and in the heap's far region (which follows the
+        // near elements).
+        let far_radius = match mode {
+            TargetMode::Discrete => t.continuum_beyond,
+            TargetMode::Continuum => None,
+        };
+        let is_far = |tet: &[u32; 4]| match far_radius {
+            Some(r) => {
+                crate::far_continuum::in_far_region(&tet.map(|n| target.nodes[n as usize]), r)
             }
-            TargetMode::Continuum => {
-                nodes.x0.extend_from_slice(&target.nodes);
-                nodes.tags.extend_from_slice(&target.node_tags);
-                for tet in &target.tets {
-                    elems.nodes.push(*tet);
-                    elems.body.push(Body::Target);
-                }
+            None => false,
+        };
+        if mode == TargetMode::Continuum {
+            // The mesh's nodes as they are.
+            nodes.x0.extend_from_slice(&target.nodes);
+            nodes.tags.extend_from_slice(&target.node_tags);
+            for tet in &target.tets {
+                elems.nodes.push(*tet);
+                elems.body.push(Body::Target);
             }
+        }
+        let heap = target
+            .tets
+            .iter()
+            .filter(|tet| mode == TargetMode::Discrete && !is_far(tet));
+        for tet in heap {
+            let base = nodes.x0.len() as u32;
+            for &n in tet {
+                nodes.x0.push(target.nodes[n as usize]);
+                nodes.tags.push(target.node_tags[n as usize]);
+            }
+            elems.nodes.push([base, base + 1, base + 2, base + 3]);
+            elems.body.push(Body::Target);
+        }
+        let first_bonded = match mode {
+            TargetMode::Continuum => 0,
+            TargetMode::Discrete => elems.nodes.len(),
+        };
+        let mut shared = vec![u32::MAX; target.nodes.len()];
+        for tet in target.tets.iter().filter(|tet| is_far(tet)) {
+            let en = tet.map(|n| {
+                let s = &mut shared[n as usize];
+                if *s == u32::MAX {
+                    *s = nodes.x0.len() as u32;
+                    nodes.x0.push(target.nodes[n as usize]);
+                    nodes.tags.push(target.node_tags[n as usize]);
+                }
+                *s
+            });
+            elems.nodes.push(en);
+            elems.body.push(Body::Target);
         }
         let n_target_elems = elems.nodes.len();
         let n_target_nodes = nodes.x0.len();
@@ -465,10 +527,25 @@ impl Model {
                 Body::Impactor => 1.0,
             })
             .collect();
-        let m_el = t.k_el + 4.0 / 3.0 * t.shear_modulus;
+        // The far region's factors on the EOS strain and on G
+        // (`far_continuum`; exactly 1.0 elsewhere).
+        let [g_k, g_g] = match mode {
+            TargetMode::Discrete if t.continuum_beyond.is_some() => t
+                .far_moduli(cfg.contact.penalty_factor)
+                .expect("validated: a far region has its moduli"),
+            _ => [1.0, 1.0],
+        };
+        let far =
+            |e: usize| mode == TargetMode::Discrete && (first_bonded..n_target_elems).contains(&e);
+        elems.strain_scale = (0..ne).map(|e| if far(e) { g_k } else { 1.0 }).collect();
+        elems.shear_scale = (0..ne).map(|e| if far(e) { g_g } else { 1.0 }).collect();
         elems.p_modulus = (0..ne)
             .map(|e| match elems.body[e] {
-                Body::Target => m_el * elems.stiffness_scale[e],
+                Body::Target => {
+                    (t.k_el * elems.strain_scale[e]
+                        + 4.0 / 3.0 * t.shear_modulus * elems.shear_scale[e])
+                        * elems.stiffness_scale[e]
+                }
                 Body::Impactor => {
                     let (l, mu) = imp_mat.lame();
                     l + 2.0 * mu
@@ -524,6 +601,7 @@ impl Model {
                 speed,
             },
             mode,
+            bonded: first_bonded..n_target_elems,
             node_elem_start: count,
             node_elem_entries: entries,
             angle,
@@ -638,6 +716,12 @@ impl Model {
                 let en = self.elems.nodes[e];
                 // The face's element's depth factor: speeds scale with sqrt(f).
                 let sf = self.elems.stiffness_scale[e].sqrt();
+                // The far region's moduli factors (1.0, exact, elsewhere).
+                let (gk, gg) = (self.elems.strain_scale[e], self.elems.shear_scale[e]);
+                let sp = ((t.eos.k_el * gk + 4.0 / 3.0 * t.shear * gg)
+                    / (t.eos.k_el + 4.0 / 3.0 * t.shear))
+                    .sqrt();
+                let ss = gg.sqrt();
                 for f in crate::tet_geometry::FACE_VERTICES {
                     let fn_ = f.map(|k| en[k]);
                     let common = fn_
@@ -657,8 +741,8 @@ impl Model {
                             nodes: fn_,
                             n: [c[0] / l, c[1] / l, c[2] / l],
                             area3: l / 6.0,
-                            zp: rho * cp * sf,
-                            zs: rho * cs * sf,
+                            zp: rho * cp * sf * sp,
+                            zs: rho * cs * sf * ss,
                         });
                     }
                 }

@@ -207,6 +207,14 @@ pub struct RunStats {
     /// skipped (not in `pair_updates`).
     #[serde(default)]
     pub idle_pairs_skipped: u64,
+    /// Elements of the heap's far region (`target.continuum_beyond`; 0
+    /// without it).
+    #[serde(default)]
+    pub far_elements: usize,
+    /// Largest peak pressure in the far region, Pa (see
+    /// [`crate::far_continuum::far_peak_pressure`]).
+    #[serde(default)]
+    pub far_peak_pressure: f64,
     /// Preload.
     pub preload: PreloadInfo,
 }
@@ -467,6 +475,10 @@ pub fn run(
         None => "global".into(),
     };
     stats.eroded = solver.eroded;
+    if solver.model.mode == crate::config::TargetMode::Discrete {
+        stats.far_elements = solver.model.bonded.len();
+        stats.far_peak_pressure = crate::far_continuum::far_peak_pressure(&solver.model);
+    }
     stats.rebuilds = solver.contact.rebuilds;
     stats.partial_rebuilds = solver.contact.partial_rebuilds;
     stats.stage_seconds = timers_map(&solver.timers);

@@ -16,6 +16,8 @@
 //!    healthy-run bound of 1e-2, and the local run is complete (no
 //!    blow-up, so the impactor region, the stiffest and smallest elements,
 //!    ran stably).
+//! 3. Both again with a fast far region (`target.continuum_beyond`), whose
+//!    elements share nodes and so one level.
 
 mod common;
 
@@ -41,10 +43,32 @@ fn two_blocks() -> TetMesh {
 
 #[test]
 fn momentum_is_conserved_across_levels() {
+    momentum_check(None);
+}
+
+/// The same with the coarse block's far half a far region
+/// (`target.continuum_beyond`): its elements share nodes and one level,
+/// and meet the heap through contact.
+#[test]
+fn momentum_is_conserved_with_a_far_region() {
+    let s = momentum_check(Some(0.08));
+    let m = &s.model;
+    assert!(!m.bonded.is_empty() && m.bonded.len() < m.n_target_elems);
+    let mr = s.local.as_ref().expect("local");
+    let l0 = mr.elem_level[m.bonded.start];
+    assert!(
+        m.bonded.clone().all(|e| mr.elem_level[e] == l0),
+        "far-region elements on different levels"
+    );
+}
+
+fn momentum_check(far: Option<f64>) -> near_field::solver::Solver {
     let mut cfg = base_config();
     make_elastic(&mut cfg);
     cfg.target.mode = TargetMode::Discrete;
     cfg.gravity.enabled = false;
+    cfg.target.continuum_beyond = far;
+    cfg.validate().expect("valid config");
     let target = two_blocks();
     let mut s = solver_with(&cfg, &target, &no_impactor(), [0.0; 3], |m| {
         for n in 0..m.n_nodes() {
@@ -84,11 +108,24 @@ fn momentum_is_conserved_across_levels() {
     assert!(mr.top >= 2, "the blocks should sit on different levels");
     assert!(s.contact_points > 0, "the blocks never touched");
     assert!(worst < 1e-12, "momentum changed by {worst:.3e} of its size");
+    s
 }
 
 #[test]
 fn local_stepping_matches_the_global_step() {
+    local_against_global(None);
+}
+
+/// The same with a far region beyond 30 cm (`target.continuum_beyond`: its
+/// elements share one level under local stepping).
+#[test]
+fn local_stepping_matches_the_global_step_with_a_far_region() {
+    local_against_global(Some(0.3));
+}
+
+fn local_against_global(far: Option<f64>) {
     let mut cfg = base_config();
+    cfg.target.continuum_beyond = far;
     cfg.time.end = 1.6e-3;
     cfg.output.snapshots.clear();
     // The static contact penalty: this compares the two time-stepping

@@ -343,3 +343,326 @@ fn compaction_front_speed_matches_the_jump_conditions() {
         &serde_json::json!({ "runs": rows }),
     );
 }
+
+// ---------------------------------------------------------------------------
+// The plane S wave.
+//
+// The P column cannot carry it: its rollers hold v_x = 0 on x = const and
+// v_y = 0 on y = const, so no horizontal motion is possible on its sides.
+// One-dimensional shear polarised along x needs v_y = 0 on y = const (a
+// symmetry plane of the wave) and, on x = const, an antisymmetry plane
+// (v_y = v_z = 0, v_x free) or periodicity; the solver has neither
+// periodicity nor a prescribed non-zero velocity on a roller. An
+// antisymmetry plane can be built by hand (`model.constraints`), but it does
+// not work for the heap: contact without normal load carries no stick (a
+// face point must be strictly inside its neighbour, and the stick is capped
+// at mu f_n), so the heap must be precompressed, and a heap precompressed
+// between rollers and then freed in x spreads (cohesionless, unconfined)
+// and opens its contacts. Instead the column is a slab wide in x with the
+// P column's rollers on all four sides, and the stations sit on its centre
+// line, where the wave is one-dimensional until the disturbance from the
+// x = const rollers (which hold the shear drive there) arrives: that comes
+// from the top corners at most at the P speed, after
+// sqrt((Lx/2 - a)^2 + z^2) / c_p, later than the S front plus its rise at
+// the deeper station for Lx = 2.4 L (checked: Lx = 3.2 L gives the same
+// speeds to 1e-4; Lx = 1.6 L does not).
+
+/// Shear driving speed, m/s (strain v0 / c_s ~ 1e-4).
+const V0_S: f64 = 0.01;
+
+/// Downward driving speed that precompresses the heap, m/s (20 V0_S: the
+/// measured speed changes by less than 0.3 % from 10 V0_S to 50 V0_S).
+const VP_S: f64 = 0.2;
+
+/// Slab width over the column depth (see above).
+const SLAB_WIDTH: f64 = 2.4;
+
+/// A slab of `nx` x 2 x `n_layers` cubes of side `a` (x, y, z), from z = 0
+/// (top) down to z = -n_layers a, split into Kuhn tets, tagged like the
+/// discrete column of [`column`]: v_y = 0 on y = 0 and y = 2a (`SYM_Y0`),
+/// v_x = 0 on x = 0 and x = nx a (`SYM_WEDGE`, with `mesh.angle_deg = 90`),
+/// v_z = 0 at the bottom (`BOTTOM`). The same in both modes.
+fn slab(a: f64, nx: usize, n_layers: usize) -> near_field::mesh::TetMesh {
+    use near_field::mesh::tags;
+    let depth = n_layers as f64 * a;
+    let (lx, w) = (nx as f64 * a, 2.0 * a);
+    let mut m = box_mesh([0.0, 0.0, -depth], a, [nx, 2, n_layers]);
+    let on = |v: f64, at: f64| (v - at).abs() < 1e-9 * depth;
+    for (p, t) in m.nodes.iter().zip(m.node_tags.iter_mut()) {
+        *t = 0;
+        if on(p[1], 0.0) || on(p[1], w) {
+            *t |= tags::SYM_Y0;
+        }
+        if on(p[0], 0.0) || on(p[0], lx) {
+            *t |= tags::SYM_WEDGE;
+        }
+        if on(p[2], -depth) {
+            *t |= tags::BOTTOM;
+        }
+        if on(p[2], 0.0) {
+            *t |= tags::TOP;
+        }
+    }
+    m
+}
+
+/// Mass-weighted mean velocity component `d` of `nodes`.
+fn station_velocity_along(s: &Solver, nodes: &[usize], d: usize) -> f64 {
+    let m = &s.model.nodes;
+    let (mut p, mut mass) = (0.0, 0.0);
+    for &n in nodes {
+        p += m.mass[n] * m.v[n][d];
+        mass += m.mass[n];
+    }
+    p / mass
+}
+
+/// The slab (`SLAB_WIDTH` L wide) with its top driven at (`vx`, 0, -`vz`)
+/// (huge inertia, as in [`front_speed`]), its two stations (the nodes at
+/// depths 0.2 L and 0.7 L within one cube of the centre line) and their
+/// depths.
+fn slab_solver(
+    cfg: &near_field::config::NearFieldConfig,
+    n_layers: usize,
+    vx: f64,
+    vz: f64,
+) -> (Solver, [Vec<usize>; 2], [f64; 2]) {
+    let a = LENGTH / n_layers as f64;
+    let nx = (SLAB_WIDTH * n_layers as f64).round() as usize;
+    let mesh = slab(a, nx, n_layers);
+    let s = solver_with(cfg, &mesh, &no_impactor(), [0.0; 3], |m| {
+        for n in 0..m.n_target_nodes {
+            if m.nodes.x0[n][2].abs() < 1e-9 {
+                m.nodes.inertia[n] = 1e30 * m.nodes.mass[n];
+                m.nodes.v[n] = [vx, 0.0, -vz];
+            }
+        }
+    });
+    let k1 = (0.2 * n_layers as f64).round() as usize;
+    let k2 = (0.7 * n_layers as f64).round() as usize;
+    let z = [-(k1 as f64) * a, -(k2 as f64) * a];
+    let xc = 0.5 * nx as f64 * a;
+    let at = |z: f64| -> Vec<usize> {
+        (0..s.model.n_target_nodes)
+            .filter(|&n| {
+                let x = s.model.nodes.x0[n];
+                (x[2] - z).abs() < 1e-9 && (x[0] - xc).abs() < a + 1e-9
+            })
+            .collect()
+    };
+    let st = [at(z[0]), at(z[1])];
+    assert!(!st[0].is_empty() && !st[1].is_empty());
+    (s, st, z)
+}
+
+/// Result of one shear run.
+#[derive(Debug, Clone, Copy)]
+struct ShearRun {
+    wave: WaveRun,
+    /// Shear signal at the deeper station at 1.1 times its arrival time, m/s.
+    behind: f64,
+    /// Largest |v_x| of the stations in the run without the shear drive,
+    /// up to the deeper arrival, m/s.
+    p_only_vx: f64,
+}
+
+/// The S front: the slab's top driven at `V0_S` along +x and at `VP_S`
+/// downward (the P front runs ahead and leaves the heap compressed, so its
+/// contacts are closed when the S front comes). The shear signal is the
+/// stations' mean v_x less that of the same slab driven only downward,
+/// stepped alongside with the same steps (the Kuhn heap is anisotropic: its
+/// P front alone moves the stations along x, by up to 4 V0_S at p = 1).
+/// Arrival and speed as in [`front_speed`]: the signal's first crossing of
+/// `V0_S / 2`, the distance between the stations over the difference of
+/// the arrivals.
+fn shear_front_speed(
+    cfg: &near_field::config::NearFieldConfig,
+    mode: TargetMode,
+    n_layers: usize,
+) -> ShearRun {
+    let t = &cfg.target;
+    let c_s = (t.shear_modulus / t.density).sqrt();
+    let t_max = 3.0 * 0.7 * LENGTH / c_s;
+    let (mut s, st, z) = slab_solver(cfg, n_layers, V0_S, VP_S);
+    let (mut sp, _, _) = slab_solver(cfg, n_layers, 0.0, VP_S);
+    let level = 0.5 * V0_S;
+    let mut arrival = [f64::NAN; 2];
+    let mut prev = [(0.0f64, 0.0f64); 2];
+    let mut p_only_vx = 0.0f64;
+    let mut behind = f64::NAN;
+    while s.time < t_max {
+        let dt = s.dt.min(sp.dt);
+        s.dt = dt;
+        sp.dt = dt;
+        s.step().expect("stable run");
+        sp.step().expect("stable run");
+        assert!((sp.time - s.time).abs() <= 1e-9 * s.time);
+        // Velocities are at the half step.
+        let t = s.time - 0.5 * s.dt_prev;
+        let q = [0, 1].map(|k| station_velocity_along(&sp, &st[k], 0));
+        let v = [0, 1].map(|k| station_velocity_along(&s, &st[k], 0) - q[k]);
+        if arrival[1].is_nan() {
+            p_only_vx = p_only_vx.max(q[0].abs()).max(q[1].abs());
+        }
+        for k in 0..2 {
+            if arrival[k].is_nan() && v[k] >= level {
+                let (tp, vp) = prev[k];
+                let f = (level - vp) / (v[k] - vp);
+                arrival[k] = tp + f * (t - tp);
+            }
+            prev[k] = (t, v[k]);
+        }
+        if arrival[1].is_finite() && t >= 1.1 * arrival[1] {
+            behind = v[1];
+            break;
+        }
+    }
+    assert!(
+        arrival.iter().all(|t| t.is_finite()),
+        "{mode:?}: the shear wave did not reach both stations by t = {t_max} s"
+    );
+    ShearRun {
+        wave: WaveRun {
+            c: (z[0] - z[1]) / (arrival[1] - arrival[0]),
+            t1: arrival[0],
+            t2: arrival[1],
+            steps: s.step,
+        },
+        behind,
+        p_only_vx,
+    }
+}
+
+/// The S wave: continuum check, then the heap's S speed against the
+/// penalty factor.
+///
+/// Continuum mode (reference: the transverse wave speed of linear
+/// elasticity, sqrt(G / rho) = 106.6 m/s for G = 10 MPa): the measured
+/// speed is within 2 % at 20 and 40 layers and the error falls with h, item
+/// 3's tolerance and argument (the half-amplitude point of a step front on
+/// a lumped-mass mesh lags by O((h/L)^(2/3)); measured -1.85 % and
+/// -1.12 %, the P column's -1.83 % and -1.11 % at the same h).
+///
+/// Discrete mode, 20 layers, p_f = 1, 3, 5.5, 10, 30, with elastic stick
+/// only (`contact.friction` 1e6, tangential_ratio 1): with the default
+/// mu = 0.75 the speed depends on the precompression through slip (at
+/// p_f = 5.5: 0.38 c_s with VP_S = 2 V0_S, 0.86 c_s with 5 V0_S). The
+/// speeds are printed over sqrt(G / rho) and over the continuum's on the
+/// same mesh (the latter is the same at 40 layers within 0.6 % at p_f = 1
+/// and 0.1 % above; over sqrt(G / rho), 40 layers give 0.627, 0.812,
+/// 0.880, 0.925, 0.966, against the P column's 0.57, 0.76, 0.845, 0.90,
+/// 0.96 at that resolution), with the 1-D estimate of stick springs
+/// k_t = p_f M / h in series with elements of shear modulus G,
+/// c_s sqrt(p_f M / (p_f M + G)). Asserted: the speed increases with p_f
+/// and stays below the continuum's.
+#[test]
+fn discrete_shear_wave_speed_against_penalty() {
+    let t = &base_config().target;
+    let c_s = (t.shear_modulus / t.density).sqrt();
+    let m_over_g = (t.k_el + 4.0 / 3.0 * t.shear_modulus) / t.shear_modulus;
+    let mut errors = Vec::new();
+    let mut cont_rows = Vec::new();
+    let mut cont = f64::NAN;
+    for n in [20, 40] {
+        let cfg = column_config(TargetMode::Continuum, LENGTH / n as f64, n, true);
+        let r = shear_front_speed(&cfg, TargetMode::Continuum, n);
+        let err = r.wave.c / c_s - 1.0;
+        println!(
+            "continuum S, h = {:.4} m: c = {:.3} m/s (reference {c_s:.3}), error {:+.3} %, arrivals {:.4e} / {:.4e} s, {} steps",
+            LENGTH / n as f64,
+            r.wave.c,
+            100.0 * err,
+            r.wave.t1,
+            r.wave.t2,
+            r.wave.steps
+        );
+        cont_rows.push(serde_json::json!({"h": LENGTH / n as f64, "c": r.wave.c, "c_ref": c_s, "rel_error": err}));
+        errors.push(err.abs());
+        if n == 20 {
+            cont = r.wave.c;
+        }
+    }
+    let n = 20;
+    let mut rows = Vec::new();
+    let mut speeds = Vec::new();
+    for p in [1.0, 3.0, 5.5, 10.0, 30.0] {
+        let mut cfg = column_config(TargetMode::Discrete, LENGTH / n as f64, n, true);
+        cfg.contact.penalty_factor = p;
+        cfg.contact.friction = 1.0e6;
+        let r = shear_front_speed(&cfg, TargetMode::Discrete, n);
+        let est = c_s * (p * m_over_g / (p * m_over_g + 1.0)).sqrt();
+        println!(
+            "discrete S p = {p:>4}: c = {:.2} m/s = {:.4} c_s = {:.4} of the continuum on this mesh ({cont:.2} m/s); 1-D estimate {:.4} c_s; behind the front {:.3} V0; P-only v_x up to {:.2} V0; {} steps",
+            r.wave.c,
+            r.wave.c / c_s,
+            r.wave.c / cont,
+            est / c_s,
+            r.behind / V0_S,
+            r.p_only_vx / V0_S,
+            r.wave.steps
+        );
+        rows.push(serde_json::json!({
+            "penalty_factor": p, "c": r.wave.c, "c_over_c_s": r.wave.c / c_s,
+            "c_over_continuum_same_mesh": r.wave.c / cont, "estimate_1d": est, "steps": r.wave.steps
+        }));
+        speeds.push(r.wave.c);
+    }
+    report_json(
+        "verify_discrete_shear_wave_speed",
+        &serde_json::json!({
+            "c_s_analytic": c_s,
+            "continuum": cont_rows,
+            "h": LENGTH / n as f64,
+            "curve": rows
+        }),
+    );
+    for (k, e) in errors.iter().enumerate() {
+        assert!(*e < 0.02, "continuum resolution {k}: S error {e} above 2 %");
+    }
+    assert!(
+        errors[1] < errors[0],
+        "S error does not fall with h: {errors:?}"
+    );
+    for w in speeds.windows(2) {
+        assert!(
+            w[1] > w[0],
+            "S speed not increasing with penalty: {speeds:?}"
+        );
+    }
+    assert!(
+        speeds.iter().all(|&c| c < cont),
+        "heap faster than the continuum: {speeds:?}"
+    );
+}
+
+/// The fast far region (`target.continuum_beyond`) carries the S wave at the
+/// heap's speed: the slab made all far region (radius 0) with the default
+/// moduli factors at p_f = 5.5 against the heap's slab (stick only, as
+/// above). The factor `g_G` is this test's own measurement
+/// (`near_field::far_continuum::MEASURED_S_RATIO`, 0.890 of the same
+/// mesh's continuum), so this checks that the far region applies it to the
+/// shear modulus (and only there: the P front, which precompresses the
+/// slab, runs ahead at its own speed). Tolerance 2 %: the heap's front pick
+/// scatters by about 1 % between neighbouring penalties.
+#[test]
+fn far_region_has_the_heaps_shear_speed() {
+    let n = 20;
+    let mut heap = column_config(TargetMode::Discrete, LENGTH / n as f64, n, true);
+    heap.contact.friction = 1.0e6;
+    let r_heap = shear_front_speed(&heap, TargetMode::Discrete, n);
+    let mut far = heap.clone();
+    far.target.continuum_beyond = Some(0.0);
+    far.validate().expect("valid far-region config");
+    let r_far = shear_front_speed(&far, TargetMode::Discrete, n);
+    let ratio = r_far.wave.c / r_heap.wave.c;
+    println!(
+        "S front: heap {:.2} m/s, all far region {:.2} m/s ({ratio:.4})",
+        r_heap.wave.c, r_far.wave.c
+    );
+    assert!(
+        (ratio - 1.0).abs() < 0.02,
+        "far region S speed {:.2} m/s against the heap's {:.2} m/s",
+        r_far.wave.c,
+        r_heap.wave.c
+    );
+}

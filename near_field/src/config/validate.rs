@@ -172,6 +172,56 @@ impl NearFieldConfig {
             t.depth_stiffness_reference,
             "m",
         )?;
+        if let Some(r) = t.continuum_beyond {
+            if t.mode != TargetMode::Discrete {
+                return Err(err(
+                    "target.continuum_beyond",
+                    "is the far region of the discrete heap: it needs target.mode = \"discrete\" (the continuum target has no heap to join)".to_string(),
+                ));
+            }
+            if !(r.is_finite() && r >= 0.0) {
+                return Err(err(
+                    "target.continuum_beyond",
+                    format!("must be a distance >= 0 in m from the impact point, got {r}"),
+                ));
+            }
+        }
+        if let Some(f) = t.continuum_stiffness {
+            if t.continuum_beyond.is_none() {
+                return Err(err(
+                    "target.continuum_stiffness",
+                    "acts on the far region only: set target.continuum_beyond too, or remove the key".to_string(),
+                ));
+            }
+            if !f.iter().all(|g| g.is_finite() && *g > 0.0 && *g <= 1.0) {
+                return Err(err(
+                    "target.continuum_stiffness",
+                    format!("must be [g_M, g_G], each in (0, 1] (the far region's P and shear moduli over the element material's; the heap is softer), got {f:?}"),
+                ));
+            }
+        } else if t.continuum_beyond.is_some()
+            && crate::far_continuum::heap_moduli_ratio(self.contact.penalty_factor).is_none()
+        {
+            return Err(err(
+                "target.continuum_stiffness",
+                format!(
+                    "the heap's wave speeds are measured for contact.penalty_factor {}..{} only, got {}: give target.continuum_stiffness = [g_M, g_G], the heap's (c / c_continuum)^2 for P and S at that penalty",
+                    crate::far_continuum::MEASURED_PENALTY[0],
+                    crate::far_continuum::MEASURED_PENALTY[crate::far_continuum::MEASURED_PENALTY.len() - 1],
+                    self.contact.penalty_factor
+                ),
+            ));
+        }
+        if t.continuum_beyond.is_some() {
+            if let Some(g) = t.far_moduli(self.contact.penalty_factor) {
+                if g[0] <= 0.0 {
+                    return Err(err(
+                        "target.continuum_stiffness",
+                        format!("gives the far region a bulk factor {} <= 0 (g_M (K + 4/3 G) must exceed 4/3 g_G G)", g[0]),
+                    ));
+                }
+            }
+        }
         let q = t.inverse_q;
         if !(q.is_finite() && (0.0..=0.5).contains(&q)) {
             return Err(err(

@@ -210,7 +210,9 @@ fn may_touch(model: &Model, a: usize, b: usize) -> bool {
     let (ba, bb) = (model.elems.body[a], model.elems.body[b]);
     match (ba, bb) {
         (Body::Impactor, Body::Impactor) => false,
-        (Body::Target, Body::Target) => model.mode == TargetMode::Discrete,
+        // Elements that share nodes (the continuum target, the heap's far
+        // region) form no pairs among themselves.
+        (Body::Target, Body::Target) => !(model.bonded.contains(&a) && model.bonded.contains(&b)),
         _ => true,
     }
 }

@@ -7,7 +7,6 @@ use super::{MultiRate, HARD_LIMIT, LEVEL_SLACK, MAX_LEVELS};
 use crate::contact::contact_stage_list;
 use crate::disjoint::DisjointSlice;
 use crate::element_stage::{element_stage_list, stable_step, CHUNK};
-use crate::model::Body;
 use crate::solver::{BlowUp, Solver};
 use rayon::prelude::*;
 use std::time::Instant;
@@ -261,16 +260,23 @@ fn evaluate_elements(
 /// times the base step was halved.
 fn demote(s: &Solver, mr: &mut MultiRate, violated: &[u32]) -> u32 {
     let m = &s.model;
-    let imp = &m.impactor;
     let mut splits = 0;
-    // The impactor's elements share one level.
+    // The elements of a group (the impactor, the far region) share one
+    // level: a violation moves the whole group.
+    let groups = m.level_groups();
+    let group_of = |e: usize| groups.iter().position(|r| r.contains(&e));
     let mut work: Vec<usize> = Vec::new();
+    let mut hit = vec![false; groups.len()];
     for &e in violated {
         let e = e as usize;
-        if m.elems.body[e] == Body::Impactor {
-            work.extend(imp.first_elem..imp.first_elem + imp.n_elems);
-        } else {
-            work.push(e);
+        match group_of(e) {
+            Some(g) => hit[g] = true,
+            None => work.push(e),
+        }
+    }
+    for (g, r) in groups.iter().enumerate() {
+        if hit[g] {
+            work.extend(r.clone());
         }
     }
     work.sort_unstable();
@@ -295,18 +301,21 @@ fn demote(s: &Solver, mr: &mut MultiRate, violated: &[u32]) -> u32 {
         let w = want_of(mr, e).max(0);
         (w as u8).min(mr.elem_level[e])
     };
-    let imp_level = if work.iter().any(|&e| m.elems.body[e] == Body::Impactor) {
-        work.iter()
-            .filter(|&&e| m.elems.body[e] == Body::Impactor)
-            .map(|&e| target(mr, e))
-            .min()
-    } else {
-        None
-    };
+    let group_level: Vec<Option<u8>> = groups
+        .iter()
+        .enumerate()
+        .map(|(g, r)| {
+            if hit[g] {
+                r.clone().map(|e| target(mr, e)).min()
+            } else {
+                None
+            }
+        })
+        .collect();
     for &e in &work {
-        let to = match (m.elems.body[e], imp_level) {
-            (Body::Impactor, Some(l)) => l,
-            _ => target(mr, e),
+        let to = match group_of(e).and_then(|g| group_level[g]) {
+            Some(l) => l,
+            None => target(mr, e),
         };
         let from = mr.elem_level[e];
         if to >= from {

@@ -142,9 +142,25 @@ pub struct MultiRate {
     pub stats: MultiRateStats,
 }
 
+/// Every element of each group (elements that share nodes: the impactor,
+/// the heap's far region) at the group's finest level.
+/// Returns whether a level changed.
+fn share_levels(groups: &[std::ops::Range<usize>], level: &mut [u8]) -> bool {
+    let mut changed = false;
+    for r in groups {
+        if let Some(l) = level[r.clone()].iter().copied().min() {
+            let g = &mut level[r.clone()];
+            changed |= g.iter().any(|&x| x != l);
+            g.fill(l);
+        }
+    }
+    changed
+}
+
 /// Pairs of target elements that share a vertex in the reference
 /// configuration (in the discrete target each tet has its own nodes; shared
-/// vertices are found by their positions), sorted.
+/// vertices are found by their positions), sorted; pairs within the far
+/// region are left out (its elements share one level).
 fn vertex_neighbours(m: &Model) -> Vec<(u32, u32)> {
     use std::collections::HashMap;
     let mut at: HashMap<[u64; 3], Vec<u32>> = HashMap::new();
@@ -159,7 +175,9 @@ fn vertex_neighbours(m: &Model) -> Vec<(u32, u32)> {
     for list in at.values() {
         for (k, &a) in list.iter().enumerate() {
             for &b in &list[k + 1..] {
-                if a != b {
+                // Far-region elements share one level anyway.
+                let bonded = m.bonded.contains(&(a as usize)) && m.bonded.contains(&(b as usize));
+                if a != b && !bonded {
                     out.push((a.min(b), a.max(b)));
                 }
             }
@@ -347,18 +365,8 @@ impl MultiRate {
         });
         self.elem_level = levels;
         self.level_scratch = old_levels;
-        let imp = &m.impactor;
-        if imp.n_elems > 0 {
-            let r = imp.first_elem..imp.first_elem + imp.n_elems;
-            let l = self.elem_level[r.clone()]
-                .iter()
-                .copied()
-                .min()
-                .unwrap_or(0);
-            for x in &mut self.elem_level[r] {
-                *x = l;
-            }
-        }
+        let groups = m.level_groups();
+        share_levels(&groups, &mut self.elem_level);
         // Grading across contact: elements pressed against each other differ
         // by one level at most, so a slow element is not hit by a much
         // faster partner (the impactor) for many of its own steps before it
@@ -400,25 +408,16 @@ impl MultiRate {
                         changed = true;
                     }
                 }
+                // A group lowered to its finest member is graded again.
+                changed |= share_levels(&groups, &mut self.elem_level);
                 if !changed {
                     break;
                 }
             }
             self.touching_scratch = touching;
-            if imp.n_elems > 0 {
-                let r = imp.first_elem..imp.first_elem + imp.n_elems;
-                let l = self.elem_level[r.clone()]
-                    .iter()
-                    .copied()
-                    .min()
-                    .unwrap_or(0);
-                for x in &mut self.elem_level[r] {
-                    *x = l;
-                }
-            }
         }
         // Node level: the finest of its elements (in the discrete target a
-        // node has one element; impactor nodes share the impactor's level).
+        // heap node has one element; the nodes of a group share its level).
         let (ns, ent) = (&m.node_elem_start, &m.node_elem_entries);
         let el = &self.elem_level;
         self.node_level
