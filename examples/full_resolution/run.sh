@@ -5,6 +5,9 @@
 # alone takes hours), timed; see README.md for what was measured. Each stability
 # line of runs/*/near.log ends with the wall time since the time loop began.
 #   bash examples/full_resolution/run.sh [END_LOCAL_S] [END_GLOBAL_S]
+# FAR=R (m) adds the fast far region beyond R (target.continuum_beyond) to both
+# runs, e.g. FAR=0.25 bash run.sh 5e-3 0 runs the 5 ms case with it (an end of
+# 0 skips that scheme).
 set -euo pipefail
 cd "$(dirname "$0")"
 root=../..
@@ -13,12 +16,16 @@ bin=$root/target/release/cosim
 end_local=${1:-2.0e-4}
 end_global=${2:-2.0e-5}
 mkdir -p runs
+far=${FAR:-}
 for scheme in local global; do
   end=$end_local
   [ "$scheme" = global ] && end=$end_global
+  [ "$end" = 0 ] && continue
+  far_key=""
+  [ -n "$far" ] && far_key="s/^mode = \"discrete\".*/mode = \"discrete\"\ncontinuum_beyond = $far/"
   sed -e "s/^end = .*/end = $end/" -e 's/^enabled = true/enabled = false/' \
       -e 's/^snapshots = .*/snapshots = []/' -e "s/^stepping = .*/stepping = \"$scheme\"/" \
-      cosim.toml > runs/$scheme.toml
+      ${far_key:+-e "$far_key"} cosim.toml > runs/$scheme.toml
   /usr/bin/time -v "$bin" run --stage near --config runs/$scheme.toml --out runs/$scheme 2> runs/$scheme.time
   grep -E "Maximum resident|Elapsed" runs/$scheme.time
 done

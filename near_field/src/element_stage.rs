@@ -197,9 +197,23 @@ fn element_update(
         *o.dt_stable = if body == Body::Target && inp.mat.eroded_nodes_contact {
             // Its nodes are contact points (`target.eroded_nodes`): step as
             // for contact springs of its last modulus over its initial
-            // altitude (its shape is no longer meaningful).
+            // altitude (its shape is no longer meaningful), the bead's
+            // stiffer springs included, and no farther per step than the
+            // bead may move (debris is fast).
             let h0 = crate::tet_geometry::min_altitude(grad0);
-            inp.mat.contact_dt_factor * h0 / (o.p_modulus.max(1e-300) / rho0).sqrt()
+            let factor = target_contact_factor(inp, el, &o, h0, rho0);
+            let mut dt = factor * h0 / (o.p_modulus.max(1e-300) / rho0).sqrt();
+            let vmax = nodes
+                .iter()
+                .map(|&n| {
+                    let w = inp.v[n as usize];
+                    (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt()
+                })
+                .fold(0.0, f64::max);
+            if vmax > 0.0 {
+                dt = dt.min(KINEMATIC_FRACTION * h0 / vmax);
+            }
+            dt
         } else {
             f64::INFINITY
         };
@@ -346,33 +360,7 @@ fn element_update(
         0.0
     };
     let factor = if body == Body::Target {
-        if inp.against_impactor[el] {
-            // Its springs against the impactor are stiffer by the ratio of
-            // their penalty to its own (the frequency of a node held by them
-            // scales with the square root): the impactor's M / h with the
-            // stiffer rule, rho v^2 / (beta p_f) at the impactor's speed
-            // with the dynamic one.
-            let own = o.p_modulus.max(1e-300) / h;
-            let mut ratio = 1.0f64;
-            if inp.impactor_stiffness > 0.0 {
-                ratio = ratio.max(inp.impactor_stiffness / own);
-            }
-            if inp.mat.dynamic_overlap > 0.0 {
-                ratio = ratio.max(
-                    rho0 * inp.impactor_speed * inp.impactor_speed
-                        / (inp.mat.dynamic_overlap * inp.mat.penalty_factor * h * own),
-                );
-                // With the incremental normal law, slots keep the stiffness
-                // of their first contact (per unit area, 0.5 p_f k).
-                let ks = inp.impactor_slot_stiffness[el];
-                if ks > 0.0 {
-                    ratio = ratio.max(ks / (0.5 * inp.mat.penalty_factor * own));
-                }
-            }
-            1.0 / (1.0 + 2.0 * inp.mat.penalty_factor * ratio).sqrt()
-        } else {
-            inp.mat.contact_dt_factor
-        }
+        target_contact_factor(inp, el, &o, h, rho0)
     } else {
         1.0
     };
@@ -590,6 +578,37 @@ pub fn element_stage_list(
 /// bound itself (`t_r` = 0) is thus within 10 % of the heap's critical step.
 pub fn largest_stable_safety(tangential_ratio: f64) -> f64 {
     1.0 / (1.0 + tangential_ratio.max(0.0)).sqrt()
+}
+
+/// The factor on a target element's stable step for its contact springs,
+/// `1 / sqrt(1 + 2 p_f ratio)`: `ratio` 1 for the heap's own penalty, more
+/// against the impactor (its springs are stiffer by the ratio of their
+/// penalty to the element's own, `own = M / h`; the frequency of a node held
+/// by them scales with the square root): the impactor's `M / h` with the
+/// stiffer rule, `rho v^2 / (beta p_f)` at the impactor's speed with the
+/// dynamic one.
+fn target_contact_factor(inp: &ElemInput, el: usize, o: &ElemOut, h: f64, rho0: f64) -> f64 {
+    if !inp.against_impactor[el] {
+        return inp.mat.contact_dt_factor;
+    }
+    let own = o.p_modulus.max(1e-300) / h;
+    let mut ratio = 1.0f64;
+    if inp.impactor_stiffness > 0.0 {
+        ratio = ratio.max(inp.impactor_stiffness / own);
+    }
+    if inp.mat.dynamic_overlap > 0.0 {
+        ratio = ratio.max(
+            rho0 * inp.impactor_speed * inp.impactor_speed
+                / (inp.mat.dynamic_overlap * inp.mat.penalty_factor * h * own),
+        );
+        // With the incremental normal law, slots keep the stiffness of their
+        // first contact (per unit area, 0.5 p_f k).
+        let ks = inp.impactor_slot_stiffness[el];
+        if ks > 0.0 {
+            ratio = ratio.max(ks / (0.5 * inp.mat.penalty_factor * own));
+        }
+    }
+    1.0 / (1.0 + 2.0 * inp.mat.penalty_factor * ratio).sqrt()
 }
 
 /// Largest fraction of its smallest altitude that an impactor element may

@@ -136,3 +136,33 @@ fn an_eroded_element_without_node_contact_has_no_pairs() {
     );
     assert_eq!(contact_stage(&m, &mut c, 1e-7).active_points, 0);
 }
+
+/// An eroded element whose nodes touch steps as its nodes need, no finer
+/// (under local stepping its level follows, it is not held at the base
+/// step): contact springs of its last modulus over its initial altitude,
+/// `contact_dt_factor h0 / c`, and no farther per step than half that
+/// altitude at its fastest node's speed (debris flies; the impactor's
+/// kinematic limit). Free nodes (`eroded_nodes = "free"`) need no step.
+#[test]
+fn an_eroded_elements_step_is_its_nodes() {
+    for speed in [0.0, 30.0, 3000.0] {
+        let (mut m, _) = eroded_pair(STRETCHED, ErodedNodes::Contact);
+        let n0 = m.elems.nodes[0][0] as usize;
+        m.nodes.v[n0] = [0.0, 0.0, -speed];
+        near_field::element_stage::element_stage(&mut m, 1e-7);
+        let h0 = near_field::tet_geometry::min_altitude(&m.elems.grad0[0]);
+        let c = (m.elems.p_modulus[0] / m.elems.density0[0]).sqrt();
+        let mut want = m.mat.contact_dt_factor * h0 / c;
+        if speed > 0.0 {
+            want = want.min(near_field::element_stage::KINEMATIC_FRACTION * h0 / speed);
+        }
+        let got = m.elems.dt_stable[0];
+        assert!(
+            (got - want).abs() <= 1e-12 * want,
+            "speed {speed} m/s: dt {got:e} s against {want:e} s"
+        );
+    }
+    let (mut m, _) = eroded_pair(STRETCHED, ErodedNodes::Free);
+    near_field::element_stage::element_stage(&mut m, 1e-7);
+    assert!(m.elems.dt_stable[0].is_infinite());
+}

@@ -59,6 +59,16 @@
 //! stepped back: an earlier version that truncated the nodes' drifts at a
 //! cycle cut applied the wrong half-kick and lost 4 % of the energy.
 //!
+//! Eroded elements take their level from their stable step like any other:
+//! with `target.eroded_nodes = "contact"` that is their nodes' (contact
+//! springs of the last modulus, the bead's stiffer ones included, and a
+//! kinematic limit of half the initial altitude per step at the fastest
+//! node's speed; `element_stage`), infinite when the nodes fly free. They
+//! used to be held at the base step: on the full-resolution case that made
+//! 302 million of the 784 million pair evaluations (level 0), and the run
+//! 1.9 times slower, for a maximum energy error of 7.8e-3 against 1.02e-2
+//! now (`examples/full_resolution/README.md`).
+//!
 //! Energies: the ledger is complete at the end of each cycle (the state the
 //! run driver observes, like the global step's integer step): element and
 //! contact work are counted at each evaluation with its own interval,

@@ -337,10 +337,10 @@ impl MultiRate {
         levels.resize(e.dt_stable.len(), 0);
         levels.par_iter_mut().enumerate().for_each(|(i, l)| {
             let d = e.dt_stable[i];
-            let natural = if !e.active[i] {
-                // Eroded: its nodes still touch, possibly fast; keep them fine.
-                0
-            } else if d.is_finite() {
+            // An eroded element's step is its nodes' (contact springs of its
+            // last modulus, the bead's included, and a kinematic limit:
+            // `element_stage`), infinite when they fly free.
+            let natural = if d.is_finite() {
                 ((safety * d / dt0).log2().floor().max(0.0) as usize).min(top_cap)
             } else {
                 top_cap
