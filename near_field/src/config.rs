@@ -544,6 +544,11 @@ pub struct TimeConfig {
     /// most `2^max_level` times the smallest (optional, default 8, at most 15).
     #[serde(default = "default_max_level")]
     pub max_level: usize,
+    /// Optional: local stepping holds eroded elements (and so their nodes
+    /// and pairs) at the base step, as before they stepped at their nodes'
+    /// own stable step ([`crate::multi_rate`]). Default false.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub eroded_base_step: bool,
 }
 
 /// Time stepping scheme.

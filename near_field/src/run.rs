@@ -288,6 +288,9 @@ pub fn run(
             .min(cfg.coupling.interval)
             .min(cfg.output.energy_interval);
         solver.enable_local_stepping(cfg.time.max_level, cap);
+        if let Some(mr) = solver.local.as_mut() {
+            mr.eroded_base_step = cfg.time.eroded_base_step;
+        }
     }
     let locator = Locator::new(&solver.model);
     // Sensors.

@@ -65,9 +65,12 @@
 //! kinematic limit of half the initial altitude per step at the fastest
 //! node's speed; `element_stage`), infinite when the nodes fly free. They
 //! used to be held at the base step: on the full-resolution case that made
-//! 302 million of the 784 million pair evaluations (level 0), and the run
-//! 1.9 times slower, for a maximum energy error of 7.8e-3 against 1.02e-2
-//! now (`examples/full_resolution/README.md`).
+//! 302 million of the 784 million pair evaluations (level 0; 12 million
+//! now, and 505 s of loop wall where that run took 966 s beside other
+//! work), for a maximum energy error of 7.8e-3 against 1.02e-2 now; on a
+//! small eroding case either is as close to the global step as
+//! the other (`examples/full_resolution/README.md`). `time.eroded_base_step
+//! = true` holds them at the base step as before.
 //!
 //! Energies: the ledger is complete at the end of each cycle (the state the
 //! run driver observes, like the global step's integer step): element and

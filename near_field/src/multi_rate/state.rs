@@ -72,6 +72,8 @@ pub struct MultiRateStats {
 pub struct MultiRate {
     /// Highest level allowed (`time.max_level`).
     pub max_level: usize,
+    /// Hold eroded elements at the base step (`time.eroded_base_step`).
+    pub eroded_base_step: bool,
     /// Longest cycle, s (the observers' sampling interval).
     pub cycle_cap: f64,
     /// Courant safety factor.
@@ -214,6 +216,7 @@ impl MultiRate {
         let np = solver.contact.pairs.len();
         let mut mr = MultiRate {
             max_level: max_level.min(MAX_LEVELS - 1),
+            eroded_base_step: false,
             cycle_cap,
             safety: solver.safety,
             dt0: solver.dt,
@@ -321,6 +324,7 @@ impl MultiRate {
         }
         self.dt0 = dt0;
         let safety = self.safety;
+        let eroded_base = self.eroded_base_step;
         let e = &m.elems;
         // Hysteresis: an element climbs one level per cycle at most, and only
         // when its stable step leaves a margin (its level's step changes,
@@ -340,7 +344,9 @@ impl MultiRate {
             // An eroded element's step is its nodes' (contact springs of its
             // last modulus, the bead's included, and a kinematic limit:
             // `element_stage`), infinite when they fly free.
-            let natural = if d.is_finite() {
+            let natural = if !e.active[i] && eroded_base {
+                0
+            } else if d.is_finite() {
                 ((safety * d / dt0).log2().floor().max(0.0) as usize).min(top_cap)
             } else {
                 top_cap
