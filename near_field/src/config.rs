@@ -193,8 +193,8 @@ pub struct TargetConfig {
     /// vertex), the others stay the discrete heap; the two meet through the
     /// ordinary contact of their faces ([`crate::far_continuum`]). Only with
     /// `mode = "discrete"`. Place it where the peak pressure has fallen
-    /// below the elastic limit (the run reports far-region elements that
-    /// crushed). Default: absent, every element discrete (the paper's
+    /// below the elastic limit (the run logs the far region's largest peak
+    /// pressure). Default: absent, every element discrete (the paper's
     /// model; results bitwise those without the key).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub continuum_beyond: Option<f64>,

@@ -122,15 +122,9 @@ pub fn heap_moduli_ratio(penalty_factor: f64) -> Option<[f64; 2]> {
     Some([at(&MEASURED_P_RATIO), at(&MEASURED_S_RATIO)])
 }
 
-/// Is the tet with vertices `x` in the far region of radius `r`?
+/// Is a tet with initial centroid `c` (m) in the far region of radius `r`?
 #[inline]
-pub fn in_far_region(x: &[[f64; 3]; 4], r: f64) -> bool {
-    let mut c = [0.0; 3];
-    for p in x {
-        for d in 0..3 {
-            c[d] += 0.25 * p[d];
-        }
-    }
+pub fn in_far_region(c: [f64; 3], r: f64) -> bool {
     (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt() > r
 }
 
@@ -139,11 +133,7 @@ pub fn in_far_region(x: &[[f64; 3]; 4], r: f64) -> bool {
 /// regime, so a value well above `P_el` (beyond the lithostatic pressure)
 /// says the radius is too close to the crater.
 pub fn far_peak_pressure(model: &Model) -> f64 {
-    if model.mode != crate::config::TargetMode::Discrete {
-        return 0.0;
-    }
-    let r = model.bonded.clone();
-    model.elems.peak_pressure[r]
+    model.elems.peak_pressure[model.far_region()]
         .iter()
         .copied()
         .fold(0.0, f64::max)
@@ -171,16 +161,11 @@ mod tests {
 
     #[test]
     fn far_region_is_by_centroid_distance() {
-        let near = [
-            [0.0; 3],
-            [0.01, 0.0, 0.0],
-            [0.0, 0.01, 0.0],
-            [0.0, 0.0, -0.01],
-        ];
-        let far = near.map(|p| [p[0] + 0.5, p[1], p[2]]);
-        assert!(!in_far_region(&near, 0.1));
-        assert!(in_far_region(&far, 0.1));
+        let near = [0.0025, 0.0025, -0.0025];
+        let far = [0.5025, 0.0025, -0.0025];
+        assert!(!in_far_region(near, 0.1));
+        assert!(in_far_region(far, 0.1));
         // Radius 0: every element with a centroid off the origin is far.
-        assert!(in_far_region(&near, 0.0));
+        assert!(in_far_region(near, 0.0));
     }
 }

@@ -366,17 +366,28 @@ impl Model {
         parts.iter().sum()
     }
 
+    /// The heap's far region ([`crate::far_continuum`]): [`Model::bonded`]
+    /// in the discrete target, empty in the continuum target (where every
+    /// target element is bonded and there is no heap).
+    pub fn far_region(&self) -> std::ops::Range<usize> {
+        match self.mode {
+            TargetMode::Discrete => self.bonded.clone(),
+            TargetMode::Continuum => 0..0,
+        }
+    }
+
     /// The sets of elements that share nodes among themselves and so must
     /// step together under local time stepping: the impactor's elements, and
-    /// the heap's far region ([`Model::bonded`] in the discrete target).
+    /// the heap's far region.
     pub fn level_groups(&self) -> Vec<std::ops::Range<usize>> {
         let mut g = Vec::new();
         let imp = &self.impactor;
         if imp.n_elems > 0 {
             g.push(imp.first_elem..imp.first_elem + imp.n_elems);
         }
-        if self.mode == TargetMode::Discrete && !self.bonded.is_empty() {
-            g.push(self.bonded.clone());
+        let far = self.far_region();
+        if !far.is_empty() {
+            g.push(far);
         }
         g
     }
@@ -422,10 +433,8 @@ impl Model {
             TargetMode::Discrete => t.continuum_beyond,
             TargetMode::Continuum => None,
         };
-        let is_far = |tet: &[u32; 4]| match far_radius {
-            Some(r) => {
-                crate::far_continuum::in_far_region(&tet.map(|n| target.nodes[n as usize]), r)
-            }
+        let is_far = |e: &usize| match far_radius {
+            Some(r) => crate::far_continuum::in_far_region(target.centroid(*e), r),
             None => false,
         };
         if mode == TargetMode::Continuum {
@@ -437,11 +446,8 @@ impl Model {
                 elems.body.push(Body::Target);
             }
         }
-        let heap = target
-            .tets
-            .iter()
-            .filter(|tet| mode == TargetMode::Discrete && !is_far(tet));
-        for tet in heap {
+        let heap = (0..target.tets.len()).filter(|e| mode == TargetMode::Discrete && !is_far(e));
+        for tet in heap.map(|e| &target.tets[e]) {
             let base = nodes.x0.len() as u32;
             for &n in tet {
                 nodes.x0.push(target.nodes[n as usize]);
@@ -455,7 +461,10 @@ impl Model {
             TargetMode::Discrete => elems.nodes.len(),
         };
         let mut shared = vec![u32::MAX; target.nodes.len()];
-        for tet in target.tets.iter().filter(|tet| is_far(tet)) {
+        for tet in (0..target.tets.len())
+            .filter(is_far)
+            .map(|e| &target.tets[e])
+        {
             let en = tet.map(|n| {
                 let s = &mut shared[n as usize];
                 if *s == u32::MAX {

@@ -478,10 +478,8 @@ pub fn run(
         None => "global".into(),
     };
     stats.eroded = solver.eroded;
-    if solver.model.mode == crate::config::TargetMode::Discrete {
-        stats.far_elements = solver.model.bonded.len();
-        stats.far_peak_pressure = crate::far_continuum::far_peak_pressure(&solver.model);
-    }
+    stats.far_elements = solver.model.far_region().len();
+    stats.far_peak_pressure = crate::far_continuum::far_peak_pressure(&solver.model);
     stats.rebuilds = solver.contact.rebuilds;
     stats.partial_rebuilds = solver.contact.partial_rebuilds;
     stats.stage_seconds = timers_map(&solver.timers);

@@ -71,13 +71,7 @@ fn run_column(cfg: &NearFieldConfig, mode: TargetMode, depths: &[f64], t_end: f6
         s.step().expect("stable run");
         tr.t.push(s.time - 0.5 * s.dt_prev);
         for (k, st) in stations.iter().enumerate() {
-            let m = &s.model.nodes;
-            let (mut p, mut mass) = (0.0, 0.0);
-            for &n in st {
-                p += m.mass[n] * m.v[n][2];
-                mass += m.mass[n];
-            }
-            tr.v[k].push(p / mass);
+            tr.v[k].push(station_velocity(&s, st, 2));
         }
     }
     tr
@@ -265,18 +259,12 @@ fn far_region_shares_nodes_and_keeps_the_mass() {
     cfg.target.continuum_beyond = Some(r);
     cfg.validate().expect("valid");
     let m = Model::build(&cfg, &mesh, &no_impactor());
-    let far_tets: Vec<&[u32; 4]> = mesh
-        .tets
-        .iter()
-        .filter(|t| {
-            let c = t.iter().fold([0.0; 3], |mut c, &n| {
-                for d in 0..3 {
-                    c[d] += 0.25 * mesh.nodes[n as usize][d];
-                }
-                c
-            });
+    let far_tets: Vec<&[u32; 4]> = (0..mesh.tets.len())
+        .filter(|&e| {
+            let c = mesh.centroid(e);
             (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt() > r
         })
+        .map(|e| &mesh.tets[e])
         .collect();
     let n_far = far_tets.len();
     assert!(n_far > 0 && n_far < mesh.tets.len(), "{n_far} far tets");

@@ -46,17 +46,6 @@ struct WaveRun {
     steps: u64,
 }
 
-/// Mass-weighted mean v_z of the nodes whose reference z is `z`.
-fn station_velocity(s: &Solver, nodes: &[usize]) -> f64 {
-    let m = &s.model.nodes;
-    let (mut p, mut mass) = (0.0, 0.0);
-    for &n in nodes {
-        p += m.mass[n] * m.v[n][2];
-        mass += m.mass[n];
-    }
-    p / mass
-}
-
 /// Run the driven column and measure the wave speed between the stations at
 /// depths 0.2 L and 0.7 L.
 fn wave_speed(mode: TargetMode, n_layers: usize, penalty: f64) -> WaveRun {
@@ -114,7 +103,7 @@ fn front_speed(
         // Velocities are at the half step.
         let t = s.time - 0.5 * s.dt_prev;
         for (k, st) in [&st1, &st2].into_iter().enumerate() {
-            let v = station_velocity(&s, st);
+            let v = station_velocity(&s, st, 2);
             if arrival[k].is_nan() && v <= -level {
                 let (tp, vp) = prev[k];
                 let f = (-level - vp) / (v - vp);
@@ -406,17 +395,6 @@ fn slab(a: f64, nx: usize, n_layers: usize) -> near_field::mesh::TetMesh {
     m
 }
 
-/// Mass-weighted mean velocity component `d` of `nodes`.
-fn station_velocity_along(s: &Solver, nodes: &[usize], d: usize) -> f64 {
-    let m = &s.model.nodes;
-    let (mut p, mut mass) = (0.0, 0.0);
-    for &n in nodes {
-        p += m.mass[n] * m.v[n][d];
-        mass += m.mass[n];
-    }
-    p / mass
-}
-
 /// The slab (`SLAB_WIDTH` L wide) with its top driven at (`vx`, 0, -`vz`)
 /// (huge inertia, as in [`front_speed`]), its two stations (the nodes at
 /// depths 0.2 L and 0.7 L within one cube of the centre line) and their
@@ -499,8 +477,8 @@ fn shear_front_speed(
         assert!((sp.time - s.time).abs() <= 1e-9 * s.time);
         // Velocities are at the half step.
         let t = s.time - 0.5 * s.dt_prev;
-        let q = [0, 1].map(|k| station_velocity_along(&sp, &st[k], 0));
-        let v = [0, 1].map(|k| station_velocity_along(&s, &st[k], 0) - q[k]);
+        let q = [0, 1].map(|k| station_velocity(&sp, &st[k], 0));
+        let v = [0, 1].map(|k| station_velocity(&s, &st[k], 0) - q[k]);
         if arrival[1].is_nan() {
             p_only_vx = p_only_vx.max(q[0].abs()).max(q[1].abs());
         }

@@ -212,14 +212,12 @@ impl NearFieldConfig {
                 ),
             ));
         }
-        if t.continuum_beyond.is_some() {
-            if let Some(g) = t.far_moduli(self.contact.penalty_factor) {
-                if g[0] <= 0.0 {
-                    return Err(err(
-                        "target.continuum_stiffness",
-                        format!("gives the far region a bulk factor {} <= 0 (g_M (K + 4/3 G) must exceed 4/3 g_G G)", g[0]),
-                    ));
-                }
+        if let Some([g_k, _]) = t.far_moduli(self.contact.penalty_factor) {
+            if g_k <= 0.0 {
+                return Err(err(
+                    "target.continuum_stiffness",
+                    format!("gives the far region a bulk factor {g_k} <= 0 (g_M (K + 4/3 G) must exceed 4/3 g_G G)"),
+                ));
             }
         }
         let q = t.inverse_q;

@@ -173,13 +173,14 @@ fn vertex_neighbours(m: &Model) -> Vec<(u32, u32)> {
                 .push(e as u32);
         }
     }
+    let far = m.far_region();
     let mut out = Vec::new();
     for list in at.values() {
         for (k, &a) in list.iter().enumerate() {
             for &b in &list[k + 1..] {
                 // Far-region elements share one level anyway.
-                let bonded = m.bonded.contains(&(a as usize)) && m.bonded.contains(&(b as usize));
-                if a != b && !bonded {
+                let both_far = far.contains(&(a as usize)) && far.contains(&(b as usize));
+                if a != b && !both_far {
                     out.push((a.min(b), a.max(b)));
                 }
             }

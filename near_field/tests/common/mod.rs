@@ -238,6 +238,18 @@ pub fn solver_with(
     Solver::new(model, contact, cfg.time.safety, g)
 }
 
+/// Mass-weighted mean velocity component `d` (m/s) of `nodes`: a station
+/// of the column and slab wave tests.
+pub fn station_velocity(s: &Solver, nodes: &[usize], d: usize) -> f64 {
+    let m = &s.model.nodes;
+    let (mut p, mut mass) = (0.0, 0.0);
+    for &n in nodes {
+        p += m.mass[n] * m.v[n][d];
+        mass += m.mass[n];
+    }
+    p / mass
+}
+
 /// Tension-positive sigma_zz of element `e`: `-(P + q) + s_zz`.
 pub fn sigma_zz(s: &Solver, e: usize) -> f64 {
     let el = &s.model.elems;
