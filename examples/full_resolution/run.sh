@@ -7,7 +7,8 @@
 #   bash examples/full_resolution/run.sh [END_LOCAL_S] [END_GLOBAL_S]
 # FAR=R (m) adds the fast far region beyond R (target.continuum_beyond) to both
 # runs, e.g. FAR=0.25 bash run.sh 5e-3 0 runs the 5 ms case with it (an end of
-# 0 skips that scheme).
+# 0 skips that scheme). GRAVITY=1 keeps the gravity preload on (the relaxed
+# state is written to runs/.preload and reused by later runs of the same target).
 set -euo pipefail
 cd "$(dirname "$0")"
 root=../..
@@ -17,13 +18,15 @@ end_local=${1:-2.0e-4}
 end_global=${2:-2.0e-5}
 mkdir -p runs
 far=${FAR:-}
+gravity_off='s/^enabled = true/enabled = false/'
+[ -n "${GRAVITY:-}" ] && gravity_off='s/^enabled = true/enabled = true/'
 for scheme in local global; do
   end=$end_local
   [ "$scheme" = global ] && end=$end_global
   [ "$end" = 0 ] && continue
   far_key=""
   [ -n "$far" ] && far_key="s/^mode = \"discrete\".*/mode = \"discrete\"\ncontinuum_beyond = $far/"
-  sed -e "s/^end = .*/end = $end/" -e 's/^enabled = true/enabled = false/' \
+  sed -e "s/^end = .*/end = $end/" -e "$gravity_off" \
       -e 's/^snapshots = .*/snapshots = []/' -e "s/^stepping = .*/stepping = \"$scheme\"/" \
       ${far_key:+-e "$far_key"} cosim.toml > runs/$scheme.toml
   /usr/bin/time -v "$bin" run --stage near --config runs/$scheme.toml --out runs/$scheme 2> runs/$scheme.time
