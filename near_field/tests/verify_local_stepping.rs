@@ -12,7 +12,12 @@
 //!    out) that has received its pulse (peak above 1 % of the largest
 //!    sensor peak) agrees within 1 % relative L2 (the accuracy
 //!    target; the global step itself changes these traces by 0.3-2.7 %
-//!    over 2.5 ms when its step is halved). Both energy balances stay within the
+//!    over 2.5 ms when its step is halved). Inside 15 cm the crushed zone
+//!    is as sensitive to the step as to the scheme: measured on this case
+//!    over 1.6 ms, vertical velocity, the global step against itself at
+//!    half the step / local against global: V05 8.7 / 10.9 %, V10 5.8 /
+//!    2.4 %, H10 0.6 / 4.0 %, V15 2.7 / 0.6 %, V21 1.2 / 0.3 %, V30 0.6 /
+//!    0.1 %. Both energy balances stay within the
 //!    healthy-run bound of 1e-2, and the local run is complete (no
 //!    blow-up, so the impactor region, the stiffest and smallest elements,
 //!    ran stably).

@@ -90,6 +90,17 @@
 //! against 4.5e-3. On the default (gravity on, 5 ms): 1-2 % in the main
 //! pulse, 3-10 % over the late coda, which the global step does not
 //! reproduce at 1 % either (safety 0.45 against 0.5: 2-10 %).
+//!
+//! Where it falls short (measured later on the quick example over 1.6 ms,
+//! no erosion in that window): at H10 (10 cm out, 3 cm deep) local differs
+//! from global by 4.0 % where halving the global step moves the trace by
+//! 0.6 %. The difference is ripples of about 20 kHz and a few per cent of
+//! the signal from 1.3 ms on, which the global step does not show, and it
+//! grows with the number of levels: 0.47 % with `max_level` = 1, 1.95 % with
+//! 2, 3.7 % with 4, 4.0 % with 8. So it comes from the level interfaces
+//! (presumably the lagged reads of slower partners in the stiff penalty
+//! springs; not looked into further, not mended). At V05 and V10, inside the crushed zone, local against global
+//! (10.9 %, 2.4 %) is of the size the step itself makes (8.7 %, 5.8 %).
 
 mod cycle;
 mod lagged_nodes;
