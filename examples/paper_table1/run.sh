@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Table 1 of the paper: eight runs, measured and compared, into reference/
-# (about 9 minutes on 2 cores; `--quick` for a cut-down).
+# (about 4 minutes on 2 cores; `--quick` for a cut-down).
 #
 # With FINE=1, also the resolved mesh (fine.toml: 1.2 cm out to 45 cm,
 # 178,463 elements, 12-28 minutes a run on 2 cores): the eight runs into
@@ -11,7 +11,7 @@
 # With DISSIPATIVE=1, only the variant with shear-free crushing and a stiff
 # unloading of crushed material (target.crush_shear = "relaxed",
 # target.k_unload = 5e7): the eight runs on cosim.toml into
-# reference_dissipative/ (about 7 minutes), and with FINE=1 too runs 1, 4, 6
+# reference_dissipative/ (about 4 minutes), and with FINE=1 too runs 1, 4, 6
 # and 8 on fine.toml into reference_fine_dissipative/ (about 75 minutes).
 set -euo pipefail
 cd "$(dirname "$0")"

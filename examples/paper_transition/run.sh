@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Figure 2 of the paper: peak pressure against distance for P_el = 1e3, 1e4,
-# 1e5 Pa, into reference/ (about 6 minutes on 2 cores). The base config is
+# 1e5 Pa, into reference/ (about 2 minutes on 2 cores). The base config is
 # the parametric study's, ../paper_table1/cosim.toml.
 set -euo pipefail
 cd "$(dirname "$0")"

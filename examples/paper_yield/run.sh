@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The strength study: P_Smax from 1e6 to 1e3 Pa, into reference/ (about 9
+# The strength study: P_Smax from 1e6 to 1e3 Pa, into reference/ (about 2.5
 # minutes on 2 cores). The base config is ../paper_table1/cosim.toml.
 set -euo pipefail
 cd "$(dirname "$0")"
