@@ -97,9 +97,12 @@
 //! 0.6 %. The difference is ripples of about 20 kHz and a few per cent of
 //! the signal from 1.3 ms on, which the global step does not show, and it
 //! grows with the number of levels: 0.47 % with `max_level` = 1, 1.95 % with
-//! 2, 3.7 % with 4, 4.0 % with 8. So it comes from the level interfaces
-//! (presumably the lagged reads of slower partners in the stiff penalty
-//! springs; not looked into further, not mended). At V05 and V10, inside the crushed zone, local against global
+//! 2, 3.7 % with 4, 4.0 % with 8. So it comes from the level interfaces,
+//! and it is first order in the step: at safety 0.25 local differs from
+//! global (also at 0.25) by 2.0 % at H10, half the 4.0 % at 0.5, where the
+//! global scheme is second order (presumably the slower partners' straight
+//! paths read by the stiff penalty springs; not looked into further, not
+//! mended). At V05 and V10, inside the crushed zone, local against global
 //! (10.9 %, 2.4 %) is of the size the step itself makes (8.7 %, 5.8 %).
 
 mod cycle;
