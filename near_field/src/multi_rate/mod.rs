@@ -98,11 +98,11 @@
 //! the signal from 1.3 ms on, which the global step does not show, and it
 //! grows with the number of levels: 0.47 % with `max_level` = 1, 1.95 % with
 //! 2, 3.7 % with 4, 4.0 % with 8. So it comes from the level interfaces,
-//! and it is first order in the step: at safety 0.25 local differs from
-//! global (also at 0.25) by 2.0 % at H10, half the 4.0 % at 0.5, where the
-//! global scheme is second order (presumably the slower partners' straight
-//! paths read by the stiff penalty springs; not looked into further, not
-//! mended). At V05 and V10, inside the crushed zone, local against global
+//! and it shrinks with the step: at safety 0.25 local differs from global
+//! (also at 0.25) by 2.4 % at H10, against 4.0 % at 0.5. Not mended. One
+//! candidate was ruled out: a slower element read between its evaluations
+//! keeps its stored shape while its nodes are read along their paths;
+//! taking its shape from the nodes as read left H10 at 4.0 %. At V05 and V10, inside the crushed zone, local against global
 //! (10.9 %, 2.4 %) is of the size the step itself makes (8.7 %, 5.8 %).
 
 mod cycle;
