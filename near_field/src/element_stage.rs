@@ -202,18 +202,8 @@ fn element_update(
             // bead may move (debris is fast).
             let h0 = crate::tet_geometry::min_altitude(grad0);
             let factor = target_contact_factor(inp, el, &o, h0, rho0);
-            let mut dt = factor * h0 / (o.p_modulus.max(1e-300) / rho0).sqrt();
-            let vmax = nodes
-                .iter()
-                .map(|&n| {
-                    let w = inp.v[n as usize];
-                    (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt()
-                })
-                .fold(0.0, f64::max);
-            if vmax > 0.0 {
-                dt = dt.min(KINEMATIC_FRACTION * h0 / vmax);
-            }
-            dt
+            let dt = factor * h0 / (o.p_modulus.max(1e-300) / rho0).sqrt();
+            kinematic_limit(dt, h0, &nodes.map(|n| inp.v[n as usize]))
         } else {
             f64::INFINITY
         };
@@ -374,13 +364,7 @@ fn element_update(
         // Kinematic limit: the impactor may not move more than a fraction of
         // its element size per step, or it would penetrate the target by a
         // large part of an element before the penalty can act.
-        let vmax = v
-            .iter()
-            .map(|w| (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt())
-            .fold(0.0, f64::max);
-        if vmax > 0.0 {
-            dt_e = dt_e.min(KINEMATIC_FRACTION * h / vmax);
-        }
+        dt_e = kinematic_limit(dt_e, h, &v);
     }
     *o.dt_stable = dt_e;
     *o.h = h;
@@ -614,6 +598,21 @@ fn target_contact_factor(inp: &ElemInput, el: usize, o: &ElemOut, h: f64, rho0: 
 /// Largest fraction of its smallest altitude that an impactor element may
 /// travel in one step (before the safety factor).
 pub const KINEMATIC_FRACTION: f64 = 0.5;
+
+/// `dt` capped so that the fastest of the vertices (velocities `v`, m/s)
+/// travels at most [`KINEMATIC_FRACTION`] of the altitude `h` (m) per step;
+/// `dt` itself when none moves.
+fn kinematic_limit(dt: f64, h: f64, v: &[[f64; 3]; 4]) -> f64 {
+    let vmax = v
+        .iter()
+        .map(|w| (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt())
+        .fold(0.0, f64::max);
+    if vmax > 0.0 {
+        dt.min(KINEMATIC_FRACTION * h / vmax)
+    } else {
+        dt
+    }
+}
 
 /// Chunk size of the parallel loops: fixed, so reductions do not depend on
 /// the thread count.

@@ -102,8 +102,9 @@
 //! (also at 0.25) by 2.4 % at H10, against 4.0 % at 0.5. Not mended. One
 //! candidate was ruled out: a slower element read between its evaluations
 //! keeps its stored shape while its nodes are read along their paths;
-//! taking its shape from the nodes as read left H10 at 4.0 %. At V05 and V10, inside the crushed zone, local against global
-//! (10.9 %, 2.4 %) is of the size the step itself makes (8.7 %, 5.8 %).
+//! taking its shape from the nodes as read left H10 at 4.0 %. At V05 and
+//! V10, inside the crushed zone, local against global (10.9 %, 2.4 %) is of
+//! the size the step itself makes (8.7 %, 5.8 %).
 
 mod cycle;
 mod lagged_nodes;
