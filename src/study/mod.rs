@@ -146,11 +146,13 @@ pub fn parametric_base(c: &CommonArgs) -> anyhow::Result<(LoadedConfig, NearFiel
 }
 
 /// The cut-down mesh and time of `--quick`: 8 mm at the impact growing by
-/// 0.1 m/m to 5 cm on a 0.4 m sector, ending at `end` s.
+/// 0.1 m/m to 5 cm on a 0.4 m sector (no outer zone), ending at `end` s.
 pub fn make_quick(cfg: &mut NearFieldConfig, end: f64) {
     cfg.mesh.h_min = 0.008;
     cfg.mesh.growth = 0.1;
     cfg.mesh.h_max = 0.05;
+    cfg.mesh.fine_radius = 0.0;
+    cfg.mesh.h_far = 0.0;
     cfg.mesh.radius = cfg.mesh.radius.min(0.4);
     cfg.mesh.depth = cfg.mesh.depth.min(0.4);
     cfg.impactor.h = cfg.impactor.h.max(2.0e-3);

@@ -173,6 +173,10 @@ pub struct Table1Row {
     /// changes with the threshold belongs to a front that changes shape as
     /// it travels.
     pub elastic_by_threshold: Vec<(f64, Option<Moveout>)>,
+    /// The elastic move-out at the study's threshold over the range segments
+    /// [`ELASTIC_SEGMENTS`] (from, to in m): a velocity that changes with
+    /// range belongs to a pulse that changes shape, or speed, on its way out.
+    pub elastic_by_segment: Vec<(f64, f64, Option<Moveout>)>,
     /// The plane compaction wave at the median peak pressure of the
     /// plastic fit's sensors ([`near_field::compaction_wave`]): the speeds the plastic
     /// move-out should approach without and with the shear strength.
@@ -203,6 +207,10 @@ pub(super) fn velocity_ratio(m: Option<Moveout>, paper: f64) -> Option<f64> {
 /// Thresholds of the elastic pick's sensitivity table (fractions of each
 /// trace's peak |a|).
 pub const SENSITIVITY_THRESHOLDS: [f64; 5] = [0.03, 0.1, 0.3, 0.5, 0.9];
+
+/// Range segments of the elastic pick's table against range, m: the default
+/// fit window (10-40 cm) in three parts of 11 sensors each.
+pub const ELASTIC_SEGMENTS: [(f64, f64); 3] = [(0.1, 0.2), (0.2, 0.3), (0.3, 0.4)];
 
 /// The measuring line and the axis of a config.
 pub fn lines(angle_deg: f64, polar_deg: f64) -> (Ray, Ray) {
@@ -270,6 +278,10 @@ pub fn run(a: Table1Args) -> anyhow::Result<()> {
         for th in SENSITIVITY_THRESHOLDS {
             elastic_by_threshold.push((th, line_arrivals(r, &line, th)?.elastic(ew)));
         }
+        let elastic_by_segment = ELASTIC_SEGMENTS
+            .iter()
+            .map(|&(from, to)| (from, to, la.elastic(Window { from, to })))
+            .collect();
         let mut fit_peaks: Vec<f64> = la
             .plastic_sensors(pw, a.p_el)
             .map(|i| la.peak_pressure[i])
@@ -289,6 +301,7 @@ pub fn run(a: Table1Args) -> anyhow::Result<()> {
             axis_p20: za.peak_pressure_at(0.20),
             megapascal_extent: extent_above(r, 1.0e6),
             elastic_by_threshold,
+            elastic_by_segment,
             compaction_wave: wave,
             line: la,
             wall_s: r.stats.wall_s,

@@ -215,6 +215,36 @@ fn sensitivity_md(rows: &[Table1Row]) -> String {
     s
 }
 
+/// The elastic velocity over range segments of the fit window, per run.
+fn segments_md(rows: &[Table1Row], threshold: f64) -> String {
+    let mut s = format!("\n## The elastic pick against range\n\nThe move-out at the {} % pick fitted over parts of the window. A front that travelled at one speed with one shape would give the same velocity in each. Where the apparent velocity falls with range, the front changes as it leaves the source; the same fall in a heap that neither crushes nor yields (the control run of `examples/paper_table1/README.md`) says that it is the elastic pulse's own, not the plastic wave's doing. The criteria use the whole window.\n\n| run |", sig(100.0 * threshold, 2));
+    let segs: Vec<(f64, f64)> = rows
+        .first()
+        .map(|r| r.elastic_by_segment.iter().map(|t| (t.0, t.1)).collect())
+        .unwrap_or_default();
+    for (from, to) in &segs {
+        let _ = write!(
+            s,
+            " {}-{} cm m/s |",
+            sig(100.0 * from, 2),
+            sig(100.0 * to, 2)
+        );
+    }
+    s += " paper m/s |\n|---|";
+    for _ in &segs {
+        s += "---|";
+    }
+    s += "---|\n";
+    for r in rows {
+        let _ = write!(s, "| {} |", r.paper.run);
+        for (_, _, m) in &r.elastic_by_segment {
+            let _ = write!(s, " {} |", mo(*m));
+        }
+        let _ = writeln!(s, " {} |", r.paper.elastic.0);
+    }
+    s
+}
+
 pub(super) fn report_md(
     a: &Table1Args,
     rows: &[Table1Row],
@@ -259,6 +289,7 @@ pub(super) fn report_md(
         );
     }
     s += &sensitivity_md(rows);
+    s += &segments_md(rows, a.threshold);
     s += &compaction_md(
         rows,
         results.first().is_some_and(|r| {
