@@ -12,7 +12,10 @@
 //!   |a - a(0)| at 10 % of each trace's peak, or above twice the pre-arrival
 //!   noise of the gravity preload, against depth on the vertical line
 //!   15-60 cm and against horizontal range on the shallow line 10-70 cm),
-//!   compared with the measured 150 and ~80 m/s (PHYSICS.md section 1);
+//!   compared with the measured 150 and ~80 m/s (PHYSICS.md section 1),
+//!   and with each other: the paper's model gives the shallow line the
+//!   vertical line's move-out, ahead of the measured one (its section 3.2),
+//!   so the ratio is checked within 20 % of 1;
 //! - the ratio of `V21`'s peak acceleration without gravity to that with
 //!   gravity (the paper: 33 % above and 40 % below the measurement, a
 //!   ratio of 1.33 / 0.6 = 2.2).
@@ -288,7 +291,18 @@ pub fn run(a: GravityArgs) -> anyhow::Result<()> {
                 .unwrap_or("none".into()),
             r.horizontal
                 .is_some_and(|m| (m.velocity / 80.0 - 1.0).abs() <= 0.25),
-            "",
+            "the experiment's; the paper's model missed it too (section 3.2: its shallow waves keep the vertical move-out, ahead of time)",
+        ));
+        let ratio = r
+            .horizontal
+            .zip(r.vertical)
+            .map(|(h, v)| h.velocity / v.velocity);
+        checks.push(Check::new(
+            &format!("shallow against vertical move-out {which} gravity"),
+            "the paper's model: the same (within 20 %)",
+            ratio.map(|q| sig(q, 3)).unwrap_or("none".into()),
+            ratio.is_some_and(|q| (q - 1.0).abs() <= 0.2),
+            "ratio shallow / vertical",
         ));
     }
     let out = &a.common.out;
