@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # Table 1 of the paper: eight runs, measured and compared, into reference/
-# (about 4 minutes on 2 cores; `--quick` for a cut-down).
+# (about 9 minutes on 2 cores; `--quick` for a cut-down).
+#
+# With PEL1E4=1, only the eight runs with P_el = 1e4 Pa (the paper does not
+# state P_el for Table 1; the default is 1e3 Pa) into reference_pel1e4/.
 #
 # With FINE=1, also the resolved mesh (fine.toml: 1.2 cm out to 45 cm,
 # 178,463 elements, 12-28 minutes a run on 2 cores): the eight runs into
@@ -23,6 +26,10 @@ if [[ "${DISSIPATIVE:-0}" == 1 ]]; then
     cosim study table1 --config fine.toml --runs 1,4,6,8 "${variant[@]}" \
       --out reference_fine_dissipative
   fi
+  exit 0
+fi
+if [[ "${PEL1E4:-0}" == 1 ]]; then
+  cosim study table1 --config cosim.toml --p-el 1e4 --out reference_pel1e4
   exit 0
 fi
 cosim study table1 --config cosim.toml --out "${OUT:-reference}" "$@"
