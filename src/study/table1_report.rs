@@ -190,59 +190,67 @@ fn compaction_md(rows: &[Table1Row], relaxed: bool) -> String {
     s
 }
 
-/// The elastic velocity picked at several thresholds, per run.
-fn sensitivity_md(rows: &[Table1Row]) -> String {
-    let mut s = String::from("\n## The elastic pick against its threshold\n\nThe paper does not give its threshold. A pulse that kept its shape would give the same move-out at every threshold; here it does not. A low threshold keys on the foot of the front, which the mesh spreads ahead of the wave as it travels (the dispersion of elements no smaller than the pulse), so it moves out faster than any wave of the medium; a high one keys on the crest, which lags as the pulse broadens. Where the compaction wave's accelerations exceed the precursor's many times (a soft crush curve, near the source), a threshold above the precursor's share of the trace's peak keys on the compaction wave there and on the precursor further out, and a fit over both mixes the two waves: its move-out can then be faster than either. The spread between the columns measures how far the front is from resolved, or from separated.\n\n| run |");
-    let ths: Vec<f64> = rows
-        .first()
-        .map(|r| r.elastic_by_threshold.iter().map(|t| t.0).collect())
-        .unwrap_or_default();
-    for t in &ths {
-        let _ = write!(s, " {} % m/s |", sig(100.0 * t, 2));
+/// A table with one row per run: `headings` after the run column, and the
+/// cells `cells` gives each run.
+fn per_run_md(
+    rows: &[Table1Row],
+    headings: &[String],
+    cells: impl Fn(&Table1Row) -> Vec<String>,
+) -> String {
+    let mut s = String::from("| run |");
+    for h in headings {
+        let _ = write!(s, " {h} |");
     }
     s += "\n|---|";
-    for _ in &ths {
+    for _ in headings {
         s += "---|";
     }
     s += "\n";
     for r in rows {
         let _ = write!(s, "| {} |", r.paper.run);
-        for (_, m) in &r.elastic_by_threshold {
-            let _ = write!(s, " {} |", mo(*m));
+        for c in cells(r) {
+            let _ = write!(s, " {c} |");
         }
         s += "\n";
     }
     s
 }
 
+/// The elastic velocity picked at several thresholds, per run.
+fn sensitivity_md(rows: &[Table1Row]) -> String {
+    let headings: Vec<String> = rows
+        .first()
+        .map(|r| {
+            r.elastic_by_threshold
+                .iter()
+                .map(|t| format!("{} % m/s", sig(100.0 * t.0, 2)))
+                .collect()
+        })
+        .unwrap_or_default();
+    String::from("\n## The elastic pick against its threshold\n\nThe paper does not give its threshold. A pulse that kept its shape would give the same move-out at every threshold; here it does not. A low threshold keys on the foot of the front, which the mesh spreads ahead of the wave as it travels (the dispersion of elements no smaller than the pulse), so it moves out faster than any wave of the medium; a high one keys on the crest, which lags as the pulse broadens. Where the compaction wave's accelerations exceed the precursor's many times (a soft crush curve, near the source), a threshold above the precursor's share of the trace's peak keys on the compaction wave there and on the precursor further out, and a fit over both mixes the two waves: its move-out can then be faster than either. The spread between the columns measures how far the front is from resolved, or from separated.\n\n")
+        + &per_run_md(rows, &headings, |r| {
+            r.elastic_by_threshold.iter().map(|t| mo(t.1)).collect()
+        })
+}
+
 /// The elastic velocity over range segments of the fit window, per run.
 fn segments_md(rows: &[Table1Row], threshold: f64) -> String {
-    let mut s = format!("\n## The elastic pick against range\n\nThe move-out at the {} % pick fitted over parts of the window. A front that travelled at one speed with one shape would give the same velocity in each. Where the apparent velocity falls with range, the front changes as it leaves the source; the same fall in a heap that neither crushes nor yields (the control run of `examples/paper_table1/README.md`) says that it is the elastic pulse's own, not the plastic wave's doing. The criteria use the whole window.\n\n| run |", sig(100.0 * threshold, 2));
-    let segs: Vec<(f64, f64)> = rows
+    let mut headings: Vec<String> = rows
         .first()
-        .map(|r| r.elastic_by_segment.iter().map(|t| (t.0, t.1)).collect())
+        .map(|r| {
+            r.elastic_by_segment
+                .iter()
+                .map(|t| format!("{}-{} cm m/s", sig(100.0 * t.0, 2), sig(100.0 * t.1, 2)))
+                .collect()
+        })
         .unwrap_or_default();
-    for (from, to) in &segs {
-        let _ = write!(
-            s,
-            " {}-{} cm m/s |",
-            sig(100.0 * from, 2),
-            sig(100.0 * to, 2)
-        );
-    }
-    s += " paper m/s |\n|---|";
-    for _ in &segs {
-        s += "---|";
-    }
-    s += "---|\n";
-    for r in rows {
-        let _ = write!(s, "| {} |", r.paper.run);
-        for (_, _, m) in &r.elastic_by_segment {
-            let _ = write!(s, " {} |", mo(*m));
-        }
-        let _ = writeln!(s, " {} |", r.paper.elastic.0);
-    }
-    s
+    headings.push("paper m/s".into());
+    format!("\n## The elastic pick against range\n\nThe move-out at the {} % pick fitted over parts of the window. A front that travelled at one speed with one shape would give the same velocity in each. Where the apparent velocity falls with range, the front changes as it leaves the source; the same fall in a heap that neither crushes nor yields (the control run of `examples/paper_table1/README.md`) says that it is the elastic pulse's own, not the plastic wave's doing. The criteria use the whole window.\n\n", sig(100.0 * threshold, 2))
+        + &per_run_md(rows, &headings, |r| {
+            let mut c: Vec<String> = r.elastic_by_segment.iter().map(|t| mo(t.2)).collect();
+            c.push(r.paper.elastic.0.to_string());
+            c
+        })
 }
 
 pub(super) fn report_md(
