@@ -8,6 +8,10 @@
 //! `CACHE/<hash>/run.h5` with `config.toml` and `series.json`, or
 //! `failed.txt` for a run that stopped (it would stop again). The cache is
 //! written whole (a folder appears under its name only once complete).
+//!
+//! Runs that do not depend on each other (a screening's probes, the two
+//! jitter runs) are computed side by side first ([`Forward::prefetch`]):
+//! the CI-size model keeps about 1.5 of two cores busy alone.
 
 use super::effects::CATALOG;
 use super::observed::{Observed, ObservedChannel};
@@ -15,6 +19,7 @@ use super::stations::Quantity;
 use crate::config_file::{self, LoadedConfig};
 use anyhow::Context;
 use near_field::config::{NearFieldConfig, SensorConfig};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use std::cell::RefCell;
@@ -61,7 +66,9 @@ pub struct RunLog {
     pub computed: usize,
     /// Runs taken from the cache.
     pub cached: usize,
-    /// Wall time of the computed runs, s.
+    /// Wall time of the computed runs, s, summed over the runs (runs made
+    /// side by side count each their own, so it can exceed the elapsed
+    /// time).
     pub wall_s: f64,
 }
 
@@ -75,6 +82,8 @@ pub struct Forward<'a> {
     pub cache: PathBuf,
     /// Counts.
     pub log: RefCell<RunLog>,
+    /// Keys computed by [`Forward::prefetch`] and not yet asked for.
+    fresh: RefCell<Vec<String>>,
 }
 
 impl<'a> Forward<'a> {
@@ -85,6 +94,7 @@ impl<'a> Forward<'a> {
             observed,
             cache: cache.to_path_buf(),
             log: RefCell::new(RunLog::default()),
+            fresh: RefCell::new(Vec::new()),
         }
     }
 
@@ -110,8 +120,9 @@ impl<'a> Forward<'a> {
         c
     }
 
-    /// Run (or fetch from the cache) the model with `values`.
-    pub fn run(&self, values: &Values) -> anyhow::Result<Modelled> {
+    /// The config of the run with `values`, parsed as a run would read it,
+    /// and its cache key (the SHA-256 of the version and the resolved TOML).
+    fn keyed(&self, values: &Values) -> anyhow::Result<(String, LoadedConfig)> {
         let cfg = self.config_for(values);
         let text = toml::to_string(&cfg).context("serialising a forward config")?;
         let loaded = config_file::parse(
@@ -128,16 +139,78 @@ impl<'a> Forward<'a> {
             .take(10)
             .map(|b| format!("{b:02x}"))
             .collect();
+        Ok((key, loaded))
+    }
+
+    /// Compute, side by side, the runs of `list` that are not in the cache
+    /// yet (each once), so that the [`Forward::run`] calls that follow find
+    /// them there. The runs are independent and the solver is deterministic
+    /// whatever the thread count, so this changes no result, only the wall
+    /// time: a small model does not keep two cores busy alone.
+    ///
+    /// Post-condition: every run of `list` is in the cache, as its series or
+    /// as its failure; an error that is not the solver's (a folder that
+    /// cannot be written) is left for [`Forward::run`] to meet and report.
+    pub fn prefetch(&self, list: &[Values]) {
+        let mut todo: Vec<(String, LoadedConfig)> = Vec::new();
+        for v in list {
+            let Ok((key, loaded)) = self.keyed(v) else {
+                continue;
+            };
+            let dir = self.cache.join(&key);
+            let known = dir.join("series.json").is_file() || dir.join("failed.txt").is_file();
+            if !known && !todo.iter().any(|(k, _)| *k == key) {
+                todo.push((key, loaded));
+            }
+        }
+        if todo.len() < 2 {
+            return;
+        }
+        let cache = self.cache.as_path();
+        let done: Vec<Option<(String, f64)>> = todo
+            .par_iter()
+            .map(|(key, loaded)| {
+                let t0 = Instant::now();
+                compute(cache, key, loaded)
+                    .ok()
+                    .map(|_| (key.clone(), t0.elapsed().as_secs_f64()))
+            })
+            .collect();
+        let mut l = self.log.borrow_mut();
+        let mut fresh = self.fresh.borrow_mut();
+        for (key, wall) in done.into_iter().flatten() {
+            l.computed += 1;
+            l.wall_s += wall;
+            fresh.push(key);
+        }
+    }
+
+    /// Run (or fetch from the cache) the model with `values`.
+    pub fn run(&self, values: &Values) -> anyhow::Result<Modelled> {
+        let (key, loaded) = self.keyed(values)?;
         let dir = self.cache.join(&key);
         let series_path = dir.join("series.json");
         let failed_path = dir.join("failed.txt");
+        // A run that [`Forward::prefetch`] computed is counted there.
+        let hit = |log: &mut RunLog| {
+            let mut fresh = self.fresh.borrow_mut();
+            match fresh.iter().position(|k| *k == key) {
+                Some(i) => {
+                    fresh.swap_remove(i);
+                }
+                None => log.cached += 1,
+            }
+        };
         if failed_path.is_file() {
-            self.log.borrow_mut().cached += 1;
+            hit(&mut self.log.borrow_mut());
             let why = std::fs::read_to_string(&failed_path).unwrap_or_default();
-            anyhow::bail!("{why} (cached failure: {})", dir.display());
+            anyhow::bail!(
+                "a forward run of the diagnosis failed: {why} (cached: {})",
+                dir.display()
+            );
         }
         let sensors: Vec<CachedSensor> = if series_path.is_file() {
-            self.log.borrow_mut().cached += 1;
+            hit(&mut self.log.borrow_mut());
             let text = std::fs::read_to_string(&series_path)
                 .with_context(|| format!("reading {}", series_path.display()))?;
             serde_json::from_str(&text).with_context(|| {
@@ -145,37 +218,7 @@ impl<'a> Forward<'a> {
             })?
         } else {
             let t0 = Instant::now();
-            let work = self.cache.join(format!("{key}.partial"));
-            let _ = std::fs::remove_dir_all(&work);
-            std::fs::create_dir_all(&work)
-                .with_context(|| format!("cannot create {}", work.display()))?;
-            std::fs::write(work.join("config.toml"), &loaded.resolved_toml)?;
-            let o = match crate::near_stage::run_near(&loaded, &work, None) {
-                Ok(o) => o,
-                Err(e) => {
-                    // Keep the failure (a deterministic solver fails again).
-                    let why = format!("{e:#}");
-                    let _ = std::fs::write(work.join("failed.txt"), &why);
-                    let _ = std::fs::remove_dir_all(&dir);
-                    let _ = std::fs::rename(&work, &dir);
-                    anyhow::bail!("a forward run of the diagnosis failed: {why}");
-                }
-            };
-            let s: Vec<CachedSensor> = o
-                .sensors
-                .into_iter()
-                .map(|s| CachedSensor {
-                    name: s.name,
-                    time: s.time,
-                    acc: s.acc,
-                    vel: s.vel,
-                    disp: s.disp,
-                })
-                .collect();
-            std::fs::write(work.join("series.json"), serde_json::to_string(&s)?)?;
-            let _ = std::fs::remove_dir_all(&dir);
-            std::fs::rename(&work, &dir)
-                .with_context(|| format!("cannot move {} to {}", work.display(), dir.display()))?;
+            let s = compute(&self.cache, &key, &loaded)?;
             let mut l = self.log.borrow_mut();
             l.computed += 1;
             l.wall_s += t0.elapsed().as_secs_f64();
@@ -192,6 +235,45 @@ impl<'a> Forward<'a> {
             .collect();
         Ok(Modelled { channels, dir })
     }
+}
+
+/// Run the config `loaded` into the cache entry `key`: `CACHE/<key>/` with
+/// `config.toml`, `run.h5` and `series.json`, or `failed.txt` for a run
+/// that stopped (it would stop again). The entry is written under
+/// `<key>.partial` and renamed when whole.
+fn compute(cache: &Path, key: &str, loaded: &LoadedConfig) -> anyhow::Result<Vec<CachedSensor>> {
+    let dir = cache.join(key);
+    let work = cache.join(format!("{key}.partial"));
+    let _ = std::fs::remove_dir_all(&work);
+    std::fs::create_dir_all(&work).with_context(|| format!("cannot create {}", work.display()))?;
+    std::fs::write(work.join("config.toml"), &loaded.resolved_toml)?;
+    let o = match crate::near_stage::run_near(loaded, &work, None) {
+        Ok(o) => o,
+        Err(e) => {
+            // Keep the failure (a deterministic solver fails again).
+            let why = format!("{e:#}");
+            let _ = std::fs::write(work.join("failed.txt"), &why);
+            let _ = std::fs::remove_dir_all(&dir);
+            let _ = std::fs::rename(&work, &dir);
+            anyhow::bail!("a forward run of the diagnosis failed: {why}");
+        }
+    };
+    let s: Vec<CachedSensor> = o
+        .sensors
+        .into_iter()
+        .map(|s| CachedSensor {
+            name: s.name,
+            time: s.time,
+            acc: s.acc,
+            vel: s.vel,
+            disp: s.disp,
+        })
+        .collect();
+    std::fs::write(work.join("series.json"), serde_json::to_string(&s)?)?;
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::rename(&work, &dir)
+        .with_context(|| format!("cannot move {} to {}", work.display(), dir.display()))?;
+    Ok(s)
 }
 
 /// A sensor's series as channel `c` records it: projected on its direction,

@@ -152,6 +152,12 @@ fn weights_at(
         .iter()
         .position(|e| e.name == "k_trans")
         .expect("k_trans in the catalog");
+    let jittered = |step: f64| {
+        let mut v = *values;
+        v[k] += step;
+        v
+    };
+    fwd.prefetch(&[jittered(JITTER_STEP), jittered(-JITTER_STEP)]);
     let mut diffs = Vec::new();
     for step in [JITTER_STEP, -JITTER_STEP] {
         let mut v = *values;
@@ -179,6 +185,16 @@ pub fn diagnose(
     let obs = fwd.observed;
     let start = base_values(&fwd.base.config);
     let mut values = start;
+    // The model as given and its two jitter runs, side by side.
+    let k_trans = CATALOG
+        .iter()
+        .position(|e| e.name == "k_trans")
+        .expect("k_trans in the catalog");
+    fwd.prefetch(&[0.0, JITTER_STEP, -JITTER_STEP].map(|step: f64| {
+        let mut v = values;
+        v[k_trans] += step;
+        v
+    }));
     let m0 = fwd.run(&values)?;
     let w0 = weights_at(fwd, &values, &m0, eps, say)?;
     let before = compare(obs, &w0, &m0);
@@ -232,6 +248,20 @@ pub fn diagnose(
         let cur_w = pick(m_cur);
         let mut screened: Vec<(usize, Screened)> = Vec::new();
         let mut failed: Vec<String> = Vec::new();
+        // The probe runs are independent: compute them side by side first.
+        let probe_runs: Vec<Values> = CATALOG
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| !named_set.contains(k))
+            .flat_map(|(k, e)| {
+                e.probes(values[k]).into_iter().map(move |p| {
+                    let mut v = values;
+                    v[k] = p;
+                    v
+                })
+            })
+            .collect();
+        fwd.prefetch(&probe_runs);
         for (k, e) in CATALOG.iter().enumerate() {
             if named_set.contains(&k) {
                 continue;
