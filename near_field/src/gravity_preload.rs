@@ -338,6 +338,30 @@ pub fn preload<F: FnMut(&str)>(
             }
         }
     }
+    // The bead is held still, so its nodes are at rest and the dynamic
+    // bead-target penalty (`contact.dynamic_overlap`, which scales with the
+    // bead's speed as recorded at the last broad-phase update) must not act.
+    // With the launch speed the model was built with, it set the step of the
+    // target elements next to the bead, and so of the whole relaxation
+    // (measured on the default mesh with 3 mm at the impact: 1.6e-7 s
+    // against 2.3e-5 s, so that 20,000 steps relaxed 3 ms of pseudo-time and
+    // the kinetic energy had not begun to fall), and the mass scaling below
+    // took those elements' steps for their own. So the bead is stopped, one
+    // step evaluates the elements' stable steps without the dynamic penalty,
+    // and the mass scaling follows; the speed is put back for the launch.
+    // With the dynamic penalty off nothing reads the bead's speed here, and
+    // those preloads are unchanged.
+    let speed_at_build = s.model.impactor_speed;
+    if cfg.contact.dynamic_overlap > 0.0 {
+        s.impactor_frozen = true;
+        s.model.impactor_speed = 0.0;
+        let imp = &s.model.impactor;
+        let range = imp.first_node..imp.first_node + imp.n_nodes;
+        for v in &mut s.model.nodes.v[range] {
+            *v = [0.0; 3];
+        }
+        s.step()?;
+    }
     // Mass scaling to the median element step.
     let et = s.model.n_target_elems;
     let mut dts: Vec<f64> = s.model.elems.dt_stable[..et].to_vec();
@@ -398,12 +422,13 @@ pub fn preload<F: FnMut(&str)>(
         if last_log.elapsed().as_secs_f64() > 2.0 {
             last_log = Instant::now();
             log(&format!(
-                "gravity preload: step {} pseudo-time {:.4} s  KE/peak = {:.2e} (target {:.1e})",
-                s.step, s.time, info.ke_ratio, cfg.gravity.relax_tolerance
+                "gravity preload: step {} pseudo-time {:.4} s  dt = {:.3e} s (element {})  KE/peak = {:.2e} (target {:.1e})",
+                s.step, s.time, s.dt, s.limiting.element, info.ke_ratio, cfg.gravity.relax_tolerance
             ));
         }
     }
     info.wall_s = t0.elapsed().as_secs_f64();
+    s.model.impactor_speed = speed_at_build;
     // Where the remaining motion is (for the log).
     let nt = s.model.n_target_nodes;
     let (imax, vmax) = (0..nt)

@@ -243,3 +243,68 @@ fn sensors_on_the_rollers_report_the_motion_not_the_reaction() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The bead is held still during the relaxation, so the dynamic bead-target
+/// penalty (`contact.dynamic_overlap`, scaled by the bead's speed) must not
+/// set the relaxation's step. The default example's config (its 1.6 mm bead
+/// mesh) with the studies' bead-contact law on a 6 cm sector, 3 mm at the
+/// impact, 300 relaxation steps. Reference: the same preload with the
+/// dynamic penalty off, which nothing else distinguishes while the bead is
+/// at rest: both relax the same pseudo-time per step (within 10 %: the
+/// dynamic case spends one step evaluating the stable steps with the bead
+/// stopped, and the heap's first steps differ by it; measured 0.1 %). With
+/// the launch speed (980 m/s) left in the dynamic penalty the mean step was
+/// 2.2e-7 s against 4.2e-6 s.
+#[test]
+fn preload_step_is_not_set_by_the_frozen_beads_dynamic_penalty() {
+    use near_field::config::NearFieldConfig;
+    use near_field::contact::normal_law::NormalLaw;
+    use near_field::mesh::{generate_sector, generate_sphere_wedge, SectorMeshSpec};
+    let spec = SectorMeshSpec {
+        radius: 0.06,
+        depth: 0.06,
+        angle_deg: 30.0,
+        h_min: 0.003,
+        h_max: 0.012,
+        growth: 0.25,
+        fine_radius: 0.0,
+        h_far: 0.0,
+    };
+    let target = generate_sector(&spec).expect("sector mesh");
+    let relax = |dynamic: f64, name: &str| {
+        // The default example (its 1.6 mm bead mesh), cut to a small sector.
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../examples/avgr_pumice/cosim.toml"
+        );
+        let text = std::fs::read_to_string(path).expect("read examples/avgr_pumice/cosim.toml");
+        let mut cfg: NearFieldConfig = toml::from_str(&text).expect("parse the default example");
+        cfg.sensors.clear();
+        cfg.mesh.radius = spec.radius;
+        cfg.mesh.depth = spec.depth;
+        cfg.contact.normal_law = NormalLaw::Incremental;
+        cfg.contact.dynamic_overlap = dynamic;
+        cfg.gravity.enabled = true;
+        cfg.gravity.relax_max_steps = 300;
+        let dir = temp_dir(name);
+        cfg.gravity.state_dir = dir.to_string_lossy().into_owned();
+        let r = cfg.impactor.radius;
+        let bead = generate_sphere_wedge(r, 30.0, cfg.impactor.h, [0.0, 0.0, r]).expect("bead");
+        let mut s = solver(&cfg, &target, &bead, [0.0, 0.0, -cfg.gravity.g]);
+        let speed = s.model.impactor_speed;
+        let info = preload(&mut s, &cfg, |line| println!("{line}")).expect("preload");
+        let _ = std::fs::remove_dir_all(&dir);
+        assert_eq!(
+            s.model.impactor_speed, speed,
+            "the bead's recorded speed is not restored for the launch"
+        );
+        info.pseudo_time / info.steps as f64
+    };
+    let plain = relax(0.0, "preload_dynamic_off");
+    let dynamic = relax(0.1, "preload_dynamic_on");
+    println!("mean relaxation step: dynamic penalty off {plain:.3e} s, on {dynamic:.3e} s");
+    assert!(
+        (dynamic / plain - 1.0).abs() < 0.1,
+        "the dynamic bead penalty sets the relaxation step: {dynamic:.3e} s against {plain:.3e} s"
+    );
+}
