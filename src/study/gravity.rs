@@ -20,9 +20,16 @@
 //!   gravity (the paper: 33 % above and 40 % below the measurement, a
 //!   ratio of 1.33 / 0.6 = 2.2).
 //!
-//! Base: the embedded default (`examples/avgr_pumice/cosim.toml`, the
-//! calibrated model with its sensors); the run with gravity is preloaded
-//! by damped relaxation (cached in the config's `gravity.state_dir`).
+//! Base: `examples/paper_gravity/cosim.toml` (embedded): the default
+//! example's calibrated model and sensors with the parametric studies' bead
+//! contact (3 mm at the impact, the incremental law with the dynamic
+//! bead-target penalty, erosion with nodes kept in contact), which stops the
+//! bead at 3-4 cm; with the default example's contact the bead drills down
+//! the axis past `V21` (`examples/avgr_pumice/README.md`), and a pulse and
+//! rebound recorded beside a moving bead are not the heap's. `--config
+//! examples/avgr_pumice/cosim.toml` runs the default example itself. The run
+//! with gravity is preloaded by damped relaxation (cached in the config's
+//! `gravity.state_dir`).
 
 use super::figures::Figure;
 use super::line_measures::magnitudes;
@@ -33,6 +40,9 @@ use super::CommonArgs;
 use far_field::plot::{Curve, COLOURS};
 use serde::Serialize;
 use std::fmt::Write as _;
+
+/// The embedded base config.
+pub const EMBEDDED: &str = include_str!("../../examples/paper_gravity/cosim.toml");
 
 /// Arguments of `cosim study gravity`.
 #[derive(clap::Args, Debug)]
@@ -178,11 +188,7 @@ fn row(r: &VariantResult, gravity: bool, end: f64) -> anyhow::Result<GravityRow>
 /// Run the study.
 pub fn run(a: GravityArgs) -> anyhow::Result<()> {
     super::create_out(&a.common)?;
-    let base = super::base_config(
-        &a.common,
-        crate::config_file::DEFAULT_TOML,
-        "examples/avgr_pumice/cosim.toml",
-    )?;
+    let base = super::base_config(&a.common, EMBEDDED, "examples/paper_gravity/cosim.toml")?;
     let mut cfg0 = base.config.clone();
     if a.common.quick {
         super::make_quick(&mut cfg0, 2.5e-3);
@@ -397,4 +403,37 @@ pub fn run(a: GravityArgs) -> anyhow::Result<()> {
     write_whole(&out.join("report.md"), s.as_bytes())?;
     eprintln!("wrote {}", out.join("report.md").display());
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::EMBEDDED;
+
+    #[test]
+    fn base_is_the_default_example_with_the_studies_bead_contact() {
+        // `examples/paper_gravity/cosim.toml` says so in its header: the
+        // calibrated model of the default example, with the bead-contact
+        // options (and the mesh at the impact) of the Table 1 base.
+        let parse = |t: &str| {
+            crate::config_file::parse(t, "test", std::path::Path::new("."))
+                .unwrap()
+                .config
+        };
+        let mut g = parse(EMBEDDED);
+        let default = parse(crate::config_file::DEFAULT_TOML);
+        let studies = parse(super::super::table1::EMBEDDED);
+        assert_eq!(g.mesh.h_min, studies.mesh.h_min);
+        assert_eq!(g.contact, studies.contact);
+        assert_eq!(g.target.erosion_stretch, studies.target.erosion_stretch);
+        assert_eq!(g.target.eroded_nodes, studies.target.eroded_nodes);
+        assert_eq!(g.time.max_level, studies.time.max_level);
+        g.mesh.h_min = default.mesh.h_min;
+        g.contact = default.contact.clone();
+        g.target.erosion_stretch = default.target.erosion_stretch;
+        g.target.eroded_nodes = default.target.eroded_nodes;
+        g.time.max_level = default.time.max_level;
+        g.gravity.relax_max_steps = default.gravity.relax_max_steps;
+        g.output.snapshots = default.output.snapshots.clone();
+        assert_eq!(g, default);
+    }
 }
