@@ -352,8 +352,8 @@ pub fn preload<F: FnMut(&str)>(
     // With the dynamic penalty off nothing reads the bead's speed here, and
     // those preloads are unchanged.
     let speed_at_build = s.model.impactor_speed;
+    s.impactor_frozen = true;
     if cfg.contact.dynamic_overlap > 0.0 {
-        s.impactor_frozen = true;
         s.model.impactor_speed = 0.0;
         let imp = &s.model.impactor;
         let range = imp.first_node..imp.first_node + imp.n_nodes;
@@ -396,7 +396,6 @@ pub fn preload<F: FnMut(&str)>(
     let omega1 = std::f64::consts::PI * c / (2.0 * cfg.mesh.depth);
     s.damping = 2.0 * omega1;
     info.damping = s.damping;
-    s.impactor_frozen = true;
     s.dt_max = f64::INFINITY;
     // Re-evaluate the step with the scaled masses.
     s.step = 0;

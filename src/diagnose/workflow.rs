@@ -139,8 +139,22 @@ pub struct Diagnosis {
     pub stop: String,
 }
 
+/// The two jitter runs' effect values: `values` with K_trans moved by
+/// `+-`[`JITTER_STEP`] decades.
+fn jittered(values: &Values) -> [Values; 2] {
+    let k = CATALOG
+        .iter()
+        .position(|e| e.name == "k_trans")
+        .expect("k_trans in the catalog");
+    [JITTER_STEP, -JITTER_STEP].map(|step| {
+        let mut v = *values;
+        v[k] += step;
+        v
+    })
+}
+
 /// The weights at the model `values` (whose run is `m`): two jitter runs
-/// with K_trans moved by +-[`JITTER_STEP`] decades.
+/// ([`jittered`]).
 fn weights_at(
     fwd: &Forward,
     values: &Values,
@@ -148,22 +162,12 @@ fn weights_at(
     eps: f64,
     say: &dyn Fn(&str),
 ) -> anyhow::Result<Weights> {
-    let k = CATALOG
-        .iter()
-        .position(|e| e.name == "k_trans")
-        .expect("k_trans in the catalog");
-    let jittered = |step: f64| {
-        let mut v = *values;
-        v[k] += step;
-        v
-    };
-    fwd.prefetch(&[jittered(JITTER_STEP), jittered(-JITTER_STEP)]);
+    let runs = jittered(values);
+    fwd.prefetch(&runs);
     let mut diffs = Vec::new();
-    for step in [JITTER_STEP, -JITTER_STEP] {
-        let mut v = *values;
-        v[k] += step;
+    for (v, step) in runs.iter().zip([JITTER_STEP, -JITTER_STEP]) {
         say(&format!("  jitter run: k_trans {:+.4} decades", step));
-        let mj = fwd.run(&v)?;
+        let mj = fwd.run(v)?;
         diffs.push(
             mj.channels
                 .iter()
@@ -186,15 +190,8 @@ pub fn diagnose(
     let start = base_values(&fwd.base.config);
     let mut values = start;
     // The model as given and its two jitter runs, side by side.
-    let k_trans = CATALOG
-        .iter()
-        .position(|e| e.name == "k_trans")
-        .expect("k_trans in the catalog");
-    fwd.prefetch(&[0.0, JITTER_STEP, -JITTER_STEP].map(|step: f64| {
-        let mut v = values;
-        v[k_trans] += step;
-        v
-    }));
+    let [up, down] = jittered(&values);
+    fwd.prefetch(&[values, up, down]);
     let m0 = fwd.run(&values)?;
     let w0 = weights_at(fwd, &values, &m0, eps, say)?;
     let before = compare(obs, &w0, &m0);

@@ -407,6 +407,7 @@ pub fn run(a: GravityArgs) -> anyhow::Result<()> {
 
 #[cfg(test)]
 mod tests {
+    use super::super::parse_text as parse;
     use super::EMBEDDED;
 
     #[test]
@@ -414,11 +415,6 @@ mod tests {
         // `examples/paper_gravity/cosim.toml` says so in its header: the
         // calibrated model of the default example, with the bead-contact
         // options (and the mesh at the impact) of the Table 1 base.
-        let parse = |t: &str| {
-            crate::config_file::parse(t, "test", std::path::Path::new("."))
-                .unwrap()
-                .config
-        };
         let mut g = parse(EMBEDDED);
         let default = parse(crate::config_file::DEFAULT_TOML);
         let studies = parse(super::super::table1::EMBEDDED);

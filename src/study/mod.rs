@@ -170,6 +170,15 @@ pub fn create_out(c: &CommonArgs) -> anyhow::Result<()> {
     std::fs::create_dir_all(&c.out).with_context(|| format!("cannot create {}", c.out.display()))
 }
 
+/// A config text parsed and validated as a study reads it (for the tests
+/// of the embedded bases).
+#[cfg(test)]
+pub(crate) fn parse_text(text: &str) -> NearFieldConfig {
+    config_file::parse(text, "test", std::path::Path::new("."))
+        .unwrap()
+        .config
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -182,9 +191,7 @@ mod tests {
             "target.p_el = 1e4".to_string(),
         ];
         let text = apply_sets(base, &sets, "base").unwrap();
-        let cfg = config_file::parse(&text, "t", std::path::Path::new("."))
-            .unwrap()
-            .config;
+        let cfg = parse_text(&text);
         assert_eq!(
             cfg.target.crush_shear,
             near_field::config::CrushShear::Relaxed

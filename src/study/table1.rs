@@ -393,13 +393,9 @@ mod tests {
     fn fine_base_differs_from_the_base_only_in_its_mesh() {
         // `examples/paper_table1/fine.toml` says so in its header; the
         // Table 1 comparison between the two references rests on it.
-        let parse = |t: &str| {
-            crate::config_file::parse(t, "test", std::path::Path::new("."))
-                .unwrap()
-                .config
-        };
-        let base = parse(EMBEDDED);
-        let mut fine = parse(include_str!("../../examples/paper_table1/fine.toml"));
+        let base = super::super::parse_text(EMBEDDED);
+        let mut fine =
+            super::super::parse_text(include_str!("../../examples/paper_table1/fine.toml"));
         // Its fine zone covers the sensor lines (to 40 cm) and the elements
         // that hold the last sensors.
         let (line, _) = lines(fine.mesh.angle_deg, DEFAULT_LINE_POLAR_DEG);
