@@ -91,9 +91,11 @@ pub fn preload_hash(cfg: &NearFieldConfig) -> String {
 }
 
 /// Version 2 records how the relaxation ended (converged or not, steps,
-/// pseudo-time, KE ratio, wall time) after the hash; version 1 files are
-/// relaxed again.
-const MAGIC: &[u8; 16] = b"COSIM-PRELOAD-2\n";
+/// pseudo-time, KE ratio, wall time) after the hash; version 3 also holds
+/// each pair's live mask (without it, the first rebuild after a load paired
+/// the loaded pairs with the new solver's masks and dropped or misassigned
+/// their contact histories). Older files are relaxed again.
+const MAGIC: &[u8; 16] = b"COSIM-PRELOAD-3\n";
 
 fn put_f64s(out: &mut Vec<u8>, v: impl IntoIterator<Item = f64>) {
     for x in v {
@@ -124,6 +126,9 @@ fn encode(s: &Solver, hash: &str, info: &PreloadInfo) -> Vec<u8> {
     for &(a, b) in &c.pairs {
         out.extend_from_slice(&a.to_le_bytes());
         out.extend_from_slice(&b.to_le_bytes());
+    }
+    for &mask in &c.live {
+        out.extend_from_slice(&mask.to_le_bytes());
     }
     put_f64s(&mut out, c.tangential.iter().flatten().flatten().copied());
     // Normal-law histories with the incremental law (the contact config is
@@ -206,7 +211,8 @@ fn decode(
     // a file cut short must leave the model as it was, to be relaxed again.
     let slot_bytes = 2 * crate::contact::SLOTS_PER_SIDE * 3 * 8;
     let histories = if s.contact.incremental() { 2 } else { 1 };
-    let expected = r.at + nt * 24 + et * (6 * 8 + 8 + 8 + 1) + np * (8 + histories * slot_bytes);
+    let expected =
+        r.at + nt * 24 + et * (6 * 8 + 8 + 8 + 1) + np * (8 + 4 + histories * slot_bytes);
     if bytes.len() != expected {
         return Err(format!(
             "{} bytes where {nt} nodes, {et} elements and {np} pairs take {expected}",
@@ -236,6 +242,10 @@ fn decode(
     for _ in 0..np {
         pairs.push((r.u32().ok_or_else(bad)?, r.u32().ok_or_else(bad)?));
     }
+    let mut live = Vec::with_capacity(np);
+    for _ in 0..np {
+        live.push(r.u32().ok_or_else(bad)?);
+    }
     let mut tang = vec![[[0.0; 3]; 2 * crate::contact::SLOTS_PER_SIDE]; np];
     for t in tang.iter_mut() {
         for slot in t.iter_mut() {
@@ -260,11 +270,12 @@ fn decode(
     info.pseudo_time = pseudo_time;
     info.ke_ratio = ke_ratio;
     info.wall_s = wall_s;
-    // Rebuild contact around the loaded positions, then restore histories.
+    // The pairs with their masks and histories; `start_from_relaxed` has
+    // the contact rebuilt around the loaded positions.
     s.contact.pairs = pairs;
+    s.contact.live = live;
     s.contact.tangential = tang;
     s.contact.normal = normal;
-    s.contact.x_build.clear();
     Ok(())
 }
 
@@ -306,6 +317,7 @@ pub fn preload<F: FnMut(&str)>(
     // The relaxation finds the elastic equilibrium: no attenuation (it is
     // armed again from the relaxed state in `finish`).
     s.model.suspend_attenuation();
+    let speed_at_build = s.model.impactor_speed;
     let hash = preload_hash(cfg);
     let file: PathBuf = Path::new(&cfg.gravity.state_dir).join(format!("preload-{hash}.bin"));
     info.hash = hash.clone();
@@ -317,7 +329,7 @@ pub fn preload<F: FnMut(&str)>(
             match decode(s, &bytes, &hash, cfg.gravity.relax_max_steps, &mut info) {
                 Ok(()) => {
                     info.from_cache = true;
-                    finish(s);
+                    finish(s, speed_at_build);
                     log(&format!(
                         "gravity preload: loaded relaxed state {} ({} after {} steps, KE/peak = {:.2e})",
                         file.display(),
@@ -348,10 +360,9 @@ pub fn preload<F: FnMut(&str)>(
     // the kinetic energy had not begun to fall), and the mass scaling below
     // took those elements' steps for their own. So the bead is stopped, one
     // step evaluates the elements' stable steps without the dynamic penalty,
-    // and the mass scaling follows; the speed is put back for the launch.
-    // With the dynamic penalty off nothing reads the bead's speed here, and
-    // those preloads are unchanged.
-    let speed_at_build = s.model.impactor_speed;
+    // and the mass scaling follows; `finish` puts the speed back for the
+    // launch. With the dynamic penalty off nothing reads the bead's speed
+    // here.
     s.impactor_frozen = true;
     if cfg.contact.dynamic_overlap > 0.0 {
         s.model.impactor_speed = 0.0;
@@ -427,7 +438,6 @@ pub fn preload<F: FnMut(&str)>(
         }
     }
     info.wall_s = t0.elapsed().as_secs_f64();
-    s.model.impactor_speed = speed_at_build;
     // Where the remaining motion is (for the log).
     let nt = s.model.n_target_nodes;
     let (imax, vmax) = (0..nt)
@@ -459,22 +469,66 @@ pub fn preload<F: FnMut(&str)>(
         info.wall_s,
         info.ke_ratio
     ));
-    finish(s);
+    finish(s, speed_at_build);
     Ok(info)
 }
 
-/// Zero target velocities, unfreeze the impactor, reset clocks and ledger,
-/// and re-evaluate forces at the relaxed state.
-fn finish(s: &mut Solver) {
-    let nt = s.model.n_target_nodes;
-    for v in s.model.nodes.v[..nt].iter_mut() {
+/// Reset everything the state file does not hold to what it is in a solver
+/// just built, so that a run from the file and one from a fresh relaxation
+/// start from the same state, bit for bit (`tests/verify_gravity.rs`
+/// `a_run_from_the_state_file_is_the_run_from_a_fresh_relaxation`). Before,
+/// the loaded run started from a different contact list (the relaxation's
+/// last incremental update against a rebuild from scratch, with another
+/// step in the search buffer) and was measurably another run.
+///
+/// Kept from the relaxation (in the file): positions, stresses, pressures,
+/// crushed state, erosion, the contact pairs with their masks and stick
+/// and normal-law histories. Reset: every velocity (the bead's too: it is
+/// at rest until `Solver::launch_impactor`), the rigid bead's speed and
+/// the speed the dynamic bead penalty records (`finish` puts the latter
+/// back once the forces at rest are evaluated), the
+/// pairs' last forces (evaluated again), the search buffer (the contact is
+/// rebuilt from scratch around the relaxed positions at the next
+/// evaluation, with the histories carried over), the current step, and the
+/// record of the largest pressure reached and of yielding (they describe
+/// the impact run: the preloaded pressure is its starting value, and the
+/// largest pressure is at least that after the first step). The broad
+/// phase's counters restart too, so reports count the impact run's
+/// updates.
+fn start_from_relaxed(s: &mut Solver) {
+    for v in s.model.nodes.v.iter_mut() {
         *v = [0.0; 3];
     }
+    s.impactor_vz = 0.0;
+    s.model.impactor_speed = 0.0;
+    s.model.nodes.half_step_all = 0.0;
+    s.dt = 0.0;
+    s.dt_prev = 0.0;
+    let e = &mut s.model.elems;
+    e.peak_pressure.iter_mut().for_each(|p| *p = 0.0);
+    e.yielded.iter_mut().for_each(|y| *y = false);
+    s.eroded = e.active.iter().filter(|&&a| !a).count();
+    let c = &mut s.contact;
+    c.forces = vec![[[0.0; 3]; 8]; c.pairs.len()];
+    c.x_build.clear();
+    c.rebuilds = 0;
+    c.partial_rebuilds = 0;
+}
+
+/// The same end for a fresh relaxation and a loaded one: the state outside
+/// the file reset ([`start_from_relaxed`]), the impactor unfrozen, clocks and
+/// ledger reset, forces re-evaluated at the relaxed state, and the bead's
+/// recorded speed put back to `speed_at_build`, m/s.
+fn finish(s: &mut Solver, speed_at_build: f64) {
+    start_from_relaxed(s);
     s.impactor_frozen = false;
     s.damping = 0.0;
     // The relaxed state is the attenuation's reference.
     s.model.arm_attenuation();
     s.reset_clock();
+    // The bead's speed as recorded when the model was built, for the
+    // launch's first step (the dynamic penalty of its first contact).
+    s.model.impactor_speed = speed_at_build;
 }
 
 #[cfg(test)]

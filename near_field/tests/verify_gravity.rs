@@ -294,9 +294,10 @@ fn preload_step_is_not_set_by_the_frozen_beads_dynamic_penalty() {
         let speed = s.model.impactor_speed;
         let info = preload(&mut s, &cfg, |line| println!("{line}")).expect("preload");
         let _ = std::fs::remove_dir_all(&dir);
+        s.launch_impactor(cfg.impactor.velocity, r);
         assert_eq!(
             s.model.impactor_speed, speed,
-            "the bead's recorded speed is not restored for the launch"
+            "the launch does not record the bead's speed"
         );
         info.pseudo_time / info.steps as f64
     };
@@ -307,4 +308,100 @@ fn preload_step_is_not_set_by_the_frozen_beads_dynamic_penalty() {
         (dynamic / plain - 1.0).abs() < 0.1,
         "the dynamic bead penalty sets the relaxation step: {dynamic:.3e} s against {plain:.3e} s"
     );
+}
+
+/// A run from the state file is the run from a fresh relaxation, bit for
+/// bit. The case of `preload_step_is_not_set_by_the_frozen_beads_dynamic_penalty`
+/// with the gravity study's base (`examples/paper_gravity/cosim.toml`: the
+/// bead, the incremental normal law, the dynamic bead penalty, local time
+/// stepping) on a 6 cm sector: relaxed once (writing the file), then a second
+/// solver loads it; both launch the bead and take 30 local-stepping cycles.
+/// Reference: the first solver's state. Before the live masks were kept in
+/// the file and the state outside it reset alike in both paths, the loaded
+/// solver started from another contact list (measured on the gravity study:
+/// V21's late velocity +0.012 against +0.0074 m/s) and this failed at the
+/// first comparison after the preload (the pairs).
+#[test]
+fn a_run_from_the_state_file_is_the_run_from_a_fresh_relaxation() {
+    use near_field::config::NearFieldConfig;
+    use near_field::mesh::{generate_sector, generate_sphere_wedge, SectorMeshSpec};
+    let spec = SectorMeshSpec {
+        radius: 0.06,
+        depth: 0.06,
+        angle_deg: 30.0,
+        h_min: 0.003,
+        h_max: 0.012,
+        growth: 0.25,
+        fine_radius: 0.0,
+        h_far: 0.0,
+    };
+    let target = generate_sector(&spec).expect("sector mesh");
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../examples/paper_gravity/cosim.toml"
+    );
+    let text = std::fs::read_to_string(path).expect("read examples/paper_gravity/cosim.toml");
+    let mut cfg: NearFieldConfig = toml::from_str(&text).expect("parse the gravity base");
+    cfg.sensors.clear();
+    cfg.mesh.radius = spec.radius;
+    cfg.mesh.depth = spec.depth;
+    cfg.gravity.relax_max_steps = 300;
+    let dir = temp_dir("preload_same_run");
+    cfg.gravity.state_dir = dir.to_string_lossy().into_owned();
+    let r = cfg.impactor.radius;
+    let bead = generate_sphere_wedge(r, 30.0, cfg.impactor.h, [0.0, 0.0, r]).expect("bead");
+    let g = [0.0, 0.0, -cfg.gravity.g];
+    let built = solver(&cfg, &target, &bead, g);
+    let mut fresh = built.clone();
+    let info = preload(&mut fresh, &cfg, |line| println!("{line}")).expect("preload");
+    assert!(!info.from_cache);
+    let mut loaded = solver(&cfg, &target, &bead, g);
+    let info = preload(&mut loaded, &cfg, |line| println!("{line}")).expect("reload");
+    assert!(info.from_cache, "the state file was not used");
+    println!(
+        "pairs as built {}, relaxed {}; live masks differ: {}",
+        built.contact.pairs.len(),
+        fresh.contact.pairs.len(),
+        built.contact.live != fresh.contact.live
+    );
+    let same = |a: &near_field::solver::Solver, b: &near_field::solver::Solver, when: &str| {
+        let (ma, mb) = (&a.model, &b.model);
+        let checks = [
+            ("contact pairs", a.contact.pairs == b.contact.pairs),
+            ("live masks", a.contact.live == b.contact.live),
+            (
+                "stick histories",
+                a.contact.tangential == b.contact.tangential,
+            ),
+            ("normal histories", a.contact.normal == b.contact.normal),
+            ("positions", ma.nodes.x == mb.nodes.x),
+            ("velocities", ma.nodes.v == mb.nodes.v),
+            ("forces", ma.nodes.f == mb.nodes.f),
+            ("deviatoric stress", ma.elems.dev == mb.elems.dev),
+            ("pressure", ma.elems.pressure == mb.elems.pressure),
+            ("crushed state", ma.elems.eps_max == mb.elems.eps_max),
+            (
+                "largest pressure",
+                ma.elems.peak_pressure == mb.elems.peak_pressure,
+            ),
+            ("stable steps", ma.elems.dt_stable == mb.elems.dt_stable),
+            ("bead marks", ma.against_impactor == mb.against_impactor),
+            ("bead speed", ma.impactor_speed == mb.impactor_speed),
+            ("bead velocity", a.impactor_vz == b.impactor_vz),
+            ("step", a.dt == b.dt),
+        ];
+        for (what, ok) in checks {
+            assert!(ok, "{what} differ {when}");
+        }
+    };
+    same(&fresh, &loaded, "after the preload");
+    for s in [&mut fresh, &mut loaded] {
+        s.launch_impactor(cfg.impactor.velocity, r);
+        s.enable_local_stepping(cfg.time.max_level, cfg.output.sensor_interval);
+        for _ in 0..30 {
+            s.step().expect("stable");
+        }
+    }
+    same(&fresh, &loaded, "after the launch and 30 cycles");
+    let _ = std::fs::remove_dir_all(&dir);
 }
