@@ -1,9 +1,21 @@
 #!/usr/bin/env bash
 # Figure 2 of the paper: peak pressure against distance for P_el = 1e3, 1e4,
-# 1e5 Pa, into reference/ (about 2 minutes on 2 cores). The base config is
+# 1e5 Pa, into reference/ (about 5 minutes on 2 cores). The base config is
 # the parametric study's, ../paper_table1/cosim.toml.
+#
+# With DISSIPATIVE_SLOPE3=1, only the variant with shear-free crushing, a
+# stiff unloading of crushed material and the strength slope 3 (S_max 3 MPa,
+# so that the elastic wave does not yield) into
+# reference_dissipative_slope3/ (about 5 minutes; see the README).
 set -euo pipefail
 cd "$(dirname "$0")"
+if [[ "${DISSIPATIVE_SLOPE3:-0}" == 1 ]]; then
+  cargo run --release --quiet --manifest-path ../../Cargo.toml -- \
+    study transition --config ../paper_table1/cosim.toml \
+    --set target.crush_shear=relaxed --set target.k_unload=5e7 --set target.s_max=3e6 \
+    --out "${OUT:-reference_dissipative_slope3}" "$@"
+  exit 0
+fi
 cargo run --release --quiet --manifest-path ../../Cargo.toml -- \
   study transition --config ../paper_table1/cosim.toml --out "${OUT:-reference}" "$@"
 if [[ "${FINE:-0}" == 1 ]]; then

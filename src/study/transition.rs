@@ -13,6 +13,14 @@
 //! is the plastic wave's lag behind its precursor; where the peak is below
 //! P_el that delay is only the elastic pulse's own rise. "Two waves" is
 //! claimed where the delay is more than twice the below-P_el point's.
+//!
+//! Two readings of Figure 2a, both reported: the binned median over every
+//! direction (the elements' peak pressures, what the paper's figure plots
+//! as far as its caption says), and the sensors every 1 cm on the vertical
+//! axis from 8 cm out ([`AXIS_FROM`]), the paper's vertical
+//! sensor line, where the wave is the strongest and the binned median's mix
+//! of directions does not blur the decay. The same two-segment fit and
+//! crossing are applied to both.
 
 use super::figures::Figure;
 use super::layout::DEFAULT_LINE_POLAR_DEG;
@@ -51,12 +59,51 @@ pub struct TransitionRow {
     pub r_pel: Option<f64>,
     /// Relative distance of the break from `r_pel`.
     pub break_error: Option<f64>,
+    /// Peak pressure at the vertical axis's sensors from [`AXIS_FROM`] out
+    /// (`median` holds each sensor's peak, `count` 1).
+    pub axis: PeakProfile,
+    /// The slope break of `axis`.
+    pub axis_hinge: Option<Hinge>,
+    /// Where the axis peak falls below P_el, m.
+    pub axis_r_pel: Option<f64>,
+    /// Relative distance of the axis break from `axis_r_pel`.
+    pub axis_break_error: Option<f64>,
     /// Arrivals on the measuring line.
     pub line: LineArrivals,
     /// Above-P_el sensor: (range m, peak Pa, delay from the elastic pick to the pressure peak s).
     pub above: Option<(f64, f64, f64)>,
     /// Below-P_el sensor: the same.
     pub below: Option<(f64, f64, f64)>,
+}
+
+/// Nearest axis sensor range used for the axis profile, m: the near-source
+/// cut of the two-wave test too. Nearer, the axis runs through the crushed
+/// crater lining around the bead (stopped 3-4 cm down on the studies' base):
+/// 2.2 MPa at 5 cm, 0.43 MPa at 6-7 cm, 86 kPa at 8 cm in the reference run
+/// for P_el 1e4 Pa, a fall as r^-6 that any two-segment fit would take for
+/// the break.
+pub const AXIS_FROM: f64 = 0.08;
+
+/// The axis sensors' peak pressures from [`AXIS_FROM`] to `r_max` m as a
+/// profile (one sensor a point).
+fn axis_profile(la: &LineArrivals, r_max: f64) -> PeakProfile {
+    let mut p = PeakProfile::default();
+    for (r, pk) in la.range.iter().zip(&la.peak_pressure) {
+        if *r >= AXIS_FROM - 1e-9 && *r <= r_max && *pk > 0.0 {
+            p.distance.push(*r);
+            p.median.push(*pk);
+            p.count.push(1);
+        }
+    }
+    p
+}
+
+/// The relative distance of a break from a crossing.
+fn break_error(h: Option<Hinge>, r_pel: Option<f64>) -> Option<f64> {
+    match (h, r_pel) {
+        (Some(h), Some(rp)) => Some(h.distance / rp - 1.0),
+        _ => None,
+    }
 }
 
 /// The sensor of the line nearest the source whose peak passes `3 P_el`
@@ -69,6 +116,53 @@ fn two_points(la: &LineArrivals, p_el: f64) -> (Option<usize>, Option<usize>) {
         la.range[i] >= 0.08 && la.peak_pressure[i] < 0.5 * p_el && above.is_none_or(|a| i > a)
     });
     (above, below)
+}
+
+/// The two checks of a break, for one reading of Figure 2a (`what` names
+/// it, "" for the binned median): a break that fits at least twice better
+/// than one line, and its distance within 20 % of where the peak falls
+/// below P_el.
+fn break_checks(
+    checks: &mut Vec<Check>,
+    p_el: f64,
+    what: &str,
+    h: Option<Hinge>,
+    r_pel: Option<f64>,
+    error: Option<f64>,
+) {
+    checks.push(Check::new(
+        &format!("P_el {p_el:.0e}: {what}a break in the slope"),
+        "two log-log slopes; the hinge fits at least twice better than one line",
+        h.map(|h| {
+            format!(
+                "slopes {} / {} at {} cm, SSE {} against {}",
+                sig(h.slope_inner, 2),
+                sig(h.slope_outer, 2),
+                sig(100.0 * h.distance, 2),
+                sig(h.sse, 2),
+                sig(h.sse_line, 2)
+            )
+        })
+        .unwrap_or_else(|| "too few points".into()),
+        h.is_some_and(|h| h.sse <= 0.5 * h.sse_line),
+        "",
+    ));
+    checks.push(Check::new(
+        &format!("P_el {p_el:.0e}: {what}break where the peak falls below P_el"),
+        "within 20 %",
+        match (h, r_pel, error) {
+            (Some(h), Some(rp), Some(e)) => format!(
+                "break {} cm, peak = P_el at {} cm ({:+} %)",
+                sig(100.0 * h.distance, 2),
+                sig(100.0 * rp, 2),
+                sig(100.0 * e, 2)
+            ),
+            (_, None, _) => "the peak never falls below P_el in the range".into(),
+            _ => "no break".into(),
+        },
+        error.is_some_and(|e| e.abs() <= 0.2),
+        "",
+    ));
 }
 
 /// Run the study.
@@ -103,6 +197,9 @@ pub fn run(a: TransitionArgs) -> anyhow::Result<()> {
         let hinge = slope_break(&prof);
         let r_pel = crossing(&prof, *p_el);
         let la = line_arrivals(r, &line, 0.1)?;
+        let ax = axis_profile(&line_arrivals(r, &axis, 0.1)?, r_max);
+        let axis_hinge = slope_break(&ax);
+        let axis_r_pel = crossing(&ax, *p_el);
         let (ia, ib) = two_points(&la, *p_el);
         let pt = |i: Option<usize>| {
             i.map(|i| {
@@ -115,11 +212,12 @@ pub fn run(a: TransitionArgs) -> anyhow::Result<()> {
         };
         rows.push(TransitionRow {
             p_el: *p_el,
-            break_error: match (hinge, r_pel) {
-                (Some(h), Some(rp)) => Some(h.distance / rp - 1.0),
-                _ => None,
-            },
+            break_error: break_error(hinge, r_pel),
             hinge,
+            axis_break_error: break_error(axis_hinge, axis_r_pel),
+            axis_hinge,
+            axis_r_pel,
+            axis: ax,
             r_pel,
             above: pt(ia),
             below: pt(ib),
@@ -129,40 +227,15 @@ pub fn run(a: TransitionArgs) -> anyhow::Result<()> {
     }
     let mut checks = Vec::new();
     for r in &rows {
-        let h = r.hinge;
-        checks.push(Check::new(
-            &format!("P_el {:.0e}: a break in the slope", r.p_el),
-            "two log-log slopes; the hinge fits at least twice better than one line",
-            h.map(|h| {
-                format!(
-                    "slopes {} / {} at {} cm, SSE {} against {}",
-                    sig(h.slope_inner, 2),
-                    sig(h.slope_outer, 2),
-                    sig(100.0 * h.distance, 2),
-                    sig(h.sse, 2),
-                    sig(h.sse_line, 2)
-                )
-            })
-            .unwrap_or_else(|| "too few bins".into()),
-            h.is_some_and(|h| h.sse <= 0.5 * h.sse_line),
-            "",
-        ));
-        checks.push(Check::new(
-            &format!("P_el {:.0e}: break where the peak falls below P_el", r.p_el),
-            "within 20 %",
-            match (h, r.r_pel, r.break_error) {
-                (Some(h), Some(rp), Some(e)) => format!(
-                    "break {} cm, peak = P_el at {} cm ({:+} %)",
-                    sig(100.0 * h.distance, 2),
-                    sig(100.0 * rp, 2),
-                    sig(100.0 * e, 2)
-                ),
-                (_, None, _) => "the peak never falls below P_el in the domain".into(),
-                _ => "no break".into(),
-            },
-            r.break_error.is_some_and(|e| e.abs() <= 0.2),
-            "",
-        ));
+        break_checks(&mut checks, r.p_el, "", r.hinge, r.r_pel, r.break_error);
+        break_checks(
+            &mut checks,
+            r.p_el,
+            "vertical axis: ",
+            r.axis_hinge,
+            r.axis_r_pel,
+            r.axis_break_error,
+        );
         let two = match (r.above, r.below) {
             (Some(a), Some(b)) => Some((a, b)),
             _ => None,
@@ -205,7 +278,7 @@ pub fn run(a: TransitionArgs) -> anyhow::Result<()> {
         },
     )?;
     // Figure 2a.
-    let mut fig = Figure::new("PEAK PRESSURE (PA) VS DISTANCE (M)", 1, 1, 900, 600);
+    let mut fig = Figure::new("PEAK PRESSURE (PA) VS DISTANCE (M)", 2, 1, 700, 560);
     let mut curves = Vec::new();
     let levels: Vec<Vec<f64>> = rows
         .iter()
@@ -230,6 +303,33 @@ pub fn run(a: TransitionArgs) -> anyhow::Result<()> {
         ));
     }
     fig.panel(0, 0, "BIN MEDIANS; DASHED: P_EL", &curves, true, true);
+    let mut curves = Vec::new();
+    let axis_levels: Vec<Vec<f64>> = rows
+        .iter()
+        .map(|r| vec![r.p_el; r.axis.distance.len()])
+        .collect();
+    for (k, r) in rows.iter().enumerate() {
+        curves.push(Curve::line(
+            &r.axis.distance,
+            r.axis.median.clone(),
+            COLOURS[k],
+            &labels[k],
+        ));
+        curves.push(Curve::dashed(
+            &r.axis.distance,
+            axis_levels[k].clone(),
+            COLOURS[k],
+            "",
+        ));
+    }
+    fig.panel(
+        1,
+        0,
+        "VERTICAL AXIS SENSORS; DASHED: P_EL",
+        &curves,
+        true,
+        true,
+    );
     fig.save(&out.join("transition_peak.png"))?;
     // Figures 2b and 2c: waveforms above and below P_el.
     let mut fig = Figure::new("WAVEFORMS ABOVE AND BELOW P_EL", 2, rows.len(), 600, 300);
@@ -278,34 +378,74 @@ pub fn run(a: TransitionArgs) -> anyhow::Result<()> {
     );
     let _ = writeln!(
         s,
-        "Final-model material (K_trans {} MPa, m {}) without gravity, {} ms, {} elements; P_el = {}. Peak pressure: median of the elements' peak pressures in 24 log-spaced distance bins; the break: best two-segment fit in log-log (`src/study/peak_decay.rs`).\n",
+        "Final-model material (K_trans {} MPa, m {}) without gravity, {} ms, {} elements; P_el = {}. Peak pressure: median of the elements' peak pressures in 24 log-spaced distance bins, and the peak at each vertical-axis sensor from {} cm out; the break: best two-segment fit in log-log (`src/study/peak_decay.rs`) of each.\n",
         cfg0.target.k_trans / 1e6,
         cfg0.target.m,
         cfg0.time.end * 1e3,
         results.first().map(|r| r.stats.n_elements).unwrap_or(0),
-        a.p_el.iter().map(|p| format!("{p:.0e} Pa")).collect::<Vec<_>>().join(", ")
+        a.p_el.iter().map(|p| format!("{p:.0e} Pa")).collect::<Vec<_>>().join(", "),
+        sig(100.0 * AXIS_FROM, 2)
     );
-    s += "| P_el Pa | break cm | slope inside / outside | peak = P_el at cm | break error |\n|---|---|---|---|---|\n";
+    s += "| P_el Pa | reading | break cm | slope inside / outside | hinge SSE / one line | peak = P_el at cm | break error |\n|---|---|---|---|---|---|---|\n";
     for r in &rows {
-        let _ = writeln!(
-            s,
-            "| {:.0e} | {} | {} / {} | {} | {} |",
-            r.p_el,
-            r.hinge
-                .map(|h| sig(100.0 * h.distance, 3))
-                .unwrap_or("-".into()),
-            r.hinge.map(|h| sig(h.slope_inner, 2)).unwrap_or("-".into()),
-            r.hinge.map(|h| sig(h.slope_outer, 2)).unwrap_or("-".into()),
-            r.r_pel
-                .map(|x| sig(100.0 * x, 3))
-                .unwrap_or("beyond the domain".into()),
-            r.break_error
-                .map(|e| format!("{:+.0} %", 100.0 * e))
-                .unwrap_or("-".into()),
-        );
+        for (what, h, rp, e) in [
+            ("binned median", r.hinge, r.r_pel, r.break_error),
+            (
+                "vertical axis sensors",
+                r.axis_hinge,
+                r.axis_r_pel,
+                r.axis_break_error,
+            ),
+        ] {
+            let _ = writeln!(
+                s,
+                "| {:.0e} | {what} | {} | {} / {} | {} | {} | {} |",
+                r.p_el,
+                h.map(|h| sig(100.0 * h.distance, 3)).unwrap_or("-".into()),
+                h.map(|h| sig(h.slope_inner, 2)).unwrap_or("-".into()),
+                h.map(|h| sig(h.slope_outer, 2)).unwrap_or("-".into()),
+                h.map(|h| format!("{:.2}", h.sse / h.sse_line))
+                    .unwrap_or("-".into()),
+                rp.map(|x| sig(100.0 * x, 3))
+                    .unwrap_or("beyond the range".into()),
+                e.map(|e| format!("{:+.0} %", 100.0 * e))
+                    .unwrap_or("-".into()),
+            );
+        }
     }
-    s += &super::report::report_tail(&results, &checks, "- `transition_peak.png`: binned peak pressure against distance (Figure 2a), dashed the P_el levels.\n- `transition_waveforms.png`: normalised pressure and |a| at a sensor above P_el (left) and below (right), per P_el (Figures 2b, 2c).\n");
+    s += &super::report::report_tail(&results, &checks, "- `transition_peak.png`: peak pressure against distance (Figure 2a), binned (left) and at the vertical axis's sensors (right), dashed the P_el levels.\n- `transition_waveforms.png`: normalised pressure and |a| at a sensor above P_el (left) and below (right), per P_el (Figures 2b, 2c).\n");
     write_whole(&out.join("report.md"), s.as_bytes())?;
     eprintln!("wrote {}", out.join("report.md").display());
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The axis profile keeps the sensors from `AXIS_FROM` to `r_max` with a
+    /// signal, each as one point; the crater lining's sensors nearer in are
+    /// left out.
+    #[test]
+    fn axis_profile_keeps_the_sensors_between_the_crater_and_r_max() {
+        let range: Vec<f64> = (2..=40).map(|k| k as f64 * 0.01).collect();
+        let la = LineArrivals {
+            peak_pressure: range
+                .iter()
+                .map(|r| if *r < 0.3 { 1e3 / r } else { 0.0 })
+                .collect(),
+            t_peak_pressure: vec![0.0; range.len()],
+            t_acceleration: vec![0.0; range.len()],
+            peak_acceleration: vec![0.0; range.len()],
+            range,
+        };
+        let p = axis_profile(&la, 0.25);
+        let expect: Vec<f64> = (8..=25).map(|k| k as f64 * 0.01).collect();
+        assert_eq!(p.distance.len(), expect.len(), "{:?}", p.distance);
+        for (d, e) in p.distance.iter().zip(&expect) {
+            assert!((d - e).abs() < 1e-12);
+        }
+        assert!(p.count.iter().all(|&c| c == 1));
+        assert!((p.median[0] - 1e3 / 0.08).abs() < 1e-9);
+    }
 }
