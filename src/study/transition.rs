@@ -23,11 +23,12 @@
 //! crossing are applied to both.
 
 use super::figures::Figure;
+use super::layout::Ray;
 use super::layout::DEFAULT_LINE_POLAR_DEG;
 use super::line_measures::{line_arrivals, magnitudes, LineArrivals};
 use super::peak_decay::{crossing, profile, slope_break, Hinge, PeakProfile};
 use super::report::{provenance, sig, write_json, write_whole, Check};
-use super::variant::{run_all, Variant};
+use super::variant::{run_all, Variant, VariantResult};
 use super::CommonArgs;
 use far_field::plot::{Curve, COLOURS};
 use serde::Serialize;
@@ -68,6 +69,9 @@ pub struct TransitionRow {
     pub axis_r_pel: Option<f64>,
     /// Relative distance of the axis break from `axis_r_pel`.
     pub axis_break_error: Option<f64>,
+    /// Ranges of the axis sensors left out because their peak had not
+    /// passed by the end of the run ([`PEAK_PASSED`]), m.
+    pub axis_not_passed: Vec<f64>,
     /// Arrivals on the measuring line.
     pub line: LineArrivals,
     /// Above-P_el sensor: (range m, peak Pa, delay from the elastic pick to the pressure peak s).
@@ -84,18 +88,49 @@ pub struct TransitionRow {
 /// the break.
 pub const AXIS_FROM: f64 = 0.08;
 
+/// A sensor's peak counts only when the trace has fallen to this fraction
+/// of it by the end of the run: a trace still near its largest value at the
+/// end is a wave still arriving (the slow compaction wave of P_el = 1e3 Pa
+/// reaches 36 cm at the end of the 4.5 ms run), whose peak is not yet known.
+pub const PEAK_PASSED: f64 = 0.5;
+
 /// The axis sensors' peak pressures from [`AXIS_FROM`] to `r_max` m as a
-/// profile (one sensor a point).
-fn axis_profile(la: &LineArrivals, r_max: f64) -> PeakProfile {
+/// profile (one sensor a point), from each sensor's range, peak pressure
+/// and pressure at the end of the run (Pa). Sensors whose peak has not
+/// passed by the end ([`PEAK_PASSED`]) are left out and their ranges
+/// returned, to be reported.
+fn axis_profile(range: &[f64], peak: &[f64], last: &[f64], r_max: f64) -> (PeakProfile, Vec<f64>) {
     let mut p = PeakProfile::default();
-    for (r, pk) in la.range.iter().zip(&la.peak_pressure) {
-        if *r >= AXIS_FROM - 1e-9 && *r <= r_max && *pk > 0.0 {
-            p.distance.push(*r);
-            p.median.push(*pk);
-            p.count.push(1);
+    let mut not_passed = Vec::new();
+    for ((r, pk), end) in range.iter().zip(peak).zip(last) {
+        if *r < AXIS_FROM - 1e-9 || *r > r_max || *pk <= 0.0 {
+            continue;
         }
+        if *end > PEAK_PASSED * pk {
+            not_passed.push(*r);
+            continue;
+        }
+        p.distance.push(*r);
+        p.median.push(*pk);
+        p.count.push(1);
     }
-    p
+    (p, not_passed)
+}
+
+/// [`axis_profile`] of the sensors of `axis` in run `r`.
+fn axis_profile_of(
+    r: &VariantResult,
+    axis: &Ray,
+    r_max: f64,
+) -> anyhow::Result<(PeakProfile, Vec<f64>)> {
+    let (mut range, mut peak, mut last) = (Vec::new(), Vec::new(), Vec::new());
+    for k in 0..axis.ranges.len() {
+        let s = r.sensor(&axis.name(k))?;
+        range.push(axis.ranges[k]);
+        peak.push(s.pressure.iter().cloned().fold(0.0, f64::max));
+        last.push(s.pressure.last().copied().unwrap_or(0.0));
+    }
+    Ok(axis_profile(&range, &peak, &last, r_max))
 }
 
 /// The relative distance of a break from a crossing.
@@ -197,7 +232,7 @@ pub fn run(a: TransitionArgs) -> anyhow::Result<()> {
         let hinge = slope_break(&prof);
         let r_pel = crossing(&prof, *p_el);
         let la = line_arrivals(r, &line, 0.1)?;
-        let ax = axis_profile(&line_arrivals(r, &axis, 0.1)?, r_max);
+        let (ax, axis_not_passed) = axis_profile_of(r, &axis, r_max)?;
         let axis_hinge = slope_break(&ax);
         let axis_r_pel = crossing(&ax, *p_el);
         let (ia, ib) = two_points(&la, *p_el);
@@ -217,6 +252,7 @@ pub fn run(a: TransitionArgs) -> anyhow::Result<()> {
             axis_break_error: break_error(axis_hinge, axis_r_pel),
             axis_hinge,
             axis_r_pel,
+            axis_not_passed,
             axis: ax,
             r_pel,
             above: pt(ia),
@@ -413,6 +449,19 @@ pub fn run(a: TransitionArgs) -> anyhow::Result<()> {
             );
         }
     }
+    for r in &rows {
+        if let (Some(a), Some(b)) = (r.axis_not_passed.first(), r.axis_not_passed.last()) {
+            let _ = writeln!(
+                s,
+                "\nP_el {:.0e}: {} vertical-axis sensors from {} to {} cm left out, their trace still above {} % of its peak at the end of the run (a wave still arriving).",
+                r.p_el,
+                r.axis_not_passed.len(),
+                sig(100.0 * a, 2),
+                sig(100.0 * b, 2),
+                sig(100.0 * PEAK_PASSED, 2)
+            );
+        }
+    }
     s += &super::report::report_tail(&results, &checks, "- `transition_peak.png`: peak pressure against distance (Figure 2a), binned (left) and at the vertical axis's sensors (right), dashed the P_el levels.\n- `transition_waveforms.png`: normalised pressure and |a| at a sensor above P_el (left) and below (right), per P_el (Figures 2b, 2c).\n");
     write_whole(&out.join("report.md"), s.as_bytes())?;
     eprintln!("wrote {}", out.join("report.md").display());
@@ -424,27 +473,38 @@ mod tests {
     use super::*;
 
     /// The axis profile keeps the sensors from `AXIS_FROM` to `r_max` with a
-    /// signal, each as one point; the crater lining's sensors nearer in are
-    /// left out.
+    /// signal whose peak has passed, each as one point; the crater lining's
+    /// sensors nearer in are left out, and those whose trace is still above
+    /// half its peak at the end are left out and listed.
     #[test]
-    fn axis_profile_keeps_the_sensors_between_the_crater_and_r_max() {
+    fn axis_profile_keeps_the_passed_peaks_between_the_crater_and_r_max() {
         let range: Vec<f64> = (2..=40).map(|k| k as f64 * 0.01).collect();
-        let la = LineArrivals {
-            peak_pressure: range
-                .iter()
-                .map(|r| if *r < 0.3 { 1e3 / r } else { 0.0 })
-                .collect(),
-            t_peak_pressure: vec![0.0; range.len()],
-            t_acceleration: vec![0.0; range.len()],
-            peak_acceleration: vec![0.0; range.len()],
-            range,
-        };
-        let p = axis_profile(&la, 0.25);
-        let expect: Vec<f64> = (8..=25).map(|k| k as f64 * 0.01).collect();
+        let peak: Vec<f64> = range
+            .iter()
+            .map(|r| if *r < 0.3 { 1e3 / r } else { 0.0 })
+            .collect();
+        // The wave is still arriving at 20 and 21 cm.
+        let last: Vec<f64> = range
+            .iter()
+            .zip(&peak)
+            .map(|(r, p)| {
+                if (0.195..0.215).contains(r) {
+                    0.9 * p
+                } else {
+                    0.1 * p
+                }
+            })
+            .collect();
+        let (p, not_passed) = axis_profile(&range, &peak, &last, 0.25);
+        let expect: Vec<f64> = (8..=25)
+            .filter(|k| *k != 20 && *k != 21)
+            .map(|k| k as f64 * 0.01)
+            .collect();
         assert_eq!(p.distance.len(), expect.len(), "{:?}", p.distance);
         for (d, e) in p.distance.iter().zip(&expect) {
             assert!((d - e).abs() < 1e-12);
         }
+        assert_eq!(not_passed.len(), 2, "{not_passed:?}");
         assert!(p.count.iter().all(|&c| c == 1));
         assert!((p.median[0] - 1e3 / 0.08).abs() < 1e-9);
     }
