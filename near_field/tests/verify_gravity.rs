@@ -244,6 +244,46 @@ fn sensors_on_the_rollers_report_the_motion_not_the_reaction() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A config from `examples/<example>/cosim.toml` cut to a 6 cm sector (3 mm
+/// at the impact, no sensors) with gravity on and 300 relaxation steps, the
+/// sector's mesh and the config's bead (its own mesh size): the bead cases
+/// here.
+fn small_sector_with_bead(
+    example: &str,
+) -> (
+    near_field::config::NearFieldConfig,
+    near_field::mesh::TetMesh,
+    near_field::mesh::TetMesh,
+) {
+    use near_field::mesh::{generate_sector, generate_sphere_wedge, SectorMeshSpec};
+    let spec = SectorMeshSpec {
+        radius: 0.06,
+        depth: 0.06,
+        angle_deg: 30.0,
+        h_min: 0.003,
+        h_max: 0.012,
+        growth: 0.25,
+        fine_radius: 0.0,
+        h_far: 0.0,
+    };
+    let target = generate_sector(&spec).expect("sector mesh");
+    let path = format!(
+        "{}/../examples/{example}/cosim.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("read {path}: {e}"));
+    let mut cfg: near_field::config::NearFieldConfig =
+        toml::from_str(&text).unwrap_or_else(|e| panic!("parse {path}: {e}"));
+    cfg.sensors.clear();
+    cfg.mesh.radius = spec.radius;
+    cfg.mesh.depth = spec.depth;
+    cfg.gravity.enabled = true;
+    cfg.gravity.relax_max_steps = 300;
+    let r = cfg.impactor.radius;
+    let bead = generate_sphere_wedge(r, 30.0, cfg.impactor.h, [0.0, 0.0, r]).expect("bead");
+    (cfg, target, bead)
+}
+
 /// The bead is held still during the relaxation, so the dynamic bead-target
 /// penalty (`contact.dynamic_overlap`, scaled by the bead's speed) must not
 /// set the relaxation's step. The default example's config (its 1.6 mm bead
@@ -257,39 +297,16 @@ fn sensors_on_the_rollers_report_the_motion_not_the_reaction() {
 /// 2.2e-7 s against 4.2e-6 s.
 #[test]
 fn preload_step_is_not_set_by_the_frozen_beads_dynamic_penalty() {
-    use near_field::config::NearFieldConfig;
     use near_field::contact::normal_law::NormalLaw;
-    use near_field::mesh::{generate_sector, generate_sphere_wedge, SectorMeshSpec};
-    let spec = SectorMeshSpec {
-        radius: 0.06,
-        depth: 0.06,
-        angle_deg: 30.0,
-        h_min: 0.003,
-        h_max: 0.012,
-        growth: 0.25,
-        fine_radius: 0.0,
-        h_far: 0.0,
-    };
-    let target = generate_sector(&spec).expect("sector mesh");
+    // The default example (its 1.6 mm bead mesh), cut to a small sector.
+    let (base, target, bead) = small_sector_with_bead("avgr_pumice");
     let relax = |dynamic: f64, name: &str| {
-        // The default example (its 1.6 mm bead mesh), cut to a small sector.
-        let path = concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../examples/avgr_pumice/cosim.toml"
-        );
-        let text = std::fs::read_to_string(path).expect("read examples/avgr_pumice/cosim.toml");
-        let mut cfg: NearFieldConfig = toml::from_str(&text).expect("parse the default example");
-        cfg.sensors.clear();
-        cfg.mesh.radius = spec.radius;
-        cfg.mesh.depth = spec.depth;
+        let mut cfg = base.clone();
         cfg.contact.normal_law = NormalLaw::Incremental;
         cfg.contact.dynamic_overlap = dynamic;
-        cfg.gravity.enabled = true;
-        cfg.gravity.relax_max_steps = 300;
         let dir = temp_dir(name);
         cfg.gravity.state_dir = dir.to_string_lossy().into_owned();
         let r = cfg.impactor.radius;
-        let bead = generate_sphere_wedge(r, 30.0, cfg.impactor.h, [0.0, 0.0, r]).expect("bead");
         let mut s = solver(&cfg, &target, &bead, [0.0, 0.0, -cfg.gravity.g]);
         let speed = s.model.impactor_speed;
         let info = preload(&mut s, &cfg, |line| println!("{line}")).expect("preload");
@@ -323,33 +340,10 @@ fn preload_step_is_not_set_by_the_frozen_beads_dynamic_penalty() {
 /// first comparison after the preload (the pairs).
 #[test]
 fn a_run_from_the_state_file_is_the_run_from_a_fresh_relaxation() {
-    use near_field::config::NearFieldConfig;
-    use near_field::mesh::{generate_sector, generate_sphere_wedge, SectorMeshSpec};
-    let spec = SectorMeshSpec {
-        radius: 0.06,
-        depth: 0.06,
-        angle_deg: 30.0,
-        h_min: 0.003,
-        h_max: 0.012,
-        growth: 0.25,
-        fine_radius: 0.0,
-        h_far: 0.0,
-    };
-    let target = generate_sector(&spec).expect("sector mesh");
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../examples/paper_gravity/cosim.toml"
-    );
-    let text = std::fs::read_to_string(path).expect("read examples/paper_gravity/cosim.toml");
-    let mut cfg: NearFieldConfig = toml::from_str(&text).expect("parse the gravity base");
-    cfg.sensors.clear();
-    cfg.mesh.radius = spec.radius;
-    cfg.mesh.depth = spec.depth;
-    cfg.gravity.relax_max_steps = 300;
+    let (mut cfg, target, bead) = small_sector_with_bead("paper_gravity");
     let dir = temp_dir("preload_same_run");
     cfg.gravity.state_dir = dir.to_string_lossy().into_owned();
     let r = cfg.impactor.radius;
-    let bead = generate_sphere_wedge(r, 30.0, cfg.impactor.h, [0.0, 0.0, r]).expect("bead");
     let g = [0.0, 0.0, -cfg.gravity.g];
     let built = solver(&cfg, &target, &bead, g);
     let mut fresh = built.clone();

@@ -23,8 +23,7 @@
 //! crossing are applied to both.
 
 use super::figures::Figure;
-use super::layout::Ray;
-use super::layout::DEFAULT_LINE_POLAR_DEG;
+use super::layout::{Ray, DEFAULT_LINE_POLAR_DEG};
 use super::line_measures::{line_arrivals, magnitudes, LineArrivals};
 use super::peak_decay::{crossing, profile, slope_break, Hinge, PeakProfile};
 use super::report::{provenance, sig, write_json, write_whole, Check};
@@ -143,12 +142,12 @@ fn break_error(h: Option<Hinge>, r_pel: Option<f64>) -> Option<f64> {
 
 /// The sensor of the line nearest the source whose peak passes `3 P_el`
 /// (above) and the nearest one beyond it whose peak stays under `P_el / 2`
-/// (below), with their delays.
+/// (below), with their delays, from [`AXIS_FROM`] out.
 fn two_points(la: &LineArrivals, p_el: f64) -> (Option<usize>, Option<usize>) {
     let above =
-        (0..la.range.len()).find(|&i| la.range[i] >= 0.08 && la.peak_pressure[i] > 3.0 * p_el);
+        (0..la.range.len()).find(|&i| la.range[i] >= AXIS_FROM && la.peak_pressure[i] > 3.0 * p_el);
     let below = (0..la.range.len()).find(|&i| {
-        la.range[i] >= 0.08 && la.peak_pressure[i] < 0.5 * p_el && above.is_none_or(|a| i > a)
+        la.range[i] >= AXIS_FROM && la.peak_pressure[i] < 0.5 * p_el && above.is_none_or(|a| i > a)
     });
     (above, below)
 }
@@ -315,57 +314,37 @@ pub fn run(a: TransitionArgs) -> anyhow::Result<()> {
     )?;
     // Figure 2a.
     let mut fig = Figure::new("PEAK PRESSURE (PA) VS DISTANCE (M)", 2, 1, 700, 560);
-    let mut curves = Vec::new();
-    let levels: Vec<Vec<f64>> = rows
-        .iter()
-        .map(|r| vec![r.p_el; r.profile.distance.len()])
-        .collect();
     let labels: Vec<String> = rows
         .iter()
         .map(|r| format!("P_EL {:.0E}", r.p_el))
         .collect();
-    for (k, r) in rows.iter().enumerate() {
-        curves.push(Curve::line(
-            &r.profile.distance,
-            r.profile.median.clone(),
-            COLOURS[k],
-            &labels[k],
-        ));
-        curves.push(Curve::dashed(
-            &r.profile.distance,
-            levels[k].clone(),
-            COLOURS[k],
-            "",
-        ));
+    let readings: [(&str, fn(&TransitionRow) -> &PeakProfile); 2] = [
+        ("BIN MEDIANS; DASHED: P_EL", |r| &r.profile),
+        ("VERTICAL AXIS SENSORS; DASHED: P_EL", |r| &r.axis),
+    ];
+    for (col, (title, of)) in readings.into_iter().enumerate() {
+        let levels: Vec<Vec<f64>> = rows
+            .iter()
+            .map(|r| vec![r.p_el; of(r).distance.len()])
+            .collect();
+        let mut curves = Vec::new();
+        for (k, r) in rows.iter().enumerate() {
+            let prof = of(r);
+            curves.push(Curve::line(
+                &prof.distance,
+                prof.median.clone(),
+                COLOURS[k],
+                &labels[k],
+            ));
+            curves.push(Curve::dashed(
+                &prof.distance,
+                levels[k].clone(),
+                COLOURS[k],
+                "",
+            ));
+        }
+        fig.panel(col, 0, title, &curves, true, true);
     }
-    fig.panel(0, 0, "BIN MEDIANS; DASHED: P_EL", &curves, true, true);
-    let mut curves = Vec::new();
-    let axis_levels: Vec<Vec<f64>> = rows
-        .iter()
-        .map(|r| vec![r.p_el; r.axis.distance.len()])
-        .collect();
-    for (k, r) in rows.iter().enumerate() {
-        curves.push(Curve::line(
-            &r.axis.distance,
-            r.axis.median.clone(),
-            COLOURS[k],
-            &labels[k],
-        ));
-        curves.push(Curve::dashed(
-            &r.axis.distance,
-            axis_levels[k].clone(),
-            COLOURS[k],
-            "",
-        ));
-    }
-    fig.panel(
-        1,
-        0,
-        "VERTICAL AXIS SENSORS; DASHED: P_EL",
-        &curves,
-        true,
-        true,
-    );
     fig.save(&out.join("transition_peak.png"))?;
     // Figures 2b and 2c: waveforms above and below P_el.
     let mut fig = Figure::new("WAVEFORMS ABOVE AND BELOW P_EL", 2, rows.len(), 600, 300);
