@@ -13,15 +13,16 @@
 //!   errors at this size: 115, 101, 82, 64 m/s), and the elastic wave
 //!   outruns the plastic one in every run;
 //! - transition: peak pressure falls with distance at least as 1/r over the
-//!   binned range (the break in its slope is reported, not asserted: at
-//!   this size it is not resolved);
+//!   binned range; and, in the variant whose elastic wave does not yield
+//!   (below), Figure 2a's break on the vertical axis, where the peak falls
+//!   below P_el, moving out as P_el falls;
 //! - yield: the change of the waves away from the source grows as P_Smax
 //!   falls from 1e5 to 1e3 Pa;
 //! - gravity: without gravity the 21 cm vertical sensor does not rebound.
 //!
 //! What the reports show the model does not reproduce (the elastic and
-//! plastic speeds themselves, the break's position, the rebound with
-//! gravity) is listed in the reports and not asserted here.
+//! plastic speeds themselves, the break's position in the default model,
+//! the rebound with gravity) is listed in the reports and not asserted here.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -31,10 +32,16 @@ fn root() -> PathBuf {
 }
 
 fn study(args: &[&str], out: &Path) {
+    study_with(args, &[], out);
+}
+
+/// A quick study with `--set KEY=VALUE` changes.
+fn study_with(args: &[&str], sets: &[&str], out: &Path) {
     let status = Command::new(env!("CARGO_BIN_EXE_cosim"))
         .arg("study")
         .args(args)
         .arg("--quick")
+        .args(sets.iter().flat_map(|s| ["--set", s]))
         .arg("--out")
         .arg(out)
         .status()
@@ -160,6 +167,71 @@ fn transition_quick() {
             r["p_el"]
         );
     }
+}
+
+/// Figure 2a's break, on the vertical axis's sensors, in the variant of
+/// `examples/paper_transition/reference_dissipative_slope3/`: shear-free
+/// crushing, stiff unloading, and the strength line's slope 3 (S_max 3 MPa)
+/// instead of the default 1.5, under which a wave in uniaxial strain
+/// (sqrt(3 J2) / P = 2G/K = 2) yields at every amplitude and so has no
+/// elastic regime to break into (the transition README, "Why no break").
+/// The quick mesh is run to 4.5 ms, so that the peak has passed the axis
+/// sensors out to ~27 cm, with absorbing walls in place of the rigid tank:
+/// the 0.4 m quick sector's rigid bottom sends the wave back up over the
+/// sensors within that time.
+///
+/// Checked, for P_el 1e4 and 1e5 Pa: the break lies within 20 % of the
+/// distance where the axis peak falls below P_el (the acceptance criterion
+/// of the study; measured at this size: -5 % and +8 %), the slope inside it
+/// is steeper than outside by more than 1 (measured -4.0 / -1.7 and
+/// -4.1 / -1.7), and it lies nearer for the higher P_el (17 and 12 cm).
+/// The default model fails this (1e5 Pa: break at 18 cm, peak = P_el at
+/// 8.5 cm; the break does not move with P_el), so it can fail.
+#[test]
+fn transition_break_quick() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("tr");
+    study_with(
+        &["transition", "--p-el", "1e4", "--p-el", "1e5"],
+        &[
+            "target.crush_shear=relaxed",
+            "target.k_unload=5e7",
+            "target.s_max=3e6",
+            "time.end=4.5e-3",
+            "boundary.walls=absorbing",
+        ],
+        &out,
+    );
+    let j = json(&out.join("transition.json"));
+    let rows = j["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    let mut breaks = Vec::new();
+    for r in rows {
+        let p_el = r["p_el"].as_f64().unwrap();
+        let h = &r["axis_hinge"];
+        let at = h["distance"].as_f64().unwrap();
+        let (inner, outer) = (
+            h["slope_inner"].as_f64().unwrap(),
+            h["slope_outer"].as_f64().unwrap(),
+        );
+        let crossing = r["axis_r_pel"]
+            .as_f64()
+            .unwrap_or_else(|| panic!("P_el {p_el}: the axis peak does not fall below P_el: {r}"));
+        assert!(
+            inner < outer - 1.0,
+            "P_el {p_el}: no break on the axis: slopes {inner} inside, {outer} outside {at} m"
+        );
+        assert!(
+            (at / crossing - 1.0).abs() <= 0.2,
+            "P_el {p_el}: the axis break at {at} m is not within 20 % of {crossing} m, \
+             where the peak falls below P_el"
+        );
+        breaks.push(at);
+    }
+    assert!(
+        breaks[1] < breaks[0],
+        "the break does not move in as P_el rises: {breaks:?} m for P_el 1e4, 1e5 Pa"
+    );
 }
 
 #[test]

@@ -191,7 +191,7 @@ pub fn run(a: GravityArgs) -> anyhow::Result<()> {
     let base = super::base_config(&a.common, EMBEDDED, "examples/paper_gravity/cosim.toml")?;
     let mut cfg0 = base.config.clone();
     if a.common.quick {
-        super::make_quick(&mut cfg0, 2.5e-3);
+        super::make_quick(&mut cfg0, 2.5e-3, &a.common);
         cfg0.gravity.relax_max_steps = cfg0.gravity.relax_max_steps.min(3000);
     }
     cfg0.output.snapshots.clear();

@@ -56,6 +56,15 @@ pub struct CommonArgs {
     pub set: Vec<String>,
 }
 
+impl CommonArgs {
+    /// Whether a `--set` names `key` (`SECTION.KEY`).
+    pub fn sets(&self, key: &str) -> bool {
+        self.set
+            .iter()
+            .any(|s| s.split_once('=').is_some_and(|(k, _)| k.trim() == key))
+    }
+}
+
 /// The studies.
 #[derive(clap::Subcommand, Debug)]
 pub enum StudyCmd {
@@ -139,7 +148,7 @@ pub fn parametric_base(c: &CommonArgs) -> anyhow::Result<(LoadedConfig, NearFiel
     let base = base_config(c, table1::EMBEDDED, "examples/paper_table1/cosim.toml")?;
     let mut cfg = base.config.clone();
     if c.quick {
-        make_quick(&mut cfg, 2.0e-3);
+        make_quick(&mut cfg, 2.0e-3, c);
     }
     cfg.gravity.enabled = false;
     Ok((base, cfg))
@@ -147,16 +156,30 @@ pub fn parametric_base(c: &CommonArgs) -> anyhow::Result<(LoadedConfig, NearFiel
 
 /// The cut-down mesh and time of `--quick`: 8 mm at the impact growing by
 /// 0.1 m/m to 5 cm on a 0.4 m sector (no outer zone), ending at `end` s.
-pub fn make_quick(cfg: &mut NearFieldConfig, end: f64) {
-    cfg.mesh.h_min = 0.008;
-    cfg.mesh.growth = 0.1;
-    cfg.mesh.h_max = 0.05;
-    cfg.mesh.fine_radius = 0.0;
-    cfg.mesh.h_far = 0.0;
-    cfg.mesh.radius = cfg.mesh.radius.min(0.4);
-    cfg.mesh.depth = cfg.mesh.depth.min(0.4);
+/// A key the command line sets itself (`--set mesh.depth=0.8`) keeps its
+/// value: a cut-down mesh can so be run deeper or longer, as the CI check
+/// of Figure 2a's break on the vertical axis needs (`tests/study_quick.rs`).
+pub fn make_quick(cfg: &mut NearFieldConfig, end: f64, c: &CommonArgs) {
+    let m = &mut cfg.mesh;
+    let cuts: [(&str, &mut f64, f64); 6] = [
+        ("mesh.h_min", &mut m.h_min, 0.008),
+        ("mesh.growth", &mut m.growth, 0.1),
+        ("mesh.h_max", &mut m.h_max, 0.05),
+        ("mesh.fine_radius", &mut m.fine_radius, 0.0),
+        ("mesh.h_far", &mut m.h_far, 0.0),
+        ("time.end", &mut cfg.time.end, end),
+    ];
+    for (key, v, quick) in cuts {
+        if !c.sets(key) {
+            *v = quick;
+        }
+    }
+    for (key, v) in [("mesh.radius", &mut m.radius), ("mesh.depth", &mut m.depth)] {
+        if !c.sets(key) {
+            *v = v.min(0.4);
+        }
+    }
     cfg.impactor.h = cfg.impactor.h.max(2.0e-3);
-    cfg.time.end = end;
     cfg.output.snapshots.clear();
     cfg.coupling.radii.retain(|&r| r < 0.35);
     let mesh = cfg.mesh.clone();
@@ -204,5 +227,31 @@ mod tests {
         let text = apply_sets(base, &["target.k_ell=1".into()], "base").unwrap();
         let e = config_file::parse(&text, "t", std::path::Path::new(".")).unwrap_err();
         assert!(e.to_string().contains("k_ell"), "{e}");
+    }
+
+    #[test]
+    fn quick_cuts_the_mesh_and_time_but_keeps_what_the_command_line_sets() {
+        let c = |sets: &[&str]| CommonArgs {
+            out: PathBuf::from("o"),
+            config: None,
+            quick: true,
+            reuse: false,
+            set: sets.iter().map(|s| s.to_string()).collect(),
+        };
+        let base = parse_text(table1::EMBEDDED);
+        let mut cut = base.clone();
+        make_quick(&mut cut, 2.0e-3, &c(&[]));
+        assert_eq!(cut.time.end, 2.0e-3);
+        assert_eq!(
+            (cut.mesh.h_min, cut.mesh.depth, cut.mesh.radius),
+            (0.008, 0.4, 0.4)
+        );
+        let c2 = c(&["time.end=4.5e-3", "mesh.depth = 0.7", "target.p_el=1e4"]);
+        let text = apply_sets(table1::EMBEDDED, &c2.set, "base").unwrap();
+        let mut kept = parse_text(&text);
+        make_quick(&mut kept, 2.0e-3, &c2);
+        assert_eq!(kept.time.end, 4.5e-3);
+        assert_eq!(kept.mesh.depth, 0.7);
+        assert_eq!((kept.mesh.h_min, kept.mesh.radius), (0.008, 0.4));
     }
 }
