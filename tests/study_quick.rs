@@ -15,7 +15,8 @@
 //! - transition: peak pressure falls with distance at least as 1/r over the
 //!   binned range; and, in the variant whose elastic wave does not yield
 //!   (below), Figure 2a's break on the vertical axis, where the peak falls
-//!   below P_el, moving out as P_el falls;
+//!   below P_el, moving out as P_el falls, and its two waves (the peak
+//!   slower than the elastic front above P_el, riding with it below);
 //! - yield: the change of the waves away from the source grows as P_Smax
 //!   falls from 1e5 to 1e3 Pa;
 //! - gravity: without gravity the 21 cm vertical sensor does not rebound.
@@ -186,7 +187,8 @@ fn transition_quick() {
 /// is steeper than outside by more than 1 (measured -4.0 / -1.7 and
 /// -4.1 / -1.7), and it lies nearer for the higher P_el (17 and 12 cm).
 /// The default model fails this (1e5 Pa: break at 18 cm, peak = P_el at
-/// 8.5 cm; the break does not move with P_el), so it can fail.
+/// 8.5 cm; the break does not move with P_el), so it can fail. Also
+/// checked: the two waves of Figures 2b and 2c (below).
 #[test]
 fn transition_break_quick() {
     let d = tempfile::tempdir().unwrap();
@@ -231,6 +233,28 @@ fn transition_break_quick() {
     assert!(
         breaks[1] < breaks[0],
         "the break does not move in as P_el rises: {breaks:?} m for P_el 1e4, 1e5 Pa"
+    );
+    // Figures 2b and 2c for P_el 1e4 Pa (1e5 Pa has no line sensor above
+    // it from 8 cm out): on the measuring line the pressure peak above P_el
+    // moves out slower than the elastic front (measured 67 +- 6 against
+    // 161 +- 3 m/s), and below P_el at nearly the front's speed (132 +- 5):
+    // its slowness is nearer the front's than the plastic peak's. The
+    // default model fails the second (109, 120 and 153 m/s).
+    let w = &rows[0]["two_waves"];
+    let v = |k: &str, f: &str| w[k][f].as_f64().unwrap_or_else(|| panic!("{k}: {w}"));
+    let (vp, ve, vb) = (
+        v("plastic", "velocity"),
+        v("elastic", "velocity"),
+        v("below", "velocity"),
+    );
+    let gap = 2.0 * v("plastic", "sigma").hypot(v("elastic", "sigma"));
+    assert!(
+        ve - vp > gap,
+        "P_el 1e4: the peak above P_el ({vp} m/s) is not clearly slower than the front ({ve})"
+    );
+    assert!(
+        (1.0 / vb - 1.0 / ve).abs() < (1.0 / vb - 1.0 / vp).abs(),
+        "P_el 1e4: below P_el the peak ({vb} m/s) moves nearer the plastic ({vp}) than the elastic speed ({ve})"
     );
 }
 

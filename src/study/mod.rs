@@ -25,6 +25,7 @@ pub mod reuse;
 pub mod table1;
 pub mod table1_report;
 pub mod transition;
+pub mod two_waves;
 pub mod variant;
 pub mod yield_strength;
 

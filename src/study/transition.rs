@@ -8,11 +8,10 @@
 //! The runs: the final model's material (K_trans 6 MPa, m 5) without gravity
 //! on the study mesh, P_el = 1e3, 1e4 and 1e5 Pa (the paper shows three
 //! values without listing them; its Figure 2b uses 1e4 Pa and its final
-//! model 1e3 Pa). The two-wave test: at a sensor of the measuring line the
-//! delay from the elastic pick (acceleration threshold) to the pressure peak
-//! is the plastic wave's lag behind its precursor; where the peak is below
-//! P_el that delay is only the elastic pulse's own rise. "Two waves" is
-//! claimed where the delay is more than twice the below-P_el point's.
+//! model 1e3 Pa). The two-wave test (Figures 2b, 2c) reads the move-out of
+//! the pressure peak on the measuring line above and below P_el against the
+//! elastic front's ([`super::two_waves`]); the waveform figure shows the
+//! nearest sensor above 3 P_el and the nearest beyond it below P_el / 2.
 //!
 //! Two readings of Figure 2a, both reported: the binned median over every
 //! direction (the elements' peak pressures, what the paper's figure plots
@@ -27,6 +26,7 @@ use super::layout::{Ray, DEFAULT_LINE_POLAR_DEG};
 use super::line_measures::{line_arrivals, magnitudes, LineArrivals};
 use super::peak_decay::{crossing, profile, slope_break, Hinge, PeakProfile};
 use super::report::{provenance, sig, write_json, write_whole, Check};
+use super::two_waves::TwoWaves;
 use super::variant::{run_all, Variant, VariantResult};
 use super::CommonArgs;
 use far_field::plot::{Curve, COLOURS};
@@ -77,6 +77,8 @@ pub struct TransitionRow {
     pub above: Option<(f64, f64, f64)>,
     /// Below-P_el sensor: the same.
     pub below: Option<(f64, f64, f64)>,
+    /// The move-outs of the two-wave test ([`super::two_waves`]).
+    pub two_waves: TwoWaves,
 }
 
 /// Nearest axis sensor range used for the axis profile, m: the near-source
@@ -235,6 +237,7 @@ pub fn run(a: TransitionArgs) -> anyhow::Result<()> {
         let axis_hinge = slope_break(&ax);
         let axis_r_pel = crossing(&ax, *p_el);
         let (ia, ib) = two_points(&la, *p_el);
+        let two_waves = TwoWaves::measure(&la, *p_el, r_max);
         let pt = |i: Option<usize>| {
             i.map(|i| {
                 (
@@ -256,6 +259,7 @@ pub fn run(a: TransitionArgs) -> anyhow::Result<()> {
             r_pel,
             above: pt(ia),
             below: pt(ib),
+            two_waves,
             line: la,
             profile: prof,
         });
@@ -271,29 +275,14 @@ pub fn run(a: TransitionArgs) -> anyhow::Result<()> {
             r.axis_r_pel,
             r.axis_break_error,
         );
-        let two = match (r.above, r.below) {
-            (Some(a), Some(b)) => Some((a, b)),
-            _ => None,
-        };
         checks.push(Check::new(
             &format!(
                 "P_el {:.0e}: precursor then plastic wave above P_el, elastic only below",
                 r.p_el
             ),
-            "delay from the elastic pick to the pressure peak above P_el > 2x the delay below",
-            two.map(|(a, b)| {
-                format!(
-                    "{} cm ({} kPa): {} ms; {} cm ({} kPa): {} ms",
-                    sig(100.0 * a.0, 2),
-                    sig(a.1 / 1e3, 2),
-                    sig(a.2 * 1e3, 2),
-                    sig(100.0 * b.0, 2),
-                    sig(b.1 / 1e3, 2),
-                    sig(b.2 * 1e3, 2)
-                )
-            })
-            .unwrap_or_else(|| "no sensor pair on the line (one side of P_el missing)".into()),
-            two.is_some_and(|(a, b)| a.2 > 2.0 * b.2.max(0.0)),
+            "on the line from 8 cm: the peak above P_el slower than the elastic front (> 2 standard errors); below P_el its slowness nearer the front's than the plastic peak's",
+            r.two_waves.describe(),
+            r.two_waves.matches(),
             "",
         ));
     }
