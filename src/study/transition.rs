@@ -11,7 +11,7 @@
 //! model 1e3 Pa). The two-wave test (Figures 2b, 2c) reads the move-out of
 //! the pressure peak on the measuring line above and below P_el against the
 //! elastic front's ([`super::two_waves`]); the waveform figure shows the
-//! nearest sensor above 3 P_el and the nearest beyond it below P_el / 2.
+//! farthest sensor above 2 P_el and the nearest beyond it below P_el / 2.
 //!
 //! Two readings of Figure 2a, both reported: the binned median over every
 //! direction (the elements' peak pressures, what the paper's figure plots
@@ -142,12 +142,13 @@ fn break_error(h: Option<Hinge>, r_pel: Option<f64>) -> Option<f64> {
     }
 }
 
-/// The sensor of the line nearest the source whose peak passes `3 P_el`
-/// (above) and the nearest one beyond it whose peak stays under `P_el / 2`
-/// (below), with their delays, from [`AXIS_FROM`] out.
+/// The waveform figure's two sensors of the line (Figures 2b, 2c): the
+/// farthest from [`AXIS_FROM`] out whose peak passes `2 P_el` (above: the
+/// precursor and the plastic wave have had the most range to part there),
+/// and the nearest one beyond it whose peak stays under `P_el / 2` (below).
 fn two_points(la: &LineArrivals, p_el: f64) -> (Option<usize>, Option<usize>) {
-    let above =
-        (0..la.range.len()).find(|&i| la.range[i] >= AXIS_FROM && la.peak_pressure[i] > 3.0 * p_el);
+    let above = (0..la.range.len())
+        .rfind(|&i| la.range[i] >= AXIS_FROM && la.peak_pressure[i] > 2.0 * p_el);
     let below = (0..la.range.len()).find(|&i| {
         la.range[i] >= AXIS_FROM && la.peak_pressure[i] < 0.5 * p_el && above.is_none_or(|a| i > a)
     });
