@@ -77,20 +77,23 @@ impl LineArrivals {
         fit_moveout(&r, &t)
     }
 
+    /// The sensors inside `w`.
+    pub fn sensors_in(&self, w: Window) -> impl Iterator<Item = usize> + '_ {
+        (0..self.range.len())
+            .filter(move |&i| self.range[i] >= w.from - 1e-9 && self.range[i] <= w.to + 1e-9)
+    }
+
     /// The sensors the plastic move-out uses: inside `w`, peak pressure
     /// above `p_el`.
     pub fn plastic_sensors(&self, w: Window, p_el: f64) -> impl Iterator<Item = usize> + '_ {
-        (0..self.range.len()).filter(move |&i| {
-            self.range[i] >= w.from - 1e-9
-                && self.range[i] <= w.to + 1e-9
-                && self.peak_pressure[i] > p_el
-        })
+        self.sensors_in(w)
+            .filter(move |&i| self.peak_pressure[i] > p_el)
     }
 
     /// Elastic move-out: acceleration picks of the sensors inside `w`.
     pub fn elastic(&self, w: Window) -> Option<Moveout> {
-        let (r, t): (Vec<f64>, Vec<f64>) = (0..self.range.len())
-            .filter(|&i| self.range[i] >= w.from - 1e-9 && self.range[i] <= w.to + 1e-9)
+        let (r, t): (Vec<f64>, Vec<f64>) = self
+            .sensors_in(w)
             .map(|i| (self.range[i], self.t_acceleration[i]))
             .unzip();
         fit_moveout(&r, &t)

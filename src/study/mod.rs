@@ -239,8 +239,7 @@ mod tests {
             reuse: false,
             set: sets.iter().map(|s| s.to_string()).collect(),
         };
-        let base = parse_text(table1::EMBEDDED);
-        let mut cut = base.clone();
+        let mut cut = parse_text(table1::EMBEDDED);
         make_quick(&mut cut, 2.0e-3, &c(&[]));
         assert_eq!(cut.time.end, 2.0e-3);
         assert_eq!(

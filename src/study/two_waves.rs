@@ -43,15 +43,9 @@ pub struct TwoWaves {
     pub elastic: Option<Moveout>,
 }
 
-/// The fit of `time` against `range` at the sensors `idx`, with at least
-/// [`MIN_SENSORS`] of them.
-fn fit_at(la: &LineArrivals, idx: &[usize], time: &[f64]) -> Option<Moveout> {
-    if idx.len() < MIN_SENSORS {
-        return None;
-    }
-    let r: Vec<f64> = idx.iter().map(|&i| la.range[i]).collect();
-    let t: Vec<f64> = idx.iter().map(|&i| time[i]).collect();
-    fit_moveout(&r, &t)
+/// A fit with at least [`MIN_SENSORS`] points.
+fn enough(m: Option<Moveout>) -> Option<Moveout> {
+    m.filter(|m| m.n >= MIN_SENSORS)
 }
 
 impl TwoWaves {
@@ -62,20 +56,20 @@ impl TwoWaves {
             from: AXIS_FROM,
             to: r_max,
         };
-        let on: Vec<usize> = (0..la.range.len())
-            .filter(|&i| la.range[i] >= w.from - 1e-9 && la.range[i] <= w.to + 1e-9)
-            .collect();
-        let above: Vec<usize> = la.plastic_sensors(w, p_el).collect();
-        let last_above = above.last().map(|&i| la.range[i]).unwrap_or(0.0);
-        let below: Vec<usize> = on
-            .iter()
-            .copied()
+        let last_above = la
+            .plastic_sensors(w, p_el)
+            .last()
+            .map(|i| la.range[i])
+            .unwrap_or(0.0);
+        let (r, t): (Vec<f64>, Vec<f64>) = la
+            .sensors_in(w)
             .filter(|&i| la.range[i] > last_above && la.peak_pressure[i] < p_el)
-            .collect();
+            .map(|i| (la.range[i], la.t_peak_pressure[i]))
+            .unzip();
         Self {
-            plastic: fit_at(la, &above, &la.t_peak_pressure),
-            below: fit_at(la, &below, &la.t_peak_pressure),
-            elastic: fit_at(la, &on, &la.t_acceleration),
+            plastic: enough(la.plastic(w, p_el)),
+            below: enough(fit_moveout(&r, &t)),
+            elastic: enough(la.elastic(w)),
         }
     }
 
