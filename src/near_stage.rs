@@ -243,6 +243,9 @@ pub fn run_near(
         s.n_elements, s.steps, s.dt_min, s.dt_max, s.wall_s, s.element_steps_per_s, s.max_energy_error, s.eroded, s.rebuilds
     );
     obs.log(&summary);
+    let outcome_line = s.outcome.to_string();
+    obs.log(&outcome_line);
+    let summary = format!("{summary}\n{outcome_line}");
     if s.far_elements > 0 {
         obs.log(&format!(
             "far region: {} elements share nodes (target.continuum_beyond), largest peak pressure there {:.3e} Pa (P_el {:.3e} Pa)",
@@ -268,6 +271,16 @@ pub fn run_near(
     file.root_f64("impactor_mass", m.impactor.sphere_mass)?;
     file.root_f64("impactor_velocity", c.impactor.velocity)?;
     file.root_f64("sector_angle_deg", c.mesh.angle_deg)?;
+    let o = &out_run.stats.outcome;
+    for (key, value) in [
+        ("bead_depth", o.bead_depth),
+        ("crater_depth", o.crater_depth),
+        ("crater_radius", o.crater_radius),
+        ("beta", o.beta),
+        ("ejecta_share", o.ejecta_share),
+    ] {
+        file.root_f64(key, value)?;
+    }
     let path = file.finish(complete, &reason)?;
     if !tty {
         // Quiet when not on a terminal: one summary line.

@@ -26,7 +26,8 @@ fn config() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/live_tiny.toml")
 }
 
-/// The tiny case with `time.end` = 3 ms, written into `dir`.
+/// The tiny case with `time.end` = 50 ms, written into `dir`: long enough
+/// (a few seconds) for a kill to land while both stages are running.
 fn long_config(dir: &Path) -> PathBuf {
     let text = std::fs::read_to_string(config()).unwrap();
     let mut found = false;
@@ -35,7 +36,7 @@ fn long_config(dir: &Path) -> PathBuf {
         .map(|l| {
             if l.starts_with("end = ") {
                 found = true;
-                "end = 3.0e-3".to_string()
+                "end = 5.0e-2".to_string()
             } else {
                 l.to_string()
             }

@@ -150,8 +150,8 @@ pub struct TargetConfig {
     /// Elements whose volume ratio V/V0 falls below this (or that invert) are
     /// eroded: they stop carrying stress, their nodes keep mass and momentum.
     pub erosion_volume_ratio: f64,
-    /// Optional, dimensionless; 0 = off (the default: results bitwise those
-    /// without the key). Target elements whose largest principal stretch
+    /// Optional, dimensionless; 0 = off when absent (the embedded default
+    /// uses 2). Target elements whose largest principal stretch
     /// (from the deformation gradient against the initial shape) exceeds
     /// this are eroded like squeezed ones. Sand carries no tension: an
     /// element pulled apart (the bead drags two of its nodes down the axis)
@@ -162,7 +162,7 @@ pub struct TargetConfig {
     #[serde(default)]
     pub erosion_stretch: f64,
     /// Optional. What the four nodes of an eroded target element do:
-    /// `"free"` (the default: they keep mass and momentum and fly on
+    /// `"free"` (when absent: they keep mass and momentum and fly on
     /// without touching anything) or `"contact"` (each is a contact point
     /// pushed out of the active elements it enters, with the penalty and
     /// friction of the pair and a share of the element's initial face
@@ -382,8 +382,8 @@ pub struct ContactConfig {
     /// `"stiffer"` (the bead's). See [`ImpactorPenalty`].
     #[serde(default)]
     pub impactor_penalty: ImpactorPenalty,
-    /// Optional, 0 = off (the default and the embedded example; the
-    /// parametric studies' base uses 0.1). A dynamic penalty of
+    /// Optional, 0 = off when absent; the embedded default and the
+    /// parametric studies' base use 0.1. A dynamic penalty of
     /// impactor-target pairs, dimensionless `beta`: the normal penalty of
     /// such a pair is raised to `rho v^2 / (beta h)` when that is larger,
     /// `v` the impactor's largest node speed (at the broad-phase updates,
@@ -408,10 +408,11 @@ pub struct ContactConfig {
     #[serde(default)]
     pub dynamic_overlap: f64,
     /// Optional. How a slot's penetration depth becomes a traction:
-    /// `"total"` (the default: `k d` with the current penalty) or
-    /// `"incremental"` (a spring with memory whose stiffness only ratchets
-    /// up while in contact, so a penalty that changes under load cannot
-    /// create energy). See [`crate::contact::normal_law`].
+    /// `"total"` (when absent: `k d` with the current penalty and area) or
+    /// `"incremental"` (the embedded default's: a spring with memory whose
+    /// stiffness and area only ratchet up while in contact, so a penalty
+    /// or an area that changes under load cannot create energy). See
+    /// [`crate::contact::normal_law`].
     #[serde(default)]
     pub normal_law: crate::contact::normal_law::NormalLaw,
 }

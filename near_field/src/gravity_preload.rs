@@ -75,7 +75,10 @@ pub fn preload_hash(cfg: &NearFieldConfig) -> String {
         }
     }
     let key = serde_json::json!({
-        "version": 1,
+        // 2: the contact of a relaxed heap changed (prestress-exact local
+        // stepping does not enter the relaxation, the slots' ratcheted
+        // area does).
+        "version": 2,
         "mesh": cfg.mesh,
         "target": target,
         "contact": cfg.contact,
@@ -94,8 +97,10 @@ pub fn preload_hash(cfg: &NearFieldConfig) -> String {
 /// pseudo-time, KE ratio, wall time) after the hash; version 3 also holds
 /// each pair's live mask (without it, the first rebuild after a load paired
 /// the loaded pairs with the new solver's masks and dropped or misassigned
-/// their contact histories). Older files are relaxed again.
-const MAGIC: &[u8; 16] = b"COSIM-PRELOAD-3\n";
+/// their contact histories); version 4 holds four numbers per normal-law
+/// slot (the ratcheted area, `contact::normal_law`). Older files are
+/// relaxed again.
+const MAGIC: &[u8; 16] = b"COSIM-PRELOAD-4\n";
 
 fn put_f64s(out: &mut Vec<u8>, v: impl IntoIterator<Item = f64>) {
     for x in v {
@@ -256,7 +261,8 @@ fn decode(
     }
     let mut normal = Vec::new();
     if s.contact.incremental() {
-        normal = vec![[[0.0; 3]; 2 * crate::contact::SLOTS_PER_SIDE]; np];
+        normal =
+            vec![[crate::contact::normal_law::NO_CONTACT; 2 * crate::contact::SLOTS_PER_SIDE]; np];
         for h in normal.iter_mut() {
             for slot in h.iter_mut() {
                 for d in slot.iter_mut() {

@@ -16,6 +16,7 @@ pub mod element_stage;
 pub mod energy;
 pub mod far_continuum;
 pub mod gravity_preload;
+pub mod impact_outcome;
 pub mod material;
 pub mod mesh;
 pub mod model;

@@ -217,6 +217,10 @@ pub struct RunStats {
     pub far_peak_pressure: f64,
     /// Preload.
     pub preload: PreloadInfo,
+    /// What the impact did, at the end of the run (bead and crater depth,
+    /// crater radius, beta; [`crate::impact_outcome`]).
+    #[serde(default)]
+    pub outcome: crate::impact_outcome::ImpactOutcome,
 }
 
 /// Everything a run produced (besides what went to the observer).
@@ -279,6 +283,7 @@ pub fn run(
         }
     };
     solver.launch_impactor(cfg.impactor.velocity, cfg.impactor.radius);
+    let pre_impact = crate::impact_outcome::PreImpact::record(&solver.model);
     if cfg.time.stepping == crate::config::Stepping::Local {
         // Observers only see synchronised states: a cycle is no longer
         // than their sampling intervals.
@@ -407,6 +412,7 @@ pub fn run(
         Ok(())
     };
     observe(&solver, &mut rec, obs)?;
+    let mut bead_depth_max = 0.0f64;
     while solver.time < end - 1e-15 * end {
         // Do not step past the end by more than needed: the samplers
         // interpolate, so the last step may overshoot `end` slightly.
@@ -420,6 +426,7 @@ pub fn run(
         }
         stats.dt_min = stats.dt_min.min(solver.dt_prev);
         stats.dt_max = stats.dt_max.max(solver.dt_prev);
+        bead_depth_max = bead_depth_max.max(crate::impact_outcome::bead_depth(&solver.model));
         let err = solver.energy.relative_error(e0).abs();
         if solver.step > 10 {
             stats.max_energy_error = stats.max_energy_error.max(err);
@@ -483,6 +490,13 @@ pub fn run(
     stats.rebuilds = solver.contact.rebuilds;
     stats.partial_rebuilds = solver.contact.partial_rebuilds;
     stats.stage_seconds = timers_map(&solver.timers);
+    stats.outcome = crate::impact_outcome::measure(
+        &solver.model,
+        &pre_impact,
+        solver.time,
+        cfg.impactor.velocity,
+    );
+    stats.outcome.bead_depth_max = bead_depth_max.max(stats.outcome.bead_depth);
     let Recording {
         sensors,
         mut energy,

@@ -20,12 +20,23 @@ mod common;
 
 use common::*;
 use near_field::config::TargetMode;
+use near_field::contact::normal_law::NormalLaw;
 use near_field::mesh::TetMesh;
 
-/// Run the collision; returns (final ledger, KE0, worst relative drift).
-fn collide() -> (near_field::energy::EnergyLedger, f64, f64) {
+/// The contact section of the embedded default (`examples/avgr_pumice/cosim.toml`).
+fn default_contact() -> near_field::config::ContactConfig {
+    example_config("avgr_pumice").contact
+}
+
+/// Run the collision with `law` (the default's otherwise); returns (final
+/// ledger, KE0, worst relative drift of `total()`).
+fn collide(law: Option<NormalLaw>) -> (near_field::energy::EnergyLedger, f64, f64) {
     let mut cfg = base_config();
     make_elastic(&mut cfg);
+    cfg.contact = default_contact();
+    if let Some(law) = law {
+        cfg.contact.normal_law = law;
+    }
     cfg.target.mode = TargetMode::Discrete;
     cfg.contact.friction = 0.0;
     cfg.gravity.enabled = false;
@@ -95,33 +106,53 @@ fn collide() -> (near_field::energy::EnergyLedger, f64, f64) {
     (s.energy, ke0, worst)
 }
 
+/// The ledger closes: `total()` (kinetic + internal + contact work + ...)
+/// stays within 1 % of KE0 whatever the contact law, because `contact` is
+/// the work the contact forces actually did. This checks the bookkeeping
+/// and the time integration, not that the contact conserves energy (that is
+/// the next test).
 #[test]
-fn frictionless_elastic_collision_conserves_energy() {
-    let (_, _, worst) = collide();
-    assert!(worst < 0.01, "energy drift {worst} of KE0 exceeds 1 %");
+fn energy_ledger_closes_in_a_frictionless_elastic_collision() {
+    for law in [NormalLaw::Total, NormalLaw::Incremental] {
+        let (_, _, worst) = collide(Some(law));
+        assert!(
+            worst < 0.01,
+            "{law:?}: ledger drift {worst} of KE0 exceeds 1 %"
+        );
+    }
 }
 
-/// `total()` balances whatever the contact force is, because `contact` is the
-/// work the contact forces actually did. A frictionless penalty contact must
-/// in addition be (nearly) conservative: once the bodies are apart, the work
-/// it absorbed, `contact`, must return to the energy still stored in the
-/// springs, `contact_stored`. A negative remainder is energy the contact
-/// created. Tolerance 1 % of KE0, as for the drift.
+/// The default's contact conserves energy: once the blocks are apart, the
+/// work the frictionless contact absorbed, `contact`, must equal the energy
+/// still stored in its springs, `contact_stored`, to 0.5 % of KE0 (a
+/// positive remainder is energy it dissipated, a negative one energy it
+/// created), and the physical energy at the end, kinetic + elastic (the
+/// internal work of the elastic blocks) + stored, must be KE0 to 1 %.
+/// Reference: a frictionless penalty contact derived from a potential is
+/// conservative; the explicit step adds a bounded O(dt^2) error (see the
+/// file's doc). The total law with the area taken as it is at each
+/// evaluation created 7.6 % of KE0 here (final KE 106 % of KE0).
 #[test]
-#[ignore = "solver issue: the node-in-tet penalty creates energy in this collision (contact work - stored = -7.6 % of KE0, final KE 106 % of KE0), see report"]
-fn frictionless_contact_creates_no_energy() {
-    let (e, ke0, _) = collide();
+fn frictionless_elastic_collision_conserves_energy() {
+    let (e, ke0, _) = collide(None);
     let irreversible = e.contact - e.contact_stored;
+    let physical = e.kinetic + e.internal + e.contact_stored;
     println!(
-        "contact work {:.4e} J, stored {:.4e} J: irreversible {:+.3} % of KE0; final KE {:.1} % of KE0",
+        "contact work {:.4e} J, stored {:.4e} J: irreversible {:+.3} % of KE0; final KE {:.1} % of KE0, physical energy {:.2} % of KE0",
         e.contact,
         e.contact_stored,
         100.0 * irreversible / ke0,
-        100.0 * e.kinetic / ke0
+        100.0 * e.kinetic / ke0,
+        100.0 * physical / ke0
     );
     assert!(
-        irreversible > -0.01 * ke0,
-        "the contact created {:.3} % of KE0",
-        -100.0 * irreversible / ke0
+        irreversible.abs() < 0.005 * ke0,
+        "the contact's net work is {:+.3} % of KE0",
+        100.0 * irreversible / ke0
+    );
+    assert!(
+        (physical - ke0).abs() < 0.01 * ke0,
+        "the energy at the end is {:.2} % of KE0",
+        100.0 * physical / ke0
     );
 }

@@ -87,8 +87,9 @@ fn momentum_check(far: Option<f64>) -> near_field::solver::Solver {
         let mr = s.local.as_ref().expect("local");
         let mut p = [0.0; 3];
         for n in 0..s.model.n_nodes() {
+            let j = mr.momentum_offset(n);
             for d in 0..3 {
-                p[d] += s.model.nodes.mass[n] * s.model.nodes.v[n][d] + mr.impulse[n][d];
+                p[d] += s.model.nodes.mass[n] * s.model.nodes.v[n][d] + j[d];
             }
         }
         p

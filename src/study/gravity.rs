@@ -413,9 +413,8 @@ mod tests {
     #[test]
     fn base_is_the_default_example_with_the_studies_bead_contact() {
         // `examples/paper_gravity/cosim.toml` says so in its header: the
-        // calibrated model of the default example, with the bead-contact
-        // options (and the mesh at the impact) of the Table 1 base, and at
-        // most 4 local-stepping levels.
+        // embedded default without snapshots, whose bead contact (and mesh
+        // at the impact) is the Table 1 base's.
         let mut g = parse(EMBEDDED);
         let default = parse(crate::config_file::DEFAULT_TOML);
         let studies = parse(super::super::table1::EMBEDDED);
@@ -423,16 +422,8 @@ mod tests {
         assert_eq!(g.contact, studies.contact);
         assert_eq!(g.target.erosion_stretch, studies.target.erosion_stretch);
         assert_eq!(g.target.eroded_nodes, studies.target.eroded_nodes);
-        // At most 4 local-stepping levels (the header says why: more put a
-        // spurious signal on the sensors ahead of the wave under the preload).
-        assert_eq!(g.time.max_level, 4);
         assert_eq!(g.time.stepping, studies.time.stepping);
-        g.mesh.h_min = default.mesh.h_min;
-        g.contact = default.contact.clone();
-        g.target.erosion_stretch = default.target.erosion_stretch;
-        g.target.eroded_nodes = default.target.eroded_nodes;
-        g.time.max_level = default.time.max_level;
-        g.gravity.relax_max_steps = default.gravity.relax_max_steps;
+        assert!(g.output.snapshots.is_empty());
         g.output.snapshots = default.output.snapshots.clone();
         assert_eq!(g, default);
     }

@@ -235,7 +235,7 @@ impl ContactState {
             self.forces[f] = [[0.0; 3]; 8];
             self.tangential[f] = [[0.0; 3]; 2 * SLOTS_PER_SIDE];
             if self.incremental() {
-                self.normal[f] = [[0.0; 3]; 2 * SLOTS_PER_SIDE];
+                self.normal[f] = [super::normal_law::NO_CONTACT; 2 * SLOTS_PER_SIDE];
             }
             self.dead.push(std::cmp::Reverse(r.1));
         }
@@ -247,7 +247,8 @@ impl ContactState {
                     self.live.push(0);
                     self.tangential.push([[0.0; 3]; 2 * SLOTS_PER_SIDE]);
                     if self.incremental() {
-                        self.normal.push([[0.0; 3]; 2 * SLOTS_PER_SIDE]);
+                        self.normal
+                            .push([super::normal_law::NO_CONTACT; 2 * SLOTS_PER_SIDE]);
                     }
                     self.forces.push([[0.0; 3]; 8]);
                     self.pairs.len() - 1
@@ -257,7 +258,7 @@ impl ContactState {
             self.live[slot] = mq;
             self.tangential[slot] = [[0.0; 3]; 2 * SLOTS_PER_SIDE];
             if self.incremental() {
-                self.normal[slot] = [[0.0; 3]; 2 * SLOTS_PER_SIDE];
+                self.normal[slot] = [super::normal_law::NO_CONTACT; 2 * SLOTS_PER_SIDE];
             }
             self.forces[slot] = [[0.0; 3]; 8];
             self.link(slot as u32);

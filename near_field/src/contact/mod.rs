@@ -598,7 +598,11 @@ impl ContactState {
         );
         self.forces = carry_over(&prev_index, &self.forces, [[0.0; 3]; 8]);
         if self.incremental() {
-            self.normal = carry_over(&prev_index, &self.normal, [[0.0; 3]; 2 * SLOTS_PER_SIDE]);
+            self.normal = carry_over(
+                &prev_index,
+                &self.normal,
+                [normal_law::NO_CONTACT; 2 * SLOTS_PER_SIDE],
+            );
         }
         self.pairs = new_pairs;
         self.live = live;

@@ -3,8 +3,8 @@
 //!
 //! Two laws, chosen by `contact.normal_law`:
 //!
-//! - `total` (the default, the one every calibration of this code was made
-//!   with): `t = k d`, `k` the pair's penalty per unit area now. The
+//! - `total` (when the key is absent): `t = k d`, `k` the pair's penalty
+//!   per unit area now, times the slot's area now. The
 //!   penalty follows the elements' tangent modulus (and, with
 //!   `contact.dynamic_overlap`, the impactor's speed), so `k` changes while
 //!   a spring is compressed. A rise of `k` at a fixed `d` raises the force
@@ -15,7 +15,8 @@
 //!   forces did a net -7 J of work (the springs created energy) and
 //!   friction dissipated 18-32 J of a 10.9 J impact, with either stiffer
 //!   impactor rule.
-//! - `incremental`: a hypoelastic spring with memory. Per slot the history
+//! - `incremental` (the embedded default's): a hypoelastic spring with
+//!   memory. Per slot the history
 //!   holds the traction `t`, the depth `d_prev` at the last evaluation and
 //!   the stiffness `k_h`, the largest penalty the slot has seen since it
 //!   came into contact (a ratchet). At each evaluation
@@ -38,12 +39,34 @@
 //! the stiffest slot it has against the impactor
 //! ([`crate::contact::ContactState::mark_against_impactor`]).
 //!
-//! The history of a slot is `[t, d_prev, k_h]` (Pa, m, Pa/m); all zero means
-//! "not in contact", and it is zeroed whenever the point is found outside.
+//! The slot's area. A face point carries the force `t a`, `a` its share of
+//! the face's area projected on the contact plane (`contact::penalty`),
+//! which changes as the faces turn. Taken as it is at each evaluation, a
+//! rise of `a` under load raises the force with no work done on it, like a
+//! stiffness rise with the total law. The incremental law ratchets `a` as
+//! it does `k`: `a_h = max(a_h, a)`, and where `a_h` rises the traction is
+//! scaled by `a_old / a_new`, so the force now is unchanged and only the
+//! slope of what follows (`k_h a_h`) rises. In force units the spring is
+//! then the same ratchet as above: it stores `(t a_h)^2 / (2 k_h a_h)` and
+//! never returns more than it took. Measured in the frictionless elastic
+//! collision of two blocks (`tests/verify_energy.rs`, contact work less the
+//! energy still stored, over the initial kinetic energy): the total law
+//! created energy (the blocks left with 118 % of the initial kinetic energy;
+//! -7.6 % net work with an earlier version that clamped the projection
+//! weights to the face), the incremental law with the area taken as it is
+//! -15.8 %, with the ratcheted area -0.15 %.
+//!
+//! The history of a slot is `[t, d_prev, k_h, a_h]` (Pa, m, Pa/m, m^2); all
+//! zero means "not in contact", and it is zeroed whenever the point is found
+//! outside.
 
-/// Per slot: traction (Pa), depth at the last evaluation (m) and the
-/// ratcheted stiffness (Pa/m); zeros when not in contact.
-pub type NormalHistory = [f64; 3];
+/// Per slot: traction (Pa), depth at the last evaluation (m), the
+/// ratcheted stiffness (Pa/m) and the ratcheted area (m^2); zeros when not
+/// in contact.
+pub type NormalHistory = [f64; 4];
+
+/// A slot out of contact.
+pub const NO_CONTACT: NormalHistory = [0.0; 4];
 
 /// Which law turns a slot's depth into a traction (`contact.normal_law`).
 #[derive(Clone, Copy, Debug, serde::Serialize, serde::Deserialize, PartialEq, Eq, Default)]
@@ -67,13 +90,28 @@ pub enum NormalLaw {
 /// energy from nothing.
 #[inline]
 pub fn incremental_traction(hist: &mut NormalHistory, k: f64, d: f64, entry: f64) -> f64 {
+    incremental_force(hist, k, 1.0, d, entry)
+}
+
+/// The incremental law for a slot of area `a` (m^2, > 0) now: as
+/// [`incremental_traction`], with the area ratcheted like the stiffness
+/// (module docs); returns the force (N).
+#[inline]
+pub fn incremental_force(hist: &mut NormalHistory, k: f64, a: f64, d: f64, entry: f64) -> f64 {
     if hist[2] == 0.0 {
         hist[1] = (d - entry).max(0.0);
     }
     let kh = hist[2].max(k);
-    let t = (hist[0] + kh * (d - hist[1])).max(0.0);
-    *hist = [t, d, kh];
-    t
+    let ah = hist[3].max(a);
+    // A larger area keeps the force now: only the slope of what follows rises.
+    let t0 = if ah > hist[3] && hist[3] > 0.0 {
+        hist[0] * hist[3] / ah
+    } else {
+        hist[0]
+    };
+    let t = (t0 + kh * (d - hist[1])).max(0.0);
+    *hist = [t, d, kh, ah];
+    t * ah
 }
 
 /// Stored energy per unit area of a slot (J/m^2): `t^2 / (2 k_h)`.
@@ -84,6 +122,12 @@ pub fn stored_energy_density(hist: &NormalHistory) -> f64 {
     } else {
         0.0
     }
+}
+
+/// Stored energy of a slot (J): `t^2 a_h / (2 k_h)`.
+#[inline]
+pub fn stored_energy(hist: &NormalHistory) -> f64 {
+    stored_energy_density(hist) * hist[3]
 }
 
 #[cfg(test)]
@@ -103,7 +147,7 @@ mod tests {
 
     #[test]
     fn constant_penalty_is_the_total_law() {
-        let mut h = [0.0; 3];
+        let mut h = NO_CONTACT;
         let k = 3.7e10;
         for &d in &[1e-6, 4e-6, 2.5e-6, 7e-6, 1e-7] {
             let t = incremental_traction(&mut h, k, d, d);
@@ -121,7 +165,7 @@ mod tests {
         // total law's force jumps 1e4-fold at the same depth; this one's
         // does not, and unloading to d = 0 returns at most what was stored.
         let (k1, k2, d1) = (1e10, 1e14, 1e-6);
-        let mut h = [0.0; 3];
+        let mut h = NO_CONTACT;
         let t1 = incremental_traction(&mut h, k1, d1, d1);
         let t_after = incremental_traction(&mut h, k2, d1, 0.0);
         assert_eq!(t1, t_after);
@@ -148,7 +192,7 @@ mod tests {
     fn a_point_found_deep_inside_starts_from_its_last_travel() {
         // Entered 0.1 um in the last interval but found 5 um deep: the
         // spring holds k * 0.1 um, not k * 5 um.
-        let mut h = [0.0; 3];
+        let mut h = NO_CONTACT;
         let k = 2e10;
         let t = incremental_traction(&mut h, k, 5e-6, 1e-7);
         assert!((t - k * 1e-7).abs() <= 1e-9 * t, "{t}");
@@ -165,7 +209,7 @@ mod tests {
         // module doc (unloading slope >= every loading slope).
         let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
         for path in 0..200 {
-            let mut h = [0.0; 3];
+            let mut h = NO_CONTACT;
             let (mut work, mut d_prev, mut t_prev) = (0.0, 0.0, 0.0);
             // Sum of |increments|: the scale of the sum's round-off.
             let mut scale = 0.0f64;

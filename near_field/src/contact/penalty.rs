@@ -45,7 +45,7 @@
 //! into the current tangent plane first) and capped at `mu f_n` (slip); the
 //! work lost in slip is accumulated as friction dissipation.
 
-use super::normal_law::{incremental_traction, stored_energy_density, NormalHistory};
+use super::normal_law::{incremental_force, stored_energy, NormalHistory, NO_CONTACT};
 use super::{ContactParams, ContactState};
 use crate::model::{Body, Model};
 use crate::tet_geometry::{dot, TetShape, FACE_VERTICES};
@@ -274,12 +274,17 @@ fn point_in_tet(
         return (0.0, 0.0, false);
     }
     let k = k_area * a;
-    // Weights of the projection on face j.
+    // Weights of the projection on face j's plane: the barycentric
+    // coordinates of `q + d n`, not clamped to the triangle (they sum to 1),
+    // so that the reaction is the gradient of the depth with respect to B's
+    // nodes and the spring is a potential (a clamped projection near an
+    // edge is not; in the collision of `tests/verify_energy.rs` the
+    // projections stay inside and the two agree).
     let mut w = [0.0; 4];
     let mut wsum = 0.0;
     for m in 0..4 {
         if m != j {
-            w[m] = (lam[m] + d * dot(sb.grad[m], n)).max(0.0);
+            w[m] = lam[m] + d * dot(sb.grad[m], n);
             wsum += w[m];
         }
     }
@@ -298,9 +303,12 @@ fn point_in_tet(
     // Normal force; a fresh incremental slot counts only the depth the point
     // can have reached in the time since the last evaluation (`-vn dt`,
     // `n` outward), not an overlap it was found in.
-    let fn_mag = match n_hist.as_deref_mut() {
-        Some(h) => incremental_traction(h, k_area, d, (-vn).max(0.0) * dt) * a,
-        None => k * d,
+    let (fn_mag, k_slot) = match n_hist.as_deref_mut() {
+        Some(h) => {
+            let f = incremental_force(h, k_area, a, d, (-vn).max(0.0) * dt);
+            (f, h[2] * h[3])
+        }
+        None => (k * d, k),
     };
     let vt = [vr[0] - vn * n[0], vr[1] - vn * n[1], vr[2] - vn * n[2]];
     // Rotate the stick force into the current tangent plane, keeping its size.
@@ -313,7 +321,9 @@ fn point_in_tet(
         let s = old / lt;
         ft = [ft[0] * s, ft[1] * s, ft[2] * s];
     }
-    let kt = st.tangential_ratio * k;
+    // The stick spring follows the slot's normal spring (its ratcheted
+    // stiffness and area with the incremental law).
+    let kt = st.tangential_ratio * k_slot;
     for c in 0..3 {
         ft[c] -= kt * vt[c] * dt;
     }
@@ -342,7 +352,7 @@ fn point_in_tet(
         }
     }
     let mut elastic = match n_hist {
-        Some(h) => stored_energy_density(h) * a,
+        Some(h) => stored_energy(h),
         None => 0.5 * k * d * d,
     };
     if kt > 0.0 {
@@ -356,7 +366,7 @@ fn point_in_tet(
 fn clear_slot(ft_hist: &mut [f64; 3], n_hist: Option<&mut NormalHistory>) {
     *ft_hist = [0.0; 3];
     if let Some(h) = n_hist {
-        *h = [0.0; 3];
+        *h = NO_CONTACT;
     }
 }
 

@@ -35,7 +35,7 @@ struct KickSums {
 }
 
 /// Kick and drift the nodes of levels `0..=l`.
-fn kick_drift(s: &mut Solver, mr: &mut MultiRate, l: usize, t_now: f64) -> KickSums {
+fn kick_drift(s: &mut Solver, mr: &mut MultiRate, l: usize) -> KickSums {
     let m = &mut s.model;
     let g = s.gravity;
     let imp = m.impactor.clone();
@@ -59,7 +59,7 @@ fn kick_drift(s: &mut Solver, mr: &mut MultiRate, l: usize, t_now: f64) -> KickS
             {
                 fz += m.elems.force[(x / 4) as usize][(x % 4) as usize][2];
             }
-            pz += dt_avg * fz + mr.impulse[n][2];
+            pz += dt_avg * fz + mr.impulse[n][2] + mr.impulse_adj[n][2] - mr.impulse_adj_prev[n][2];
         }
         s.impactor_vz += pz / imp.mass;
     }
@@ -76,8 +76,8 @@ fn kick_drift(s: &mut Solver, mr: &mut MultiRate, l: usize, t_now: f64) -> KickS
     let js = DisjointSlice::new(&mut mr.impulse);
     let jf = DisjointSlice::new(&mut mr.impulse_fwd);
     let jp = DisjointSlice::new(&mut mr.impulse_fwd_prev);
-    let jm = DisjointSlice::new(&mut mr.impulse_moment);
-    let t_rel = t_now - mr.t_start;
+    let ja = DisjointSlice::new(&mut mr.impulse_adj);
+    let jap = DisjointSlice::new(&mut mr.impulse_adj_prev);
     let dtp = DisjointSlice::new(&mut mr.node_dt_prev);
     let parts: Vec<KickSums> = list
         .par_chunks(CHUNK)
@@ -89,7 +89,7 @@ fn kick_drift(s: &mut Solver, mr: &mut MultiRate, l: usize, t_now: f64) -> KickS
             for &nu in chunk {
                 let n = nu as usize;
                 // SAFETY: the node list has no repeats.
-                let (x, v, j, jfwd, jprev, dprev, jmo) = unsafe {
+                let (x, v, j, jfwd, jprev, dprev, jadj, jadj_prev) = unsafe {
                     (
                         xs.get(n),
                         vs.get(n),
@@ -97,16 +97,21 @@ fn kick_drift(s: &mut Solver, mr: &mut MultiRate, l: usize, t_now: f64) -> KickS
                         jf.get(n),
                         jp.get(n),
                         dtp.get(n),
-                        jm.get(n),
+                        ja.get(n),
+                        jap.get(n),
                     )
                 };
+                // The contact impulse this kick applies: what the pairs gave
+                // since the last kick, with the forward halves carried over
+                // the node's own half steps (`MultiRate::impulse_adj`).
+                let japp: [f64; 3] = [0, 1, 2].map(|d| j[d] + jadj[d] - jadj_prev[d]);
                 let dnew = level_dt[node_level[n] as usize];
                 let dt_avg = 0.5 * (*dprev + dnew);
                 // Contact work over the drift just ended (velocity v): the
                 // forward half of the last kick's own-time impulse and all
                 // of this one's but its forward half.
                 for d in 0..3 {
-                    out.contact -= (jprev[d] + j[d] - jfwd[d]) * v[d];
+                    out.contact -= (jprev[d] + japp[d] - jfwd[d]) * v[d];
                 }
                 if n >= imp.first_node && rigid {
                     *v = [0.0, 0.0, vz];
@@ -132,21 +137,12 @@ fn kick_drift(s: &mut Solver, mr: &mut MultiRate, l: usize, t_now: f64) -> KickS
                         }
                     }
                     let mi = inertia[n];
-                    // Where the impulses from faster partners would have
-                    // moved it by now (zero when all came at this time).
-                    let mut corr = [0.0; 3];
+                    // Every force on the node, the contact impulses from
+                    // faster partners included, acts at its own kicks: it
+                    // drifts on a straight path in between (no response to
+                    // those impulses before its kick; module docs).
                     for d in 0..3 {
-                        corr[d] = (j[d] * t_rel - jmo[d]) / mi;
-                        v[d] += (dt_avg * f[d] + j[d]) / mi;
-                    }
-                    for c in &cons[cstart[n] as usize..cstart[n + 1] as usize] {
-                        let cn = corr[0] * c.n[0] + corr[1] * c.n[1] + corr[2] * c.n[2];
-                        for d in 0..3 {
-                            corr[d] -= cn * c.n[d];
-                        }
-                    }
-                    for d in 0..3 {
-                        x[d] += corr[d];
+                        v[d] += (dt_avg * f[d] + japp[d]) / mi;
                     }
                     for c in &cons[cstart[n] as usize..cstart[n + 1] as usize] {
                         let vn = v[0] * c.n[0] + v[1] * c.n[1] + v[2] * c.n[2];
@@ -164,8 +160,9 @@ fn kick_drift(s: &mut Solver, mr: &mut MultiRate, l: usize, t_now: f64) -> KickS
                 }
                 *jprev = *jfwd;
                 *jfwd = [0.0; 3];
+                *jadj_prev = *jadj;
+                *jadj = [0.0; 3];
                 *j = [0.0; 3];
-                *jmo = [0.0; 3];
                 *dprev = dnew;
                 if check_rebuild {
                     let dx = crate::tet_geometry::sub(*x, x_build[n]);
@@ -367,14 +364,7 @@ fn evaluate_pairs(s: &mut Solver, mr: &mut MultiRate, l: usize, k: u64, t: f64) 
     mr.scratch.clear();
     mr.scratch
         .extend(list.iter().map(|&p| t - mr.pair_t_eval[p as usize]));
-    let view = LaggedNodes::new(
-        &s.model,
-        &mr.node_level,
-        &mr.impulse,
-        &mr.impulse_moment,
-        lag,
-        t - mr.t_start,
-    );
+    let view = LaggedNodes::new(&s.model, &mr.node_level, lag);
     let t_eval = &mr.pair_t_eval;
     let cs = contact_stage_list(
         &s.model,
@@ -386,7 +376,7 @@ fn evaluate_pairs(s: &mut Solver, mr: &mut MultiRate, l: usize, k: u64, t: f64) 
     );
     s.energy.friction_dissipated += cs.friction;
     s.contact_points = cs.active_points;
-    mr.scatter_impulses(s, list, l, t - mr.t_start);
+    mr.scatter_impulses(s, list, l);
     for &p in list {
         mr.pair_t_eval[p as usize] = t;
         mr.stats.pair_updates_by_level[mr.pair_level[p as usize] as usize] += 1;
@@ -430,7 +420,7 @@ pub fn step_cycle(s: &mut Solver, mr: &mut MultiRate) -> Result<(), BlowUp> {
     loop {
         let l = due_level(k, mr.top);
         let t0 = Instant::now();
-        let ks = kick_drift(s, mr, l, mr.t_start + k as f64 * mr.dt0);
+        let ks = kick_drift(s, mr, l);
         s.timers.nodes += t0.elapsed();
         s.energy.gravity_work += ks.gravity;
         s.energy.contact += ks.contact;
@@ -507,14 +497,7 @@ fn sync(
         .extend(all.iter().map(|&p| ts - mr.pair_t_eval[p as usize]));
     // No node is behind (k is a multiple of every level's step); impulses
     // gathered since the last kicks are in the view as for any evaluation.
-    let view = LaggedNodes::new(
-        &s.model,
-        &mr.node_level,
-        &mr.impulse,
-        &mr.impulse_moment,
-        [0.0; MAX_LEVELS],
-        ts - mr.t_start,
-    );
+    let view = LaggedNodes::new(&s.model, &mr.node_level, [0.0; MAX_LEVELS]);
     let t_eval = &mr.pair_t_eval;
     let cs = contact_stage_list(
         &s.model,
@@ -545,14 +528,7 @@ fn sync(
     s.energy.kinetic = s.model.kinetic_energy(&|n| nd.half_step[n]);
     s.timers.gather += t0.elapsed();
     let t0 = Instant::now();
-    // Moments about the new cycle start.
-    let shift = ts - mr.t_start;
-    for (mo, j) in mr.impulse_moment.iter_mut().zip(&mr.impulse) {
-        for d in 0..3 {
-            mo[d] -= j[d] * shift;
-        }
-    }
-    mr.scatter_impulses(s, &all, MAX_LEVELS, 0.0);
+    mr.scatter_impulses(s, &all, MAX_LEVELS);
     for t in &mut mr.pair_t_eval {
         *t = ts;
     }

@@ -25,18 +25,51 @@
 //!
 //! Kick and drift of a node: `v += ((dt_prev + dt_L)/2 * (f_elem + m g +
 //! f_dash) + J) / m`, rollers, then `x += dt_L v` at once ("eager" drift: a
-//! node's stored position is the one at its next due time).
+//! node's stored position is the one at its next due time). `J` is the
+//! contact impulse gathered since the last kick, with its forward halves
+//! carried over the node's own half step (below).
 //!
-//! A slower node seen by a faster partner is read on its straight path at the
-//! evaluation time, plus its response to the impulses it has gathered since
-//! its last kick: `x + (t - t_next) v + (J (t - t_c) - M) / m` with `M =
-//! sum f w (t_e - t_c)` the impulses' moment about the cycle start `t_c`,
-//! and with velocity `v + J / m` (both projected on its rollers). At its kick
-//! the node is moved by the same correction, so its trajectory is what it
-//! would have been had it stepped with its partners; the element stage takes
-//! its strain increment from each node's displacement since the element's
-//! last evaluation (which includes that correction), not from the half-step
-//! velocity.
+//! A slower node seen by a faster partner is read on its straight path at
+//! the evaluation time, `x + (t - t_next) v`. Every force on a node, the
+//! impulses from faster partners included, acts at the node's own kicks.
+//!
+//! A body at rest under a static prestress stays at rest, whatever the
+//! levels. Each force on a node is integrated over the node's own dual
+//! interval `[t - dt_prev/2, t + dt_L/2]`: the element's and gravity's by
+//! the weight above, a pair's by its own evaluations (each weighted by half
+//! the pair's interval before and after it), with the forward half of an
+//! evaluation at the node's kick time taken as the node's half step
+//! `dt_L/2` instead of the pair's (`MultiRate::impulse_adj`; the difference
+//! is taken back at the node's next kick, where the pair's own evaluations
+//! have covered that time). A balanced node then gets zero net impulse at
+//! every kick. Momentum stays exact: each side of a pair gets the same
+//! impulses in the end, and `sum m v + MultiRate::momentum_offset` is
+//! conserved to round-off (`tests/verify_local_stepping.rs`).
+//!
+//! What it replaced, and why (measured in `tests/verify_prestress_stepping.rs`:
+//! the gravity study's base on a 20 cm sector, preloaded, 8 and 14 levels,
+//! |a - a(0)| before range / 1000 m/s, when no wave can have arrived):
+//! - The forward half of a pair's impulse was the pair's half step on both
+//!   sides. On a node slower than the pair it covered `(dt_pair - dt_L)/2`
+//!   less than the node's element force, so a node under a contact force
+//!   `F` took a spurious velocity `F (dt_L - dt_pair) / (2 m)` whenever a
+//!   level interface formed or moved past it: with the bead at rest, 9.9
+//!   m/s^2 at 10 cm and 17 at 15 cm (the global step: 1.5e-3 and 3.5e-4).
+//! - A slower node was also moved, between its kicks and at them, by its
+//!   response to each impulse from the time it was given (a position
+//!   correction `sum J_i (t - t_i) / m`, as an asynchronous variational
+//!   integrator would), while its element's force acted at its kicks only.
+//!   Under a prestress the two are balanced in total but not in timing, so
+//!   the node drifted by `F dt_pair^2 / (4 m)` per interval, and the element
+//!   stage saw positions one correction behind the contact's (a force bias
+//!   of order `(omega dt)^2 / 4` of the prestress). With the correction and
+//!   the old forward halves: 8.8 m/s^2 at 15 cm; with the new halves and
+//!   the correction: 16; with neither, as now, 4.5e-4 (global 3.5e-4), and
+//!   the same with 14 levels; with the bead launched, 1.1e-3 at 15 cm
+//!   (global 6.5e-4) where the record's peak is 250 m/s^2.
+//! Without the correction the quick example (no gravity) stays as close
+//! to the global step as with it: V15 0.39 %, V21 0.32 %, V30 0.11 %
+//! relative L2 (0.2-0.8 % before), H10 3.5 % (4.0 % before).
 //!
 //! Levels are graded: across every candidate contact pair and every pair of
 //! elements sharing a vertex in the initial heap, levels differ by one at

@@ -109,12 +109,16 @@ pub struct MultiRate {
     /// The part of `impulse` from evaluations at the node's own due time
     /// that belongs to the drift after it (half the pair's next step), N s.
     pub impulse_fwd: Vec<[f64; 3]>,
-    /// Moment of `impulse` about the cycle start, `sum f w (t_e - t_start)`,
-    /// N s^2: the position correction of a node that gathered impulses from
-    /// faster partners is `(J (t - t_start) - moment) / m`.
-    pub impulse_moment: Vec<[f64; 3]>,
     /// `impulse_fwd` of the node's last kick, N s (for the contact work).
     pub impulse_fwd_prev: Vec<[f64; 3]>,
+    /// Forward-half adjustment gathered at the node's own due time, N s:
+    /// per pair evaluated then, `(d_node / 2 - w_fwd) f`, so that the node
+    /// carries every force's impulse forward over its own half step
+    /// `d_node / 2` (as its element and gravity do), not the pair's.
+    pub impulse_adj: Vec<[f64; 3]>,
+    /// `impulse_adj` of the node's last kick, taken back at its next kick
+    /// (the pair's later evaluations cover that time themselves), N s.
+    pub impulse_adj_prev: Vec<[f64; 3]>,
     /// Scratch: per listed pair, the time since its previous evaluation, s.
     pub(super) scratch: Vec<f64>,
     /// Scratch of [`MultiRate::relevel`]: the previous element levels (kept
@@ -235,8 +239,9 @@ impl MultiRate {
             node_dt_prev: vec![solver.dt_prev; nn],
             impulse: vec![[0.0; 3]; nn],
             impulse_fwd: vec![[0.0; 3]; nn],
-            impulse_moment: vec![[0.0; 3]; nn],
             impulse_fwd_prev: vec![[0.0; 3]; nn],
+            impulse_adj: vec![[0.0; 3]; nn],
+            impulse_adj_prev: vec![[0.0; 3]; nn],
             scratch: Vec::new(),
             level_scratch: Vec::new(),
             touching_scratch: Vec::new(),
@@ -254,8 +259,18 @@ impl MultiRate {
         // The pair forces of the solver's last evaluation are this time's.
         let all: Vec<u32> = (0..np as u32).collect();
         mr.scratch = vec![0.0; np];
-        mr.scatter_impulses(solver, &all, MAX_LEVELS, 0.0);
+        mr.scatter_impulses(solver, &all, MAX_LEVELS);
         mr
+    }
+
+    /// What node `n`'s momentum `m v` lacks of the exactly conserved total,
+    /// N s: the contact impulse it has gathered since its last kick, less
+    /// the forward-half adjustment its last kick lent it (taken back at its
+    /// next kick; the adjustment gathered for that kick is lent anew then).
+    /// `sum m v + momentum_offset` over the nodes is conserved to round-off.
+    pub fn momentum_offset(&self, n: usize) -> [f64; 3] {
+        let (j, ap) = (self.impulse[n], self.impulse_adj_prev[n]);
+        [0, 1, 2].map(|d| j[d] - ap[d])
     }
 
     /// Step of level `l`, s.
@@ -507,14 +522,10 @@ impl MultiRate {
     /// Add `f w` of the listed pairs to their nodes' impulses (fixed order);
     /// `self.scratch[i]` is the time from pair `list[i]`'s previous
     /// evaluation, and nodes of levels `<= due` kick right after this
-    /// evaluation (their forward half is noted for the contact work).
-    pub(super) fn scatter_impulses(
-        &mut self,
-        solver: &Solver,
-        list: &[u32],
-        due: usize,
-        t_rel: f64,
-    ) {
+    /// evaluation: their forward half is their own half step (the
+    /// difference from the pair's goes into `impulse_adj`) and is noted for
+    /// the contact work.
+    pub(super) fn scatter_impulses(&mut self, solver: &Solver, list: &[u32], due: usize) {
         let c = &solver.contact;
         let en = &solver.model.elems.nodes;
         for (i, &p) in list.iter().enumerate() {
@@ -529,15 +540,18 @@ impl MultiRate {
                     let n = en[el as usize][k] as usize;
                     let g = f[4 * side + k];
                     let j = &mut self.impulse[n];
-                    let mo = &mut self.impulse_moment[n];
                     for d in 0..3 {
                         j[d] += w * g[d];
-                        mo[d] += w * g[d] * t_rel;
                     }
                     if (self.node_level[n] as usize) <= due {
+                        // The node kicks now: its forward half is its own
+                        // half step, whatever the pair's.
+                        let half = 0.5 * self.level_dt(self.node_level[n] as usize);
                         let jf = &mut self.impulse_fwd[n];
+                        let ja = &mut self.impulse_adj[n];
                         for d in 0..3 {
-                            jf[d] += w_fwd * g[d];
+                            jf[d] += half * g[d];
+                            ja[d] += (half - w_fwd) * g[d];
                         }
                     }
                 }

@@ -24,6 +24,16 @@ pub fn base_config() -> NearFieldConfig {
     toml::from_str(&text).expect("parse examples/avgr_pumice/quick.toml")
 }
 
+/// The config of `examples/<example>/cosim.toml`, parsed.
+pub fn example_config(example: &str) -> NearFieldConfig {
+    let path = format!(
+        "{}/../examples/{example}/cosim.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("read {path}: {e}"));
+    toml::from_str(&text).unwrap_or_else(|e| panic!("parse {path}: {e}"))
+}
+
 /// Make the target material linear elastic in the strain range of the tests:
 /// the elastic limit is at a volumetric strain of 0.4 (still below eps_fc,
 /// so the config stays valid), the strength is practically infinite, the
