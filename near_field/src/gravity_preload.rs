@@ -75,10 +75,9 @@ pub fn preload_hash(cfg: &NearFieldConfig) -> String {
         }
     }
     let key = serde_json::json!({
-        // 2: the contact of a relaxed heap changed (prestress-exact local
-        // stepping does not enter the relaxation, the slots' ratcheted
-        // area does).
-        "version": 2,
+        // Raised when the code's relaxed state changes for the same keys
+        // (3: the contact slots' ratcheted area).
+        "version": 3,
         "mesh": cfg.mesh,
         "target": target,
         "contact": cfg.contact,
@@ -214,10 +213,17 @@ fn decode(
     }
     // The whole length, checked before anything is written into the model:
     // a file cut short must leave the model as it was, to be relaxed again.
-    let slot_bytes = 2 * crate::contact::SLOTS_PER_SIDE * 3 * 8;
-    let histories = if s.contact.incremental() { 2 } else { 1 };
+    // Per pair: the stick forces (3 numbers a slot) and, with the
+    // incremental law, the normal histories (4 a slot).
+    let slots = 2 * crate::contact::SLOTS_PER_SIDE;
+    let tang_bytes = slots * 3 * 8;
+    let normal_bytes = if s.contact.incremental() {
+        slots * std::mem::size_of::<crate::contact::normal_law::NormalHistory>()
+    } else {
+        0
+    };
     let expected =
-        r.at + nt * 24 + et * (6 * 8 + 8 + 8 + 1) + np * (8 + 4 + histories * slot_bytes);
+        r.at + nt * 24 + et * (6 * 8 + 8 + 8 + 1) + np * (8 + 4 + tang_bytes + normal_bytes);
     if bytes.len() != expected {
         return Err(format!(
             "{} bytes where {nt} nodes, {et} elements and {np} pairs take {expected}",

@@ -8,15 +8,17 @@
 //! - Bead depth: the depth below the pre-impact surface (z = 0 at first
 //!   contact) of the bead's lowest node.
 //! - Crater: from the target nodes that lay on the free surface (`TOP`
-//!   tag) before the impact, less the ejecta (nodes above the pre-impact
-//!   surface moving up). The crater depth is the largest downward
-//!   displacement of such a node, or the bead's depth where the bead lies
-//!   deeper (it lines the floor; the surface nodes it met are pushed aside
-//!   as often as down). The crater radius is the largest pre-impact
-//!   distance from the axis of a surface node that went down by more than
-//!   `RIM_FRACTION` of the crater depth. This is the transient crater of
-//!   the run's last instant, resolved to the surface mesh's node spacing,
-//!   not the final (collapsed) crater of an experiment.
+//!   tag) before the impact, less the ejecta, in rings one bead radius
+//!   wide around the axis; a ring's level is the median vertical
+//!   displacement of its nodes (a heap vertex has one node per element that
+//!   shares it, and the median is not moved by the one the bead drags
+//!   down). The crater depth is the deepest ring level, or the bead's depth
+//!   where the bead lies deeper (it lines the floor). The crater radius is
+//!   the outer edge of the rings, counted outward from the axis, whose level
+//!   lies below `RIM_FRACTION` of the depth (the innermost ring may lie
+//!   higher: the bead pushes the axis nodes aside). This is the transient
+//!   crater of the run's last instant, resolved to the surface mesh, not
+//!   the final (collapsed) crater of an experiment.
 //! - Momentum: in the vertical (the sector's symmetry keeps the horizontal
 //!   ones zero), counted from the pre-impact state (the preload's reactions
 //!   balance gravity there). The bead's loss `m_b (v_0 - v_end)` is what it
@@ -146,24 +148,42 @@ pub fn measure(model: &Model, pre: &PreImpact, time: f64, v0: f64) -> ImpactOutc
             m_ej += model.nodes.mass[n];
         }
     }
-    // The crater from the pre-impact surface nodes: how far each went down.
-    let mut deepest = 0.0f64;
+    // The crater profile: the pre-impact surface nodes in rings of the
+    // bead's radius around the axis, each ring's level the median of its
+    // nodes' vertical displacement (a heap vertex has one node per element
+    // that shares it; the median is not moved by the one a bead drags down).
+    let width = imp_radius(model).max(1e-6);
+    let mut rings: Vec<Vec<f64>> = Vec::new();
     for n in 0..n_t {
-        if model.nodes.tags[n] & TOP != 0 && !is_ejecta[n] {
-            deepest = deepest.min(model.nodes.x[n][2] - pre.x[n][2]);
+        if model.nodes.tags[n] & TOP == 0 || is_ejecta[n] {
+            continue;
         }
+        let p = pre.x[n];
+        let k = ((p[0] * p[0] + p[1] * p[1]).sqrt() / width) as usize;
+        if k >= rings.len() {
+            rings.resize(k + 1, Vec::new());
+        }
+        rings[k].push(model.nodes.x[n][2] - p[2]);
     }
+    let level: Vec<Option<f64>> = rings
+        .iter_mut()
+        .map(|v| {
+            (!v.is_empty()).then(|| {
+                v.sort_by(f64::total_cmp);
+                v[v.len() / 2]
+            })
+        })
+        .collect();
+    let deepest = level.iter().flatten().fold(0.0f64, |a, &z| a.min(z));
     let crater_depth = (-deepest).max(bead_depth);
-    let mut crater_radius = 0.0f64;
-    if crater_depth > 0.0 {
-        for n in 0..n_t {
-            if model.nodes.tags[n] & TOP == 0 || is_ejecta[n] {
-                continue;
-            }
-            if model.nodes.x[n][2] - pre.x[n][2] < -RIM_FRACTION * crater_depth {
-                let p = pre.x[n];
-                crater_radius = crater_radius.max((p[0] * p[0] + p[1] * p[1]).sqrt());
-            }
+    // The radius: the outer edge of the rings, counted from the axis, that
+    // lie below `RIM_FRACTION` of the depth (empty rings skipped).
+    let mut crater_radius = 0.0;
+    for (k, l) in level.iter().enumerate() {
+        match l {
+            Some(z) if *z < -RIM_FRACTION * crater_depth => crater_radius = (k + 1) as f64 * width,
+            Some(_) if k > 0 => break,
+            _ => {}
         }
     }
     let m_b = imp.mass;

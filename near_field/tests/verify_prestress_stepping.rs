@@ -4,7 +4,8 @@
 //! The case: the gravity study's base (`examples/paper_gravity/cosim.toml`,
 //! the default example's model with its bead contact) cut to a 20 cm sector
 //! (6 mm at the impact), gravity preloaded by the same relaxation for both
-//! schemes, five sensors from 5 to 15 cm. Each run is made with the global
+//! schemes, five sensors from 5 to 15 cm; the bead at rest for 5 ms, or
+//! launched at 980 m/s for 0.6 ms. Each run is made with the global
 //! step and with local stepping (the example's levels and 14 levels), side
 //! by side on the same preload (the relaxation uses the global step; its
 //! state is the same for every run of a case).
@@ -42,7 +43,9 @@ fn small_case(max_level: usize, stepping: Stepping, speed: f64, name: &str) -> N
     cfg.mesh.h_max = 0.03;
     cfg.gravity.relax_max_steps = 20000;
     cfg.gravity.state_dir = temp_dir(name).to_string_lossy().into_owned();
-    cfg.time.end = 0.6e-3;
+    // At rest, 5 ms (nothing should ever move); launched, 0.6 ms (the
+    // pre-arrival windows end by 0.2 ms).
+    cfg.time.end = if speed == 0.0 { 5.0e-3 } else { 0.6e-3 };
     cfg.time.max_level = max_level;
     cfg.time.stepping = stepping;
     cfg.impactor.velocity = speed;
@@ -71,6 +74,10 @@ fn small_case(max_level: usize, stepping: Stepping, speed: f64, name: &str) -> N
 }
 
 /// Per sensor: (name, largest |a - a(0)| before range / 1000 m/s, peak |a|).
+/// The bead at rest is not quite a source-free case: it was held still
+/// through the relaxation and its weight then settles it (about 3 m/s^2 at
+/// 5 cm over 5 ms, with either scheme), so it too is judged before its
+/// signal can arrive.
 fn pre_arrival(cfg: &NearFieldConfig) -> Vec<(String, f64, f64)> {
     let meshes = build_meshes(cfg, std::path::Path::new(".")).expect("meshes");
     let out = run(cfg, &meshes, &mut Quiet).expect("run");
@@ -102,8 +109,8 @@ fn check(speed: f64, label: &str) {
         let local = pre_arrival(&small_case(levels, Stepping::Local, speed, label));
         for (g, l) in global.iter().zip(&local) {
             println!(
-                "{label}, {levels} levels, {}: before range/1000 m/s local {:.3e} global {:.3e} m/s^2; peak {:.3e}",
-                g.0, l.1, g.1, l.2
+                "{label}, {levels} levels, {}: before range/1000 m/s local {:.3e} global {:.3e} m/s^2; peak local {:.3e} global {:.3e}",
+                g.0, l.1, g.1, l.2, g.2
             );
         }
         for (g, l) in global.iter().zip(&local) {

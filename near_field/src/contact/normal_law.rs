@@ -51,10 +51,9 @@
 //! never returns more than it took. Measured in the frictionless elastic
 //! collision of two blocks (`tests/verify_energy.rs`, contact work less the
 //! energy still stored, over the initial kinetic energy): the total law
-//! created energy (the blocks left with 118 % of the initial kinetic energy;
-//! -7.6 % net work with an earlier version that clamped the projection
-//! weights to the face), the incremental law with the area taken as it is
-//! -15.8 %, with the ratcheted area -0.15 %.
+//! created energy (-7.6 % net work; 118 % of the initial kinetic energy at
+//! the end with the projection weights unclamped), the incremental law
+//! with the area taken as it is -15.8 %, with the ratcheted area -0.15 %.
 //!
 //! The history of a slot is `[t, d_prev, k_h, a_h]` (Pa, m, Pa/m, m^2); all
 //! zero means "not in contact", and it is zeroed whenever the point is found

@@ -67,9 +67,29 @@
 //!   the correction: 16; with neither, as now, 4.5e-4 (global 3.5e-4), and
 //!   the same with 14 levels; with the bead launched, 1.1e-3 at 15 cm
 //!   (global 6.5e-4) where the record's peak is 250 m/s^2.
+//!
 //! Without the correction the quick example (no gravity) stays as close
 //! to the global step as with it: V15 0.39 %, V21 0.32 %, V30 0.11 %
 //! relative L2 (0.2-0.8 % before), H10 3.5 % (4.0 % before).
+//!
+//! Where it falls short: at the level interfaces a slower node answers a
+//! faster partner's push only at its own kick. On the 20 cm preloaded
+//! sector of `tests/verify_prestress_stepping.rs` with the bead launched,
+//! the peak |a| at 15 cm is 246 m/s^2 against the global step's 125 (the
+//! velocities of the quick example agree to 0.4 % there, above). Tried and
+//! not kept, each measured on that test and on the quick example against
+//! the global step: (a) nodes kicking at their fastest live pair's rate with
+//! their element's force held, and pairs at the finest level of their nodes
+//! (static-exact, but unstable next to the bead at rest: 7e4 m/s^2 at 5 cm
+//! after 0.2 ms); (b) the correction above applied to the faster partners'
+//! impulses less their mean over the node's previous interval (V15 0.28 %
+//! against the global step on the quick example, but that mean is wrong
+//! for the first interval of every pair that turns faster, and the heap at
+//! rest records 7.8 m/s^2 at 15 cm); (c) the same less the faster pairs'
+//! force at the node's kick (a sample of a stiff contact's oscillation,
+//! which aliases: V15 12 %). A scheme both exact at rest and answering at
+//! once needs the node's own forces to act on the same sub-steps as the
+//! faster impulses; (a) is that, and its instability is not understood.
 //!
 //! Levels are graded: across every candidate contact pair and every pair of
 //! elements sharing a vertex in the initial heap, levels differ by one at
