@@ -242,6 +242,34 @@ fn discrete_wave_speed_against_penalty() {
 /// why the studies' elastic move-out on a resolved mesh tends to ~128 m/s,
 /// not the 137.6 m/s of the calibration (which uses an elastic material).
 /// Bulk viscosity off, as in the elastic runs (it rounds the front only).
+/// The embedded default's contact (its normal law and penalty factor,
+/// `examples/avgr_pumice/cosim.toml`) gives the discrete heap the paper's
+/// P speed. Reference: the paper's measured 133-138 m/s for its heap
+/// (PHYSICS.md's table, the calibration target of the penalty factor). The
+/// incremental law ratchets the slots' stiffness and area; in the plane
+/// column the penalty and the faces' areas stay what they were at first
+/// touch, so it gives the total law's speed (measured: 137.60 m/s with
+/// both at the factor 5.5).
+#[test]
+fn default_contact_gives_the_papers_heap_speed() {
+    let n = 40;
+    let a = LENGTH / n as f64;
+    let mut cfg = column_config(TargetMode::Discrete, a, n, true);
+    let default = example_config("avgr_pumice").contact;
+    cfg.contact.penalty_factor = default.penalty_factor;
+    cfg.contact.normal_law = default.normal_law;
+    let r = wave_speed_of(&cfg, TargetMode::Discrete, n);
+    println!(
+        "default contact ({:?}, factor {}): c = {:.2} m/s",
+        default.normal_law, default.penalty_factor, r.c
+    );
+    assert!(
+        (133.0..=138.0).contains(&r.c),
+        "the default contact's heap P speed {:.2} m/s is outside the paper's 133-138 m/s",
+        r.c
+    );
+}
+
 #[test]
 fn strength_capped_wave_speed_matches_the_jump_conditions() {
     let n = 40;
