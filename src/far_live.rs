@@ -17,8 +17,9 @@
 //!
 //! The impactor (for the seismic efficiency) comes from the config: mass
 //! `density * 4/3 pi radius^3` and speed `|velocity|`, the values the near field
-//! writes as `impactor_mass` / `impactor_velocity`. The linearity limits are the
-//! replay's defaults (P_el = 1 kPa, warn), as for a replayed near-field run file.
+//! writes as `impactor_mass` / `impactor_velocity`. The linearity limits come
+//! from the config too (`far_stage::linearity_for`), as for a replayed
+//! near-field run file.
 //!
 //! If the stream stops early (the near field died, vanished or aborted), the
 //! frames received so far are written as a partial source marked
@@ -29,7 +30,7 @@ use crate::config_file::LoadedConfig;
 use crate::far_stage::{surface_closure, surface_symmetry, triples, write_far_outputs, FarOutputs};
 use anyhow::{anyhow, bail, Context, Result};
 use coupler::{Consumer, Error as CouplerError, Expect, Field, Options, Received, StreamCut};
-use far_field::{Impactor, LinearityCheck, Medium, SourceAccumulator, SurfaceGeometry};
+use far_field::{Impactor, Medium, SourceAccumulator, SurfaceGeometry};
 use std::io::IsTerminal;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -202,12 +203,13 @@ pub fn run_live(
         mass: c.impactor.density * 4.0 / 3.0 * std::f64::consts::PI * c.impactor.radius.powi(3),
         velocity: c.impactor.velocity.abs(),
     });
+    let check = crate::far_stage::linearity_for(c);
     let outputs = |incomplete: Option<String>| {
         write_far_outputs(&FarOutputs {
             sources: sources.clone(),
             incomplete,
             impactor,
-            check: &LinearityCheck::default(),
+            check: &check,
             notes: Vec::new(),
             file: &far,
             origin: Path::new(&origin),

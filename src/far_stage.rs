@@ -18,10 +18,13 @@
 //! - The impactor's mass and speed (for the efficiency and momentum ratio) come
 //!   from the root attributes `impactor_mass` (kg) and `impactor_velocity` (m/s) of
 //!   the replayed file when present; otherwise those attributes of `/source` are
-//!   NaN and a warning says so. The linearity limits come from the root attributes
-//!   `p_el` and `yield_strength` (Pa) when present, else P_el = 1 kPa (the paper's
-//!   final model) and no shear check; a non-linear surface is a warning, or an
-//!   error when the root attribute `linearity_check` is "error".
+//!   NaN and a warning says so. The linearity limits come from the run's config
+//!   (root attribute `config`: its P_el, its strength line and, with gravity on,
+//!   the lithostatic prestress; [`linearity_for`]), or P_el = 1 kPa (the paper's
+//!   final model) with no shear check without one; the root attributes `p_el` and
+//!   `yield_strength` (Pa, a constant strength) override them. A non-linear
+//!   surface is a warning, or an error when the root attribute `linearity_check`
+//!   is "error".
 //!
 //! The live far field (`far_live.rs`) builds its geometry with the same rules
 //! ([`surface_symmetry`], [`surface_closure`]) and ends in the same
@@ -30,8 +33,8 @@
 use anyhow::{bail, Context, Result};
 use far_field::invariance::{compare, Invariance};
 use far_field::{
-    summarize, Closure, Impactor, LinearityCheck, Medium, OnFailure, SourceAccumulator,
-    SourceSummary, SourceTimeFunction, SurfaceGeometry, Symmetry,
+    summarize, Closure, Impactor, LinearityCheck, Medium, OnFailure, Prestress, SourceAccumulator,
+    SourceSummary, SourceTimeFunction, StrengthLine, SurfaceGeometry, Symmetry,
 };
 use hdf5::types::VarLenUnicode;
 use std::path::{Path, PathBuf};
@@ -241,14 +244,51 @@ pub(crate) fn read_impactor(path: &Path) -> Result<Option<Impactor>> {
     }
 }
 
+/// The linearity check of a near-field config: its P_el, its strength line,
+/// and with gravity on the lithostatic prestress of its relaxed heap (K0 from
+/// the elastic moduli, capped by the strength line: [`Prestress::relaxed_k0`]).
+pub(crate) fn linearity_for(c: &near_field::config::NearFieldConfig) -> LinearityCheck {
+    let t = &c.target;
+    let strength = StrengthLine {
+        s_c: t.s_c,
+        s_max: t.s_max,
+        p_smax: t.p_smax,
+    };
+    let nu = (3.0 * t.k_el - 2.0 * t.shear_modulus) / (2.0 * (3.0 * t.k_el + t.shear_modulus));
+    LinearityCheck {
+        p_el: t.p_el,
+        strength: Some(strength),
+        prestress: c.gravity.enabled.then(|| Prestress {
+            rho: t.density,
+            g: c.gravity.g,
+            k0: Prestress::relaxed_k0(nu, Some(&strength)),
+        }),
+        ..Default::default()
+    }
+}
+
 fn read_linearity(path: &Path) -> Result<LinearityCheck> {
-    let mut c = LinearityCheck::default();
+    let f = hdf5::File::open(path)
+        .with_context(|| format!("cannot open the run file {}", path.display()))?;
+    // The run's own config when the file carries it (a near-field run file
+    // does), else the defaults.
+    let mut c = if f.attr_names()?.iter().any(|n| n == "config") {
+        let v: VarLenUnicode = f.attr("config")?.read_scalar().with_context(|| {
+            format!("{}: root attribute config must be a string", path.display())
+        })?;
+        let cfg: near_field::config::NearFieldConfig = toml::from_str(v.as_str())
+            .with_context(|| format!("{}: root attribute config", path.display()))?;
+        linearity_for(&cfg)
+    } else {
+        LinearityCheck::default()
+    };
     if let Some(p) = root_f64(path, "p_el")? {
         c.p_el = p;
     }
-    c.yield_strength = root_f64(path, "yield_strength")?;
-    let f = hdf5::File::open(path)
-        .with_context(|| format!("cannot open the run file {}", path.display()))?;
+    if let Some(y) = root_f64(path, "yield_strength")? {
+        c.yield_strength = Some(y);
+        c.strength = None;
+    }
     if f.attr_names()?.iter().any(|n| n == "linearity_check") {
         let v: VarLenUnicode = f.attr("linearity_check")?.read_scalar().with_context(|| {
             format!(

@@ -136,7 +136,8 @@ impl SourceAccumulator {
             }
         }
         let s = source_sample(&self.geom, &self.medium, traction, displacement)?;
-        self.linearity.update(time, traction, self.geom.normals());
+        self.linearity
+            .update(time, traction, self.geom.normals(), self.geom.centroids());
         self.time.push(time);
         self.samples.push(s);
         Ok(s)

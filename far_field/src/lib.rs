@@ -30,7 +30,9 @@ pub mod surface;
 
 pub use accumulator::{SourceAccumulator, SourceTimeFunction};
 pub use error::{FarFieldError, Result};
-pub use linearity::{LinearityCheck, LinearityReport, OnFailure};
+pub use linearity::{
+    FacePeaks, LinearityCheck, LinearityReport, OnFailure, Prestress, StrengthLine,
+};
 pub use medium::Medium;
 pub use processing::{summarize, Impactor, SourceSummary};
 pub use representation::{source_sample, SourceSample, SurfaceSource};
