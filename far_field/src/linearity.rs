@@ -40,7 +40,8 @@ pub enum OnFailure {
     Error,
 }
 
-/// The pressure-dependent strength line of the heap (PHYSICS.md section 3).
+/// The pressure-dependent strength line of the heap (the paper's strength
+/// equation: `Y = S_c + (S_max - S_c) P / P_Smax`, capped at `S_max`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct StrengthLine {
     /// Cohesion S_c, Pa.

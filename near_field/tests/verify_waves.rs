@@ -244,9 +244,9 @@ fn discrete_wave_speed_against_penalty() {
 /// Bulk viscosity off, as in the elastic runs (it rounds the front only).
 /// The embedded default's contact (its normal law and penalty factor,
 /// `examples/avgr_pumice/cosim.toml`) gives the discrete heap the paper's
-/// P speed. Reference: the paper's measured 133-138 m/s for its heap
-/// (PHYSICS.md's table, the calibration target of the penalty factor). The
-/// incremental law ratchets the slots' stiffness and area; in the plane
+/// P speed. Reference: the elastic velocities of the paper's Table 1,
+/// 133-138 m/s (Froment et al.; the calibration target of the penalty
+/// factor). The incremental law ratchets the slots' stiffness and area; in the plane
 /// column the penalty and the faces' areas stay what they were at first
 /// touch, so it gives the total law's speed (measured: 137.60 m/s with
 /// both at the factor 5.5).
