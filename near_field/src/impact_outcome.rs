@@ -58,8 +58,8 @@ fn imp_radius(model: &Model) -> f64 {
     0.5 * (hi - lo)
 }
 
-/// The pre-impact positions and velocities of the target nodes, kept to
-/// measure the outcome against.
+/// The pre-impact positions of the target nodes, kept to measure the
+/// outcome against.
 #[derive(Clone, Debug, Default)]
 pub struct PreImpact {
     /// Positions at first contact, m.
@@ -135,9 +135,10 @@ pub fn measure(model: &Model, pre: &PreImpact, time: f64, v0: f64) -> ImpactOutc
     });
     let bead_vz = if mz > 0.0 { pz / mz } else { 0.0 };
     let bead_depth = bead_depth(model);
+    let radius = imp_radius(model);
     // Ejecta: above the pre-impact surface and moving up fast enough to
     // rise a bead radius more (not the surface's elastic motion).
-    let v_min = (2.0 * EJECTA_G * imp_radius(model)).sqrt();
+    let v_min = (2.0 * EJECTA_G * radius).sqrt();
     let (mut p_ej, mut m_ej) = (0.0, 0.0);
     let mut is_ejecta = vec![false; n_t];
     for n in 0..n_t {
@@ -152,7 +153,7 @@ pub fn measure(model: &Model, pre: &PreImpact, time: f64, v0: f64) -> ImpactOutc
     // bead's radius around the axis, each ring's level the median of its
     // nodes' vertical displacement (a heap vertex has one node per element
     // that shares it; the median is not moved by the one a bead drags down).
-    let width = imp_radius(model).max(1e-6);
+    let width = radius.max(1e-6);
     let mut rings: Vec<Vec<f64>> = Vec::new();
     for n in 0..n_t {
         if model.nodes.tags[n] & TOP == 0 || is_ejecta[n] {

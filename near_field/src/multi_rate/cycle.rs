@@ -3,6 +3,7 @@
 //! synchronisation at the cycle's end.
 
 use super::lagged_nodes::LaggedNodes;
+use super::state::kick_impulse;
 use super::{MultiRate, HARD_LIMIT, LEVEL_SLACK, MAX_LEVELS};
 use crate::contact::contact_stage_list;
 use crate::disjoint::DisjointSlice;
@@ -59,6 +60,8 @@ fn kick_drift(s: &mut Solver, mr: &mut MultiRate, l: usize) -> KickSums {
             {
                 fz += m.elems.force[(x / 4) as usize][(x % 4) as usize][2];
             }
+            // The sum of `kick_impulse`, in this order (the bead's velocity
+            // bitwise as before).
             pz += dt_avg * fz + mr.impulse[n][2] + mr.impulse_adj[n][2] - mr.impulse_adj_prev[n][2];
         }
         s.impactor_vz += pz / imp.mass;
@@ -101,10 +104,9 @@ fn kick_drift(s: &mut Solver, mr: &mut MultiRate, l: usize) -> KickSums {
                         jap.get(n),
                     )
                 };
-                // The contact impulse this kick applies: what the pairs gave
-                // since the last kick, with the forward halves carried over
-                // the node's own half steps (`MultiRate::impulse_adj`).
-                let japp: [f64; 3] = [0, 1, 2].map(|d| j[d] + jadj[d] - jadj_prev[d]);
+                // The contact impulse this kick applies
+                // (`MultiRate::kick_impulse`).
+                let japp = kick_impulse(j, jadj, jadj_prev);
                 let dnew = level_dt[node_level[n] as usize];
                 let dt_avg = 0.5 * (*dprev + dnew);
                 // Contact work over the drift just ended (velocity v): the
@@ -204,8 +206,7 @@ fn evaluate_elements(
     violated: &mut Vec<u32>,
 ) {
     // The strain increment from each node's displacement since its last
-    // evaluation (kicks may have moved a node by more than its drift: the
-    // response to impulses from faster partners).
+    // evaluation.
     let mut nodes = std::mem::take(&mut mr.due);
     mr.nodes.due_into(l, &mut nodes);
     {
@@ -495,8 +496,7 @@ fn sync(
     mr.scratch.clear();
     mr.scratch
         .extend(all.iter().map(|&p| ts - mr.pair_t_eval[p as usize]));
-    // No node is behind (k is a multiple of every level's step); impulses
-    // gathered since the last kicks are in the view as for any evaluation.
+    // No node is behind (k is a multiple of every level's step).
     let view = LaggedNodes::new(&s.model, &mr.node_level, [0.0; MAX_LEVELS]);
     let t_eval = &mr.pair_t_eval;
     let cs = contact_stage_list(

@@ -106,8 +106,9 @@ pub struct MultiRate {
     pub node_dt_prev: Vec<f64>,
     /// Contact impulse gathered by each node since its last kick, N s.
     pub impulse: Vec<[f64; 3]>,
-    /// The part of `impulse` from evaluations at the node's own due time
-    /// that belongs to the drift after it (half the pair's next step), N s.
+    /// The part of the impulse from evaluations at the node's own due time
+    /// that belongs to the drift after it (the node's own half step, with
+    /// `impulse_adj`), N s.
     pub impulse_fwd: Vec<[f64; 3]>,
     /// `impulse_fwd` of the node's last kick, N s (for the contact work).
     pub impulse_fwd_prev: Vec<[f64; 3]>,
@@ -558,6 +559,14 @@ impl MultiRate {
             }
         }
     }
+}
+
+/// The contact impulse a kick applies from a node's gathered impulse `j`,
+/// the adjustment `adj` lent at this kick and `adj_prev` lent at the last
+/// one (`MultiRate::impulse_adj`), N s.
+#[inline]
+pub(super) fn kick_impulse(j: &[f64; 3], adj: &[f64; 3], adj_prev: &[f64; 3]) -> [f64; 3] {
+    [0, 1, 2].map(|d| j[d] + adj[d] - adj_prev[d])
 }
 
 /// How the elements are spread over the levels now (count per level).
