@@ -6,7 +6,6 @@ use crate::config_file::LoadedConfig;
 use crate::runfile::RunFile;
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
-use near_field::config::TargetMode;
 use near_field::coupling_surface::{CouplingSample, CouplingSurface};
 use near_field::model::Body;
 use near_field::run::{build_meshes, Progress, RunObserver};
@@ -35,21 +34,67 @@ pub struct Medium {
     pub rho: f64,
 }
 
-/// The elastic medium of the coupling region. In discrete mode the heap is
-/// softer than the continuum by the penalty springs; the 1-D series estimate
-/// `p / (1 + p)` is applied to both moduli (see `near_field::contact::penalty`).
+/// The elastic medium of the coupling region: the heap's Lame constants as
+/// its waves see them ([`near_field::config::TargetConfig::heap_lame`]: in
+/// discrete mode the P-wave and shear moduli from the heap's measured P and S
+/// speeds, the same numbers as the far region's), and its density. A
+/// validated config always has them (validation asks for
+/// `target.continuum_stiffness` where the heap's speeds were not measured).
 pub fn coupling_medium(c: &near_field::config::NearFieldConfig) -> Medium {
     let t = &c.target;
-    let soft = match t.mode {
-        TargetMode::Discrete => c.contact.penalty_factor / (1.0 + c.contact.penalty_factor),
-        TargetMode::Continuum => 1.0,
-    };
-    let mu = t.shear_modulus * soft;
-    let lambda = (t.k_el - 2.0 / 3.0 * t.shear_modulus) * soft;
+    let [lambda, mu] = t.heap_lame(c.contact.penalty_factor).unwrap_or_else(|| {
+        panic!(
+            "contact.penalty_factor {}: no measured heap moduli (validate the config first: it asks for target.continuum_stiffness)",
+            c.contact.penalty_factor
+        )
+    });
     Medium {
         lambda,
         mu,
         rho: t.density,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use near_field::config::TargetMode;
+
+    /// The coupling medium's constants are the heap's measured ones: at the
+    /// default penalty 5.5 the heap's P and S speeds are 0.8545 and 0.890 of
+    /// the continuum's (`near_field::far_continuum::MEASURED_P_RATIO`,
+    /// `MEASURED_S_RATIO`, from `near_field/tests/verify_waves.rs`), so with
+    /// K = G = 10 MPa: mu = 0.890^2 x 10 MPa = 7.921 MPa and lambda + 2 mu =
+    /// 0.8545^2 x 23.33 MPa = 17.04 MPa, lambda = 1.196 MPa (the issue's
+    /// "1.20 MPa measured"), k = lambda / (lambda + 2 mu) = 0.0702.
+    #[test]
+    fn coupling_medium_is_the_heaps_measured_one() {
+        let c = crate::config_file::load(None).unwrap().config;
+        let m = coupling_medium(&c);
+        let (k, g) = (10.0e6, 10.0e6);
+        let mu = 0.890_f64.powi(2) * g;
+        let p_mod = 0.8545_f64.powi(2) * (k + 4.0 / 3.0 * g);
+        assert!((m.mu - mu).abs() < 1e-9 * mu, "{} vs {mu}", m.mu);
+        assert!(
+            (m.lambda - (p_mod - 2.0 * mu)).abs() < 1e-6 * p_mod,
+            "{} vs {}",
+            m.lambda,
+            p_mod - 2.0 * mu
+        );
+        assert!((m.lambda - 1.196e6).abs() < 2e3, "{}", m.lambda);
+        let kf = m.lambda / (m.lambda + 2.0 * m.mu);
+        assert!((kf - 0.0702).abs() < 5e-4, "{kf}");
+        // The far region's factors give the same P-wave and shear moduli.
+        let mut far = c.clone();
+        far.target.continuum_beyond = Some(0.3);
+        let [g_k, g_g] = far.target.far_moduli(far.contact.penalty_factor).unwrap();
+        assert!((g_k * k + 4.0 / 3.0 * g_g * g - (m.lambda + 2.0 * m.mu)).abs() < 1e-6 * p_mod);
+        assert!((g_g * g - m.mu).abs() < 1e-9 * mu);
+        // Continuum mode: the material's own constants.
+        let mut cm = c;
+        cm.target.mode = TargetMode::Continuum;
+        let m = coupling_medium(&cm);
+        assert!((m.mu - g).abs() < 1e-9 && (m.lambda - (k - 2.0 / 3.0 * g)).abs() < 1e-6);
     }
 }
 

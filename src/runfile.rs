@@ -250,6 +250,13 @@ impl RunFile {
         g.new_dataset_builder()
             .with_data(&Array1::from(p.pressure.clone()))
             .create("pressure")?;
+        g.new_dataset_builder()
+            .with_data(&Array1::from(p.crush_strain.clone()))
+            .create("crush_strain")?;
+        let y: Vec<u8> = p.yielded.iter().map(|&b| b as u8).collect();
+        g.new_dataset_builder()
+            .with_data(&Array1::from(y))
+            .create("yielded")?;
         Ok(())
     }
 

@@ -204,7 +204,9 @@ pub struct TargetConfig {
     /// heap's. Default: the heap's measured values at
     /// `contact.penalty_factor` ([`crate::far_continuum::heap_moduli_ratio`];
     /// `[0.730, 0.792]` at 5.5). Each in (0, 1], and `g_M (K + 4/3 G) > 4/3
-    /// g_G G` (a positive bulk factor). Only used with `continuum_beyond`.
+    /// g_G G` (a positive bulk factor). Used by the far region
+    /// (`continuum_beyond`) and, in discrete mode, for the linear medium of
+    /// the coupling surfaces (`TargetConfig::heap_lame`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub continuum_stiffness: Option<[f64; 2]>,
     /// Optional, dimensionless exponent `n` of the depth-dependent stiffness
@@ -302,11 +304,41 @@ impl TargetConfig {
     /// region or without a measured ratio at that penalty.
     pub fn far_moduli(&self, penalty_factor: f64) -> Option<[f64; 2]> {
         self.continuum_beyond?;
-        let [g_m, g_g] = self
-            .continuum_stiffness
-            .or_else(|| crate::far_continuum::heap_moduli_ratio(penalty_factor))?;
+        let [g_m, g_g] = self.heap_speed_ratio(penalty_factor)?;
         let (k, g) = (self.k_el, self.shear_modulus);
         Some([(g_m * (k + 4.0 / 3.0 * g) - 4.0 / 3.0 * g_g * g) / k, g_g])
+    }
+
+    /// The discrete heap's elastic moduli over its elements' `[g_M, g_G]`
+    /// (P-wave modulus and shear modulus, the squares of the measured wave
+    /// speed ratios): `continuum_stiffness` when given, else the measured
+    /// ratios at `penalty_factor` ([`crate::far_continuum::heap_moduli_ratio`]);
+    /// `None` outside the measured range without the key. The one source of
+    /// the heap's moduli: the far region ([`TargetConfig::far_moduli`]) and
+    /// the linear medium of the coupling surfaces ([`TargetConfig::heap_lame`])
+    /// both take them from here.
+    pub fn heap_speed_ratio(&self, penalty_factor: f64) -> Option<[f64; 2]> {
+        self.continuum_stiffness
+            .or_else(|| crate::far_continuum::heap_moduli_ratio(penalty_factor))
+    }
+
+    /// The heap's elastic Lame constants `[lambda, mu]`, Pa, as its waves see
+    /// them: in `"discrete"` mode the P-wave modulus `g_M (K + 4/3 G)` and the
+    /// shear modulus `g_G G` of [`TargetConfig::heap_speed_ratio`] (so the P
+    /// and S speeds are the measured ones, each with its own ratio), `lambda
+    /// = M - 2 mu`; in `"continuum"` mode the material's own, `K - 2/3 G` and
+    /// `G`. `None` in discrete mode without a measured ratio at that penalty
+    /// (validation then asks for `target.continuum_stiffness`).
+    pub fn heap_lame(&self, penalty_factor: f64) -> Option<[f64; 2]> {
+        let (k, g) = (self.k_el, self.shear_modulus);
+        match self.mode {
+            TargetMode::Continuum => Some([k - 2.0 / 3.0 * g, g]),
+            TargetMode::Discrete => {
+                let [g_m, g_g] = self.heap_speed_ratio(penalty_factor)?;
+                let mu = g_g * g;
+                Some([g_m * (k + 4.0 / 3.0 * g) - 2.0 * mu, mu])
+            }
+        }
     }
 
     /// The attenuation model of the target, `None` when `inverse_q` is 0.

@@ -141,8 +141,18 @@ pub struct PeakRecord {
     pub centroid: Vec<[f64; 3]>,
     /// Distance of the centroid from the impact point, m.
     pub distance: Vec<f64>,
-    /// Largest EOS pressure reached, Pa.
+    /// Largest EOS pressure reached, Pa (the total: under gravity it
+    /// includes the lithostatic pressure of the relaxed heap).
     pub pressure: Vec<f64>,
+    /// Volumetric strain the element crushed by after first contact (growth
+    /// of its largest volumetric strain beyond the relaxed heap's; 0 where
+    /// it stayed on its elastic or unloading branch). Empty for records
+    /// written before it existed.
+    pub crush_strain: Vec<f64>,
+    /// Did the element's deviatoric stress reach the strength line after
+    /// first contact (shear yielding, a radial return). Empty for records
+    /// written before it existed.
+    pub yielded: Vec<bool>,
 }
 
 /// What the time loop records: sensor series, samplers, the energy series.
@@ -284,6 +294,7 @@ pub fn run(
     };
     solver.launch_impactor(cfg.impactor.velocity, cfg.impactor.radius);
     let pre_impact = crate::impact_outcome::PreImpact::record(&solver.model);
+    let eps_max_at_contact = solver.model.elems.eps_max.clone();
     if cfg.time.stepping == crate::config::Stepping::Local {
         // Observers only see synchronised states: a cycle is no longer
         // than their sampling intervals.
@@ -520,6 +531,9 @@ pub fn run(
             .push((c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt());
         peak.centroid.push(c);
         peak.pressure.push(m.elems.peak_pressure[e]);
+        peak.crush_strain
+            .push((m.elems.eps_max[e] - eps_max_at_contact[e]).max(0.0));
+        peak.yielded.push(m.elems.yielded[e]);
     }
     let complete = blow_up.is_none();
     Ok(RunOutput {

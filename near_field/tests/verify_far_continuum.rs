@@ -221,11 +221,16 @@ fn far_region_refuses_bad_keys() {
     cfg.target.continuum_beyond = Some(-1.0);
     let e = cfg.validate().unwrap_err().to_string();
     assert!(e.contains("target.continuum_beyond"), "{e}");
+    // The heap's measured moduli may be replaced without a far region (they
+    // also give the coupling medium), but not in continuum mode.
     let mut cfg = column_config(TargetMode::Discrete, A, N, true);
+    cfg.target.continuum_stiffness = Some([0.7, 0.8]);
+    cfg.validate().unwrap();
+    let mut cfg = column_config(TargetMode::Continuum, A, N, true);
     cfg.target.continuum_stiffness = Some([0.7, 0.8]);
     let e = cfg.validate().unwrap_err().to_string();
     assert!(
-        e.contains("target.continuum_stiffness") && e.contains("continuum_beyond"),
+        e.contains("target.continuum_stiffness") && e.contains("continuum"),
         "{e}"
     );
     let mut cfg = column_config(TargetMode::Discrete, A, N, true);

@@ -136,6 +136,21 @@ fn read_peak(f: &hdf5::File, path: &Path) -> anyhow::Result<PeakRecord> {
         centroid: triples(read("centroid")?, "/peak/centroid", path)?,
         distance: read("distance")?,
         pressure: read("pressure")?,
+        crush_strain: if g.link_exists("crush_strain") {
+            read("crush_strain")?
+        } else {
+            Vec::new()
+        },
+        yielded: if g.link_exists("yielded") {
+            g.dataset("yielded")
+                .and_then(|x| x.read_raw::<u8>())
+                .with_context(|| format!("{}: /peak/yielded", path.display()))?
+                .into_iter()
+                .map(|b| b != 0)
+                .collect()
+        } else {
+            Vec::new()
+        },
     };
     anyhow::ensure!(
         p.centroid.len() == p.distance.len() && p.distance.len() == p.pressure.len(),

@@ -187,10 +187,10 @@ impl NearFieldConfig {
             }
         }
         if let Some(f) = t.continuum_stiffness {
-            if t.continuum_beyond.is_none() {
+            if t.mode == TargetMode::Continuum {
                 return Err(err(
                     "target.continuum_stiffness",
-                    "acts on the far region only: set target.continuum_beyond too, or remove the key".to_string(),
+                    "gives the discrete heap's moduli over its elements' (for the far region and the coupling medium); in target.mode = \"continuum\" the moduli are the material's: remove the key".to_string(),
                 ));
             }
             if !f.iter().all(|g| g.is_finite() && *g > 0.0 && *g <= 1.0) {
@@ -199,7 +199,8 @@ impl NearFieldConfig {
                     format!("must be [g_M, g_G], each in (0, 1] (the far region's P and shear moduli over the element material's; the heap is softer), got {f:?}"),
                 ));
             }
-        } else if t.continuum_beyond.is_some()
+        } else if t.mode == TargetMode::Discrete
+            && (t.continuum_beyond.is_some() || !self.coupling.radii.is_empty())
             && crate::far_continuum::heap_moduli_ratio(self.contact.penalty_factor).is_none()
         {
             return Err(err(
