@@ -20,7 +20,13 @@
 //!    (p_t / p_lab) / s F_lab(t / s).
 //!
 //! The moment history keeps its shape: M_t(t) = (M0_t / M0_lab) M_lab(t / s).
-//! Scaling the lab run to its own impactor and target is the identity.
+//! For a source at the free surface it is the lab's effective surface source
+//! that scales (the moment written with M_zz = M_xz = M_yz = 0: the radiating
+//! tensor of [`SourceTimeFunction::radiating_moment`], with the lab's k), so
+//! the target's medium changes nothing but the speeds in the factors above.
+//! Scaling the lab run to its own impactor and target is the identity (on the
+//! radiating source; the full tensor of a free-surface source loses its
+//! non-radiating M_zz).
 
 use crate::accumulator::SourceTimeFunction;
 use crate::error::{FarFieldError, Result};
@@ -206,6 +212,17 @@ pub fn scale(
     let mf = p_ratio.powf(target.momentum_exponent) * c_ratio.powf(w);
     let ff = p_ratio / s;
     let mut src = lab_source.clone();
+    if src.free_surface {
+        // A source at the free surface radiates through its effective surface
+        // source (F, M_xx - k M_zz, M_yy - k M_zz, M_xy): M_zz, M_xz, M_yz
+        // depend on how the coupling surface was closed and radiate nothing.
+        // What scales is the lab's effective surface source, taken with the
+        // lab's k; written as a tensor with M_zz = 0 the target's own k then
+        // cannot mix the closure-dependent M_zz back in.
+        for (i, m) in src.moment.iter_mut().enumerate() {
+            *m = lab_source.radiating_moment(i);
+        }
+    }
     for t in src.time.iter_mut() {
         *t *= s;
     }

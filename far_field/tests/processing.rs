@@ -207,6 +207,14 @@ fn scaling_identity_and_direction() {
     )
     .unwrap();
     assert!(mars.moment_factor > 1.0 && mars.time_stretch > 1.0);
+    // A closed surface: its full tensor scales as it is.
+    for (a, b) in mars.source.moment.iter().zip(&s.moment) {
+        for (ra, rb) in a.iter().zip(b) {
+            for (x, y) in ra.iter().zip(rb) {
+                assert!((x - mars.moment_factor * y).abs() <= 1e-12 * x.abs().max(1.0));
+            }
+        }
+    }
     assert!(mars.assumptions.iter().all(|a| !a.reference.is_empty()));
     assert!(scale(
         &s,
@@ -219,4 +227,62 @@ fn scaling_identity_and_direction() {
         &lab
     )
     .is_err());
+}
+
+/// Scaling a source at the free surface scales its effective surface source:
+/// on a synthetic lab source with a known surface source (M_xx = M_yy = t,
+/// M_zz = 3 t: with the lab's k = lambda / (lambda + 2 mu) = (10 - 20/3) /
+/// (10 + 40/3) = 1/7 the surface moment is t (1 - 3/7) = 4 t / 7), the scaled
+/// surface source read with the target's medium (Mars, k = 0.0329) is the lab
+/// one times the stated moment factor at the stretched times, and the force
+/// the lab's times the force factor. Reference: the stated factors of
+/// `scaling` (module docs), nothing fitted.
+#[test]
+fn scaling_scales_the_effective_surface_source() {
+    use far_field::scaling::{scale, ScalingTarget};
+    let time: Vec<f64> = (0..50).map(|i| i as f64 * 1e-4).collect();
+    let mut s = stf(
+        time.clone(),
+        time.iter().map(|&t| [0.0, 0.0, -t]).collect(),
+        time.iter()
+            .map(|&t| [[t, 0.2 * t, 0.5 * t], [0.2 * t, t, 0.0], [0.5 * t, 0.0, 3.0 * t]])
+            .collect(),
+    );
+    s.free_surface = true;
+    let k_lab = s.medium.surface_k();
+    assert!((k_lab - 1.0 / 7.0).abs() < 1e-12, "{k_lab}");
+    let lab = ScalingTarget::lab(medium());
+    let imp = Impactor {
+        mass: 0.29e-3,
+        velocity: 980.0,
+    };
+    let target = ScalingTarget::mars();
+    let k_t = target.medium.surface_k();
+    assert!((k_t - k_lab).abs() > 0.1, "the test needs another k: {k_t}");
+    let big = Impactor {
+        mass: 10.0,
+        velocity: 1e4,
+    };
+    let out = scale(&s, &imp, &lab, &big, &target).unwrap();
+    for i in 0..s.len() {
+        assert!((out.source.time[i] - out.time_stretch * s.time[i]).abs() < 1e-15);
+        let (a, b) = (out.source.surface_source(i), s.surface_source(i));
+        let t = s.time[i];
+        assert!((b.mxx - 4.0 / 7.0 * t).abs() < 1e-12);
+        for (x, y) in [(a.mxx, b.mxx), (a.myy, b.myy), (a.mxy, b.mxy)] {
+            assert!(
+                (x - out.moment_factor * y).abs() <= 1e-12 * (out.moment_factor * y).abs().max(1e-30),
+                "sample {i}: {x} vs {} x {y}",
+                out.moment_factor
+            );
+        }
+        for (x, y) in a.force.iter().zip(&b.force) {
+            assert!((x - out.force_factor * y).abs() <= 1e-12 * (out.force_factor * y).abs().max(1e-30));
+        }
+    }
+    // The identity: the lab to itself keeps the radiating source.
+    let same = scale(&s, &imp, &lab, &imp, &lab).unwrap();
+    for i in 0..s.len() {
+        assert_eq!(same.source.surface_source(i), s.surface_source(i));
+    }
 }
