@@ -35,6 +35,10 @@ pub struct ExportArgs {
     /// Receivers for a STATIONS file: lines `NAME NET x y z` (m; `#` comments).
     #[arg(long)]
     pub stations: Option<PathBuf>,
+    /// Export a source that failed its own checks (linearity, radius
+    /// invariance, valid band) anyway; recorded in every file written.
+    #[arg(long)]
+    pub allow_invalid_source: bool,
 }
 
 fn parse_position(s: &str) -> Result<[f64; 3]> {
@@ -82,6 +86,7 @@ fn read_stations(path: &Path) -> Result<Vec<Station>> {
 pub fn run(a: ExportArgs) -> Result<()> {
     let run = a.run_dir.join("run.h5");
     let (stf, g) = crate::far_stage::read_source(&run)?;
+    let allowed = crate::far_stage::require_valid(&g, &run, "export", a.allow_invalid_source)?;
     let mut o = ExportOptions::for_source(&stf);
     let choice = match a.moment.as_str() {
         "surface" => MomentChoice::Surface,
@@ -119,7 +124,30 @@ pub fn run(a: ExportArgs) -> Result<()> {
             meta.insert(k.into(), v.into());
         }
     }
+    let band = [
+        crate::far_stage::opt_attr(&g, "band_low_hz"),
+        crate::far_stage::opt_attr(&g, "band_high_hz"),
+    ];
+    let band_line = g
+        .attr("band")
+        .ok()
+        .and_then(|x| x.read_scalar::<hdf5::types::VarLenUnicode>().ok())
+        .map(|v| v.as_str().to_string())
+        .unwrap_or_else(|| "no band recorded".into());
+    meta.insert(
+        "valid_band_hz".into(),
+        serde_json::json!([band[0], band[1]]),
+    );
+    meta.insert("valid_band".into(), band_line.clone().into());
+    meta.insert("valid".into(), allowed.is_none().into());
+    if let Some(line) = &allowed {
+        meta.insert("allowed_invalid".into(), line.clone().into());
+    }
     meta.insert("run_file".into(), run.display().to_string().into());
+    o.notes.push(band_line.clone());
+    if let Some(line) = &allowed {
+        o.notes.push(line.clone());
+    }
     let meta = serde_json::Value::Object(meta);
     let files = match a.to.as_str() {
         "specfem3d" => export::specfem3d::write(&stf, &o, &a.out)?,
@@ -128,7 +156,24 @@ pub fn run(a: ExportArgs) -> Result<()> {
         "json" => vec![export::table::write_json(&stf, choice, &meta, &a.out)?],
         other => bail!("--to {other}: use specfem3d, specfem2d, csv or json"),
     };
-    for f in files {
+    // The files read by position (CMTSOLUTION, FORCESOLUTION, SOURCE) have
+    // no room for comments: the folder's SOURCE_VALIDITY.txt says it for all.
+    let mut v = format!(
+        "source: {}\n{}\n",
+        run.display(),
+        if allowed.is_none() {
+            "valid by its own checks"
+        } else {
+            "NOT VALID by its own checks"
+        }
+    );
+    for n in &o.notes {
+        v.push_str(n);
+        v.push('\n');
+    }
+    let vpath = a.out.join("SOURCE_VALIDITY.txt");
+    std::fs::write(&vpath, v).with_context(|| format!("cannot write {}", vpath.display()))?;
+    for f in files.iter().chain(std::iter::once(&vpath)) {
         println!("{}", f.display());
     }
     Ok(())

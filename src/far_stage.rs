@@ -34,7 +34,8 @@ use anyhow::{bail, Context, Result};
 use far_field::invariance::{compare, Invariance};
 use far_field::{
     summarize, Closure, Impactor, LinearityCheck, Medium, OnFailure, Prestress, SourceAccumulator,
-    SourceSummary, SourceTimeFunction, StrengthLine, SurfaceGeometry, Symmetry,
+    SourceSummary, SourceTimeFunction, SourceValidity, StrengthLine, SurfaceGeometry, Symmetry,
+    ValidBand,
 };
 use hdf5::types::VarLenUnicode;
 use std::path::{Path, PathBuf};
@@ -155,30 +156,46 @@ pub(crate) fn write_far_outputs(o: &FarOutputs<'_>) -> Result<String> {
     if sources.is_empty() {
         bail!("no coupling surface: nothing to compute a source from");
     }
-    let mut warnings = Vec::new();
+    let mut linearity = std::collections::BTreeMap::new();
     for (name, stf) in &sources {
-        warnings.extend(o.check.evaluate(name, &stf.linearity)?);
+        linearity.insert(name.clone(), o.check.evaluate(name, &stf.linearity)?);
     }
-    warnings.extend(o.notes.iter().cloned());
+    let mut warnings: Vec<String> = o.notes.clone();
     if let Some(why) = &o.incomplete {
         warnings.push(why.clone());
     }
     let inv = compare(&sources, 0.05);
-    if sources.len() > 1 && !inv.converged {
-        warnings.push(format!(
-            "coupling-radius invariance not reached: spreads {:?} exceed {}; using the outermost surface",
-            inv.spread, inv.tolerance
-        ));
-    }
-    for w in &warnings {
-        eprintln!("warning: {w}");
-    }
     let chosen = &inv.names[inv.chosen];
     let stf = &sources
         .iter()
         .find(|(n, _)| n == chosen)
         .expect("chosen surface")
         .1;
+    let band = ValidBand::of(stf);
+    let validity = SourceValidity::assess(
+        &inv,
+        |n| linearity.get(n).cloned().unwrap_or_default(),
+        &band,
+    );
+    for w in &warnings {
+        eprintln!("warning: {w}");
+    }
+    // The non-linear surfaces inside the chosen one are not used; say so in
+    // the file, not on the terminal.
+    let mut record = warnings.clone();
+    for (name, msgs) in &linearity {
+        if !inv.names[inv.chosen..].contains(name) {
+            record.extend(
+                msgs.iter()
+                    .map(|m| format!("{m} (not used: inside the chosen surface)")),
+            );
+        }
+    }
+    let status = SourceStatus {
+        validity,
+        band,
+        allowed_invalid: None,
+    };
     let summary = summarize(stf, o.impactor);
     write_source_file(
         o.file,
@@ -188,15 +205,19 @@ pub(crate) fn write_far_outputs(o: &FarOutputs<'_>) -> Result<String> {
         Some((&sources, &inv)),
         chosen,
         o.incomplete.is_some(),
-        &warnings,
+        &record,
+        &status,
     )?;
     let png = far_field::plot::source_png(
         stf,
         &format!(
-            "COSIM SOURCE, SURFACE {chosen}, R = {:.3} M{}",
+            "COSIM SOURCE, SURFACE {chosen}, R = {:.3} M, {}{}",
             stf.coupling_radius,
+            band_label(&status.band),
             if o.incomplete.is_some() {
                 " (INCOMPLETE)"
+            } else if !status.validity.valid() {
+                " (NOT VALID)"
             } else {
                 ""
             }
@@ -204,18 +225,117 @@ pub(crate) fn write_far_outputs(o: &FarOutputs<'_>) -> Result<String> {
     );
     std::fs::write(o.png, png).with_context(|| format!("cannot write {}", o.png.display()))?;
     let line = format!(
-        "far field: surface {chosen} (R = {:.4} m), M0 = {:.4e} N m, fc = {} Hz; wrote {} and {}",
+        "far field: surface {chosen} (R = {:.4} m), M0 = {:.4e} N m, fc = {} Hz, seismic efficiency {}, momentum ratio {}, M_h/M_v {:.3}, {}, {}; wrote {} and {}",
         stf.coupling_radius,
         summary.seismic_moment,
         summary
             .brune
             .map(|b| format!("{:.3e}", b.corner_frequency))
             .unwrap_or("n/a".into()),
+        summary
+            .seismic_efficiency
+            .map_or("n/a".into(), |e| format!("{e:.3e}")),
+        summary
+            .momentum_ratio
+            .map_or("n/a".into(), |e| format!("{e:.3}")),
+        horizontal_over_vertical(stf),
+        status.band.describe(),
+        if status.validity.valid() {
+            "valid by its checks (linearity, radius invariance, band)".to_string()
+        } else {
+            format!(
+                "NOT VALID by its own checks, so `cosim export` and `cosim scale` refuse it (unless --allow-invalid-source):\n  {}",
+                status.validity.failures().join("\n  ")
+            )
+        },
         o.file.display(),
         o.png.display()
     );
     eprintln!("{line}");
     Ok(line)
+}
+
+/// `M_h / M_v`: the peak over the record of the full tensor's horizontal
+/// moment `(M_xx + M_yy) / 2` over the peak of its vertical `M_zz` (the
+/// ratio the iSALE studies of small Mars impacts report, about 1; NaN
+/// without a vertical moment).
+pub(crate) fn horizontal_over_vertical(stf: &SourceTimeFunction) -> f64 {
+    let (mut h, mut v) = (0.0f64, 0.0f64);
+    for m in &stf.moment {
+        h = h.max((0.5 * (m[0][0] + m[1][1])).abs());
+        v = v.max(m[2][2].abs());
+    }
+    if v > 0.0 {
+        h / v
+    } else {
+        f64::NAN
+    }
+}
+
+/// The band for a plot title, in the plot's capitals.
+fn band_label(b: &ValidBand) -> String {
+    if b.is_empty() {
+        "NO VALID BAND".into()
+    } else {
+        format!("VALID {:.0}-{:.0} HZ", b.low_hz, b.high_hz)
+    }
+}
+
+/// What the checks said of a source, written with it (`/source` attributes
+/// `valid`, `validity`, `band_low_hz`, `band_high_hz`, `band_settled`,
+/// `allowed_invalid`).
+pub(crate) struct SourceStatus {
+    /// The checks (`far_field::validity`).
+    pub validity: SourceValidity,
+    /// The band in which the point source holds.
+    pub band: ValidBand,
+    /// `Some(why)` when an invalid source was taken on with
+    /// `--allow-invalid-source` (recorded in every file written).
+    pub allowed_invalid: Option<String>,
+}
+
+/// Refuse an invalid source (`/source` attribute `valid` = 0, or no validity
+/// record at all) unless `allow`; with `allow`, the line to record in every
+/// file written. `what` names the command for the message.
+pub(crate) fn require_valid(
+    g: &hdf5::Group,
+    run: &Path,
+    what: &str,
+    allow: bool,
+) -> Result<Option<String>> {
+    let valid = g
+        .attr("valid")
+        .ok()
+        .and_then(|a| a.read_scalar::<i32>().ok());
+    let why = match valid {
+        Some(1) => return Ok(None),
+        Some(_) => g
+            .attr("validity")
+            .ok()
+            .and_then(|a| a.read_scalar::<VarLenUnicode>().ok())
+            .map(|v| {
+                v.as_str()
+                    .lines()
+                    .filter(|l| l.contains(": FAILED: "))
+                    .map(|l| l.replacen(": FAILED: ", ": ", 1))
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            })
+            .filter(|s| !s.is_empty())
+            .unwrap_or_else(|| "the source is marked not valid".into()),
+        None => "the source carries no validity record (written before the checks existed): replay the far stage, `cosim run --stage far --replay RUN/run.h5 --out RUN`".into(),
+    };
+    if allow {
+        let line =
+            format!("INVALID SOURCE taken on with --allow-invalid-source by `cosim {what}`: {why}");
+        eprintln!("warning: {line}");
+        Ok(Some(line))
+    } else {
+        bail!(
+            "{}: /source is not valid by its own checks, so `cosim {what}` refuses it: {why}. Fix the run (coupling surfaces in the linear region, record long enough for the band), or give --allow-invalid-source to take it anyway (recorded in every file written)",
+            run.display()
+        )
+    }
 }
 
 fn root_f64(path: &Path, name: &str) -> Result<Option<f64>> {
@@ -515,6 +635,7 @@ pub(crate) fn write_source_file(
     chosen: &str,
     incomplete: bool,
     warnings: &[String],
+    status: &SourceStatus,
 ) -> Result<()> {
     let same = run.exists()
         && replay.exists()
@@ -577,6 +698,31 @@ pub(crate) fn write_source_file(
     put_str(&g, "replayed_from", &replay.display().to_string())?;
     put_str(&g, "warnings", &warnings.join("\n"))?;
     put_str(&g, "summary_json", &serde_json::to_string(summary)?)?;
+    g.new_attr::<i32>()
+        .shape(())
+        .create("valid")?
+        .write_scalar(&(status.validity.valid() as i32))?;
+    put_str(&g, "validity", &status.validity.describe())?;
+    put_str(
+        &g,
+        "validity_json",
+        &serde_json::to_string(&status.validity)?,
+    )?;
+    put_f64(
+        &g,
+        "horizontal_over_vertical",
+        horizontal_over_vertical(stf),
+    )?;
+    put_f64(&g, "band_low_hz", status.band.low_hz)?;
+    put_f64(&g, "band_high_hz", status.band.high_hz)?;
+    g.new_attr::<i32>()
+        .shape(())
+        .create("band_settled")?
+        .write_scalar(&(status.band.settled as i32))?;
+    put_str(&g, "band", &status.band.describe())?;
+    if let Some(a) = &status.allowed_invalid {
+        put_str(&g, "allowed_invalid", a)?;
+    }
     if let Some((all, inv)) = surfaces {
         put_vec(&g, "radii", &inv.radii)?;
         put_vec(&g, "radius_spread", &inv.spread)?;

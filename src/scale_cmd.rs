@@ -38,12 +38,29 @@ pub struct ScaleArgs {
     /// Output folder.
     #[arg(long)]
     pub out: PathBuf,
+    /// Scale a source that failed its own checks (linearity, radius
+    /// invariance, valid band) anyway; recorded in every file written.
+    #[arg(long)]
+    pub allow_invalid_source: bool,
 }
 
 /// Run `cosim scale`.
 pub fn run(a: ScaleArgs) -> Result<()> {
     let run = a.run_dir.join("run.h5");
     let (stf, g) = crate::far_stage::read_source(&run)?;
+    let allowed = crate::far_stage::require_valid(&g, &run, "scale", a.allow_invalid_source)?;
+    let lab_validity: far_field::SourceValidity = g
+        .attr("validity_json")
+        .ok()
+        .and_then(|x| x.read_scalar::<hdf5::types::VarLenUnicode>().ok())
+        .and_then(|v| serde_json::from_str(v.as_str()).ok())
+        .unwrap_or_else(|| far_field::SourceValidity {
+            checks: vec![far_field::SourceCheck {
+                name: "validity record".into(),
+                passed: false,
+                detail: "the lab source carries none".into(),
+            }],
+        });
     let from_file = match (
         crate::far_stage::opt_attr(&g, "impactor_mass"),
         crate::far_stage::opt_attr(&g, "impactor_velocity"),
@@ -94,6 +111,11 @@ pub fn run(a: ScaleArgs) -> Result<()> {
         run.display(),
         target.name
     );
+    let band = far_field::ValidBand::of(&scaled.source);
+    let _ = writeln!(txt, "scaled source: {}", band.describe());
+    if let Some(line) = &allowed {
+        let _ = writeln!(txt, "{line}");
+    }
     let _ = writeln!(
         txt,
         "{:<90} {:>14} {:<7} reference",
@@ -131,15 +153,24 @@ pub fn run(a: ScaleArgs) -> Result<()> {
         "crater_diameter_m": scaled.crater_diameter,
         "assumptions": scaled.assumptions,
         "summary": summary,
+        "valid_band_hz": [band.low_hz, band.high_hz],
+        "lab_source_validity": lab_validity,
+        "allowed_invalid": allowed,
     });
     std::fs::write(
         a.out.join("scaling.json"),
         serde_json::to_string_pretty(&json)?,
     )?;
     let out_run = a.out.join("run.h5");
-    let warnings = vec![format!(
+    let mut warnings = vec![format!(
         "scaled source: see scaling.txt; lab impactor from {lab_src}"
     )];
+    warnings.extend(allowed.clone());
+    let status = crate::far_stage::SourceStatus {
+        validity: lab_validity,
+        band,
+        allowed_invalid: allowed.clone(),
+    };
     crate::far_stage::write_source_file(
         &out_run,
         &run,
@@ -149,12 +180,21 @@ pub fn run(a: ScaleArgs) -> Result<()> {
         "scaled",
         false,
         &warnings,
+        &status,
     )?;
     std::fs::write(
         a.out.join("source.png"),
         far_field::plot::source_png(
             &scaled.source,
-            &format!("COSIM SCALED SOURCE, TARGET {}", target.name),
+            &format!(
+                "COSIM SCALED SOURCE, TARGET {}{}",
+                target.name,
+                if allowed.is_some() {
+                    " (NOT VALID)"
+                } else {
+                    ""
+                }
+            ),
         ),
     )?;
     print!("{txt}");

@@ -277,9 +277,14 @@ fn replay_export_scale() {
         (
             g.dataset("time").unwrap().read_raw::<f64>().unwrap(),
             g.dataset("force").unwrap().read_raw::<f64>().unwrap(),
-            g.dataset("moment").unwrap().read_raw::<f64>().unwrap(),
+            g.dataset("surface_moment")
+                .unwrap()
+                .read_raw::<f64>()
+                .unwrap(),
         )
     };
+    // The radiating source (force and effective surface moment) is kept;
+    // the full tensor's non-radiating M_zz is not carried by a scaled source.
     assert_eq!(read(&same), read(&out));
     let mars = dir.join("mars");
     let o = cosim(&[
@@ -295,6 +300,109 @@ fn replay_export_scale() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let txt = std::fs::read_to_string(mars.join("scaling.txt")).unwrap();
     assert!(txt.contains("Wojcicka") && txt.contains("Holsapple"));
+    assert!(txt.contains("valid band"), "{txt}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A source that fails its own linearity check is written (flagged
+/// `valid = 0`), and `cosim export` / `cosim scale` refuse it naming the
+/// check and the figure; `--allow-invalid-source` takes it and says so in
+/// the files it writes. The same Boussinesq data, judged against an elastic
+/// limit of 1 Pa (root attribute `p_el`): the 2 N load gives face pressures
+/// of order P / (2 pi R^2) = 8 Pa at R = 0.2 m, above 0.5 Pa.
+#[test]
+fn an_invalid_source_is_refused() {
+    let _guard = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tmp("invalid");
+    let rec = dir.join("recorded.h5");
+    write_run(&rec, 0, false, true);
+    {
+        let f = hdf5::File::open_rw(&rec).unwrap();
+        f.new_attr::<f64>()
+            .shape(())
+            .create("p_el")
+            .unwrap()
+            .write_scalar(&1.0)
+            .unwrap();
+    }
+    let out = dir.join("run");
+    let o = cosim(&[
+        "run",
+        "--stage",
+        "far",
+        "--replay",
+        s(&rec),
+        "--out",
+        s(&out),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("NOT VALID") && err.contains("linearity"),
+        "{err}"
+    );
+    {
+        let f = hdf5::File::open(out.join("run.h5")).unwrap();
+        let g = f.group("source").unwrap();
+        assert_eq!(g.attr("valid").unwrap().read_scalar::<i32>().unwrap(), 0);
+        assert!(attr(&g, "band_high_hz") > 0.0);
+    }
+    let e = dir.join("exp");
+    let o = cosim(&["export", s(&out), "--to", "csv", "--out", s(&e)]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("refuses") && err.contains("linearity") && err.contains("peak pressure"),
+        "{err}"
+    );
+    assert!(!e.join("source.csv").exists());
+    let o = cosim(&[
+        "scale",
+        s(&out),
+        "--impactor-mass",
+        "10",
+        "--velocity",
+        "1e4",
+        "--out",
+        s(&dir.join("m")),
+    ]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--allow-invalid-source"));
+    let o = cosim(&[
+        "export",
+        s(&out),
+        "--to",
+        "csv",
+        "--out",
+        s(&e),
+        "--allow-invalid-source",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(e.join("source.csv")).unwrap();
+    assert!(
+        csv.contains("INVALID SOURCE taken on with --allow-invalid-source"),
+        "{csv}"
+    );
+    let v = std::fs::read_to_string(e.join("SOURCE_VALIDITY.txt")).unwrap();
+    assert!(v.contains("NOT VALID") && v.contains("linearity"), "{v}");
+    let e3 = dir.join("exp3d");
+    let o = cosim(&[
+        "export",
+        s(&out),
+        "--to",
+        "specfem3d",
+        "--out",
+        s(&e3),
+        "--allow-invalid-source",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stf = std::fs::read_dir(&e3)
+        .unwrap()
+        .filter_map(|x| x.ok())
+        .find(|x| x.file_name().to_string_lossy().starts_with("stf_"))
+        .expect("a time-function file");
+    let t = std::fs::read_to_string(stf.path()).unwrap();
+    assert!(t.contains("# INVALID SOURCE"), "{}", &t[..300.min(t.len())]);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -10,6 +10,7 @@
 
 pub mod accumulator;
 pub mod analytic;
+pub mod band;
 pub mod brune;
 pub mod decomposition;
 pub mod energy;
@@ -27,8 +28,10 @@ pub mod scaling;
 pub mod series;
 pub mod spectrum;
 pub mod surface;
+pub mod validity;
 
 pub use accumulator::{SourceAccumulator, SourceTimeFunction};
+pub use band::ValidBand;
 pub use error::{FarFieldError, Result};
 pub use linearity::{
     FacePeaks, LinearityCheck, LinearityReport, OnFailure, Prestress, StrengthLine,
@@ -37,3 +40,4 @@ pub use medium::Medium;
 pub use processing::{summarize, Impactor, SourceSummary};
 pub use representation::{source_sample, SourceSample, SurfaceSource};
 pub use surface::{Closure, ClosureReport, SurfaceGeometry, Symmetry, ValidationOptions};
+pub use validity::{SourceCheck, SourceValidity};

@@ -245,7 +245,13 @@ fn scaling_scales_the_effective_surface_source() {
         time.clone(),
         time.iter().map(|&t| [0.0, 0.0, -t]).collect(),
         time.iter()
-            .map(|&t| [[t, 0.2 * t, 0.5 * t], [0.2 * t, t, 0.0], [0.5 * t, 0.0, 3.0 * t]])
+            .map(|&t| {
+                [
+                    [t, 0.2 * t, 0.5 * t],
+                    [0.2 * t, t, 0.0],
+                    [0.5 * t, 0.0, 3.0 * t],
+                ]
+            })
             .collect(),
     );
     s.free_surface = true;
@@ -271,13 +277,16 @@ fn scaling_scales_the_effective_surface_source() {
         assert!((b.mxx - 4.0 / 7.0 * t).abs() < 1e-12);
         for (x, y) in [(a.mxx, b.mxx), (a.myy, b.myy), (a.mxy, b.mxy)] {
             assert!(
-                (x - out.moment_factor * y).abs() <= 1e-12 * (out.moment_factor * y).abs().max(1e-30),
+                (x - out.moment_factor * y).abs()
+                    <= 1e-12 * (out.moment_factor * y).abs().max(1e-30),
                 "sample {i}: {x} vs {} x {y}",
                 out.moment_factor
             );
         }
         for (x, y) in a.force.iter().zip(&b.force) {
-            assert!((x - out.force_factor * y).abs() <= 1e-12 * (out.force_factor * y).abs().max(1e-30));
+            assert!(
+                (x - out.force_factor * y).abs() <= 1e-12 * (out.force_factor * y).abs().max(1e-30)
+            );
         }
     }
     // The identity: the lab to itself keeps the radiating source.

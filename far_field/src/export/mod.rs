@@ -57,6 +57,9 @@ pub struct ExportOptions {
     pub stations: Vec<Station>,
     /// Event name.
     pub event_name: String,
+    /// Lines every file that has room for comments carries (the valid
+    /// band; a note when an invalid source was taken on anyway).
+    pub notes: Vec<String>,
 }
 
 impl ExportOptions {
@@ -75,6 +78,7 @@ impl ExportOptions {
             },
             stations: Vec::new(),
             event_name: "cosim_impact".into(),
+            notes: Vec::new(),
         }
     }
 

@@ -45,6 +45,9 @@ fn stf_text(what: &str, unit: &str, peak: f64, o: &ExportOptions, t0: f64, v: &[
         s,
         "# sample i is time step i; SPECFEM time 0 is cosim time {t0:e} s"
     );
+    for n in &o.notes {
+        let _ = writeln!(s, "# {n}");
+    }
     for x in v {
         let _ = writeln!(s, "{x:.9e}");
     }
