@@ -90,7 +90,7 @@ impl ValidBand {
 
     /// No frequency in the band.
     pub fn is_empty(&self) -> bool {
-        !(self.low_hz < self.high_hz)
+        self.low_hz.partial_cmp(&self.high_hz) != Some(std::cmp::Ordering::Less)
     }
 
     /// One line for logs, files and plots.

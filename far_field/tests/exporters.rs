@@ -51,6 +51,7 @@ fn options() -> ExportOptions {
             },
         ],
         event_name: "golden".into(),
+        notes: vec!["valid band 0..80 Hz".into()],
     }
 }
 

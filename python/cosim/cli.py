@@ -61,6 +61,9 @@ def main(argv=None):
         sp.add_argument("--moment", choices=["auto", "full", "surface"], default="auto",
                         help="moment tensor carried (as cosim export --moment)")
         sp.add_argument("--nproc", type=int, help="MPI processes (default 1 or [mesh] nproc)")
+        sp.add_argument("--allow-invalid-source", action="store_true",
+                        help="take a source that failed its own checks anyway (recorded in README.txt and "
+                             "cosim_processing.json)")
     co = sub.add_parser("collect", help="SPECFEM OUTPUT_FILES (parts summed) to MiniSEED")
     co.add_argument("paths", nargs="+", help="OUTPUT_FILES folders, or the folder cosim-py specfem3d|2d wrote")
     co.add_argument("--out", default="specfem.mseed", help="MiniSEED file (a StationXML side file is written too)")
@@ -84,7 +87,8 @@ def main(argv=None):
         if args.cmd == "specfem3d":
             from .specfem3d import write_specfem3d
             s = write_specfem3d(args.run, args.out, model=args.model, stations=args.stations,
-                                moment=args.moment, nproc=args.nproc)
+                                moment=args.moment, nproc=args.nproc,
+                                allow_invalid=args.allow_invalid_source)
             m = s["mesh"]
             print(f"SPECFEM3D run folders in {args.out}/: parts {', '.join(s['parts'])}; DT = {m['dt']:e} s, "
                   f"NSTEP = {m['nstep']}, {m['nex_xi']} x {m['nex_eta']} x {sum(m['nz'])} elements; "
@@ -93,7 +97,8 @@ def main(argv=None):
         elif args.cmd == "specfem2d":
             from .specfem2d import write_specfem2d
             s = write_specfem2d(args.run, args.out, model=args.model, stations=args.stations,
-                                moment=args.moment, nproc=args.nproc)
+                                moment=args.moment, nproc=args.nproc,
+                                allow_invalid=args.allow_invalid_source)
             m = s["mesh"]
             print(f"SPECFEM2D AXISYM run folder in {args.out}/: DT = {m['dt']:e} s, NSTEP = {m['nstep']}, "
                   f"{m['nx']} x {sum(m['nz_per_layer'])} elements")

@@ -44,9 +44,10 @@ def source_block(xs, zs, f0, factor, angle, fname):
     return "".join(f"{k:<32}= {vals[k]}\n" for k in SOURCE_KEYS)
 
 
-def write_specfem2d(run, out, model=None, stations=None, moment="auto", nproc=None, position=(0.0, 0.0, 0.0)):
+def write_specfem2d(run, out, model=None, stations=None, moment="auto", nproc=None, position=(0.0, 0.0, 0.0),
+                    allow_invalid=False):
     """Write the SPECFEM2D AXISYM run folder for ``run`` into ``out``; returns a summary dict."""
-    src = RunSource(run, moment)
+    src = RunSource(run, moment, allow_invalid=allow_invalid)
     name, layers, mesh = load_model(model, run)
     sta = read_station_file(stations) if stations else run_stations(run)
     if not sta:
@@ -143,6 +144,7 @@ def write_specfem2d(run, out, model=None, stations=None, moment="auto", nproc=No
                 f"{nx} x {sum(nz)} elements ({NELEM_PML} PML elements at the right and bottom).\n"
                 f"{note}\n"
                 "run:     bash run_specfem2d.sh\n"
-                f"collect: cosim-py collect {out}/OUTPUT_FILES --out traces.mseed\n")
+                f"collect: cosim-py collect {out}/OUTPUT_FILES --out traces.mseed\n"
+                + (f"{src.allowed_invalid}\n" if src.allowed_invalid else ""))
     summary["dropped_note"] = note
     return summary

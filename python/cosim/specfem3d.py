@@ -151,14 +151,15 @@ def mesh_files(layers, p):
     return files, nex
 
 
-def write_specfem3d(run, out, model=None, stations=None, moment="auto", nproc=None, position=(0.0, 0.0, 0.0)):
+def write_specfem3d(run, out, model=None, stations=None, moment="auto", nproc=None, position=(0.0, 0.0, 0.0),
+                    allow_invalid=False):
     """Write the SPECFEM3D run folders for ``run`` into ``out``; returns a summary dict.
 
     :param model: model TOML (default: the run's medium as a homogeneous half-space).
     :param stations: ``NAME NET x y z`` file (default: the run's sensors).
     :param moment: ``auto``, ``full`` or ``surface`` (as ``cosim export --moment``).
     """
-    src = RunSource(run, moment)
+    src = RunSource(run, moment, allow_invalid=allow_invalid)
     name, layers, mesh = load_model(model, run)
     sta = read_station_file(stations) if stations else run_stations(run)
     if not sta:
@@ -215,5 +216,6 @@ def write_specfem3d(run, out, model=None, stations=None, moment="auto", nproc=No
                 f"parts: {', '.join(parts)} (one source kind per SPECFEM run; the seismograms add).\n"
                 "run:     bash run_specfem3d.sh\n"
                 f"collect: cosim-py collect {out} --out traces.mseed\n"
-                "processing: cosim_processing.json; the Par_file keys are commented in place.\n")
+                "processing: cosim_processing.json; the Par_file keys are commented in place.\n"
+                + (f"{src.allowed_invalid}\n" if src.allowed_invalid else ""))
     return summary

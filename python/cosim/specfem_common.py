@@ -250,16 +250,39 @@ def resample(t, v, t_start, dt, n):
     return out
 
 
+def _check_valid(g, path, allow):
+    """Refuse a ``/source`` that failed its own checks (``valid`` = 0, or no
+    validity record), as ``cosim export`` does, unless ``allow``; then return
+    the line to record in what is written (else None)."""
+    valid = g.attrs.get("valid")
+    if valid is not None and int(np.asarray(valid).reshape(-1)[0]) == 1:
+        return None
+    if valid is None:
+        why = ("the source carries no validity record (written before the checks existed): replay the far "
+               "stage, `cosim run --stage far --replay RUN/run.h5 --out RUN`")
+    else:
+        text = g.attrs.get("validity", b"")
+        text = text.decode() if isinstance(text, bytes) else str(text)
+        why = "; ".join(line.replace(": FAILED: ", ": ", 1) for line in text.splitlines()
+                        if ": FAILED: " in line) or "the source is marked not valid"
+    if not allow:
+        raise RunFileError(f"{path}: /source is not valid by its own checks, so it is refused: {why}. Give "
+                           "--allow-invalid-source (allow_invalid=True) to take it anyway (recorded in what is "
+                           "written)")
+    return f"INVALID SOURCE taken on with --allow-invalid-source: {why}"
+
+
 class RunSource:
     """The run's ``/source``: time (T), force (T,3), moment6 (T,6: xx yy zz xy xz yz, N m), attrs."""
 
-    def __init__(self, run, moment="auto"):
+    def __init__(self, run, moment="auto", allow_invalid=False):
         path, f = _open(run)
         self.path = path
         with f:
             if "source" not in f:
                 raise RunFileError(f"{path}: no /source group (run `cosim run --stage far` first)")
             g = f["source"]
+            self.allowed_invalid = _check_valid(g, path, allow_invalid)
             for k in ("time", "force", "moment"):
                 if k not in g:
                     raise RunFileError(f"{path}: /source lacks the '{k}' dataset")
@@ -331,6 +354,8 @@ class RunSource:
             "normalisation": "each file holds values / peak |value| of its component; the peak is in the source block",
             "frame": "x east, y north, z up; source at the origin",
             "cosim_version": __version__,
+            "valid_band_hz": [self.attrs.get("band_low_hz"), self.attrs.get("band_high_hz")],
+            "allowed_invalid": self.allowed_invalid,
         }
 
 

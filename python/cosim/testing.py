@@ -82,6 +82,12 @@ def write_synthetic_run(path, n=400, dt=1e-5, ranges=(0.05, 0.10, 0.20), force_z
         src.attrs["corner_frequency"] = 1.0 / rise
         src.attrs["seismic_efficiency"] = 1e-4
         src.attrs["coupling_radius"] = coupling_radius
+        # A synthetic source known to be what it is: marked valid as the far
+        # stage marks one that passed its checks.
+        src.attrs["valid"] = np.int32(1)
+        src.attrs["validity"] = "synthetic source written by cosim.testing"
+        src.attrs["band_low_hz"] = 0.0
+        src.attrs["band_high_hz"] = VS / (2 * np.pi * coupling_radius)
         cg = f.create_group("coupling/sphere")
         cg.attrs["radius"] = coupling_radius
         cg.attrs["mu"] = RHO * VS**2

@@ -353,8 +353,7 @@ def test_same_sources_as_rust_exporter(tmp_path):
     rust = str(tmp_path / "rs")
     r = subprocess.run([_cosim_binary(), "export", run, "--to", "specfem3d", "--out", rust, "--dt", repr(dt),
                         "--nstep", str(nstep)], capture_output=True, text=True, timeout=60)
-    if r.returncode != 0:
-        pytest.skip(f"cosim export failed here: {r.stderr.strip()[:300]}")
+    assert r.returncode == 0, r.stderr
     py_cmt = _blocks(str(tmp_path / "py" / "cmt" / "DATA" / "CMTSOLUTION"), "PDE")
     rs_cmt = _blocks(os.path.join(rust, "CMTSOLUTION"), "PDE")
     assert len(py_cmt) == len(rs_cmt)

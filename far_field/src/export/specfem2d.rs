@@ -8,16 +8,29 @@
 //! external file has two columns `t value`, one line per time step, no header; the
 //! time column is ignored and sample i acts at (i - 1) DT - t0, t0 = 1.2 / f0.
 //!
-//! Choices: the 2-D model is the (x, z) plane of the run (plane strain). Each
-//! non-zero component (Mxx, Mzz, Mxz, F_x, F_z) is its own source with its own file
-//! (values / peak; `factor` = 1 and the peak in the component for a moment source,
-//! `factor` = peak for a force, with anglesource 90 for +x and 180 for +z (up)).
-//! f0 = 1.2 / (10 DT) makes t0 = 10 DT. An AXISYM run accepts only force sources:
-//! use the F_z source alone there.
+//! Choice: the run is axisymmetric (`AXISYM = .true.`, the axis x = 0 the
+//! vertical through the impact point), and the SOURCE carries the vertical
+//! force F_z alone, on the axis. A vertical point force on the axis of an
+//! axisymmetric model is the 3-D point force exactly, so its traces are the
+//! 3-D ones at every range. What is not exported, and why:
+//! - The plane-strain (P-SV) alternative is a line source, per unit length
+//!   along y. A 3-D point source has no line-source equivalent: the 2-D
+//!   field spreads as `1 / sqrt(r)` with a `sqrt(omega)`-dependent phase,
+//!   the 3-D one as `1 / r`, so any fixed conversion of N m to N m / m holds
+//!   at one range and one frequency only. Writing the 3-D values into a
+//!   P-SV SOURCE (as an earlier version did) gives traces wrong in amplitude,
+//!   spectrum and decay. Such an export is refused; use SPECFEM3D
+//!   (`--to specfem3d`) for the moment tensor.
+//! - SPECFEM2D 8.1.0 accepts only force sources in an AXISYM run, so the
+//!   moment tensor (and a horizontal force, which is not axisymmetric) is
+//!   left out; `PAR_FILE_KEYS.txt` lists what was dropped with its peak.
+//!
+//! The external file holds F_z / peak (`factor` = peak, anglesource 180: up).
+//! f0 = 1.2 / (10 DT) makes t0 = 10 DT.
 
 use super::{component, create_dir, export_t0, moment_components, write_file, ExportOptions};
 use crate::accumulator::SourceTimeFunction;
-use crate::error::Result;
+use crate::error::{FarFieldError, Result};
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
@@ -25,89 +38,114 @@ use std::path::{Path, PathBuf};
 /// PAR_FILE_KEYS.txt into `dir`; returns the files written.
 pub fn write(stf: &SourceTimeFunction, o: &ExportOptions, dir: &Path) -> Result<Vec<PathBuf>> {
     o.check(stf)?;
+    let [xs, ys, zs] = o.position;
+    if xs != 0.0 || ys != 0.0 {
+        return Err(FarFieldError::Parameter(format!(
+            "SPECFEM2D export: the source at ({xs}, {ys}, {zs}) m is off the axis; the axisymmetric run needs it at x = y = 0 (a plane-strain line source is not an equivalent of a 3-D point source: use --to specfem3d)"
+        )));
+    }
     create_dir(dir)?;
     let t0 = export_t0(stf);
     let f0 = 1.2 / (10.0 * o.dt);
-    let [xs, _, zs] = o.position;
     let mut files = Vec::new();
+    let fz: Vec<f64> = stf.force.iter().map(|f| f[2]).collect();
+    let (peak, norm) = component(stf, fz, o);
+    let mut dropped = Vec::new();
+    for (label, idx) in [
+        ("Mxx", 0usize),
+        ("Myy", 1),
+        ("Mzz", 2),
+        ("Mxy", 3),
+        ("Mxz", 4),
+        ("Myz", 5),
+    ] {
+        let p = (0..stf.len())
+            .map(|i| moment_components(stf, i, o.moment)[idx].abs())
+            .fold(0.0, f64::max);
+        if p > 0.0 {
+            dropped.push(format!("{label} {p:.3e} N m"));
+        }
+    }
+    for (label, c) in [("Fx", 0usize), ("Fy", 1)] {
+        let p = stf.force.iter().map(|f| f[c].abs()).fold(0.0, f64::max);
+        if p > 0.0 {
+            dropped.push(format!("{label} {p:.3e} N"));
+        }
+    }
+    if peak == 0.0 {
+        return Err(FarFieldError::Parameter(
+            "SPECFEM2D export: the source has no vertical force, the only source an axisymmetric SPECFEM2D run takes; use --to specfem3d for its moment tensor".into(),
+        ));
+    }
+    let file = "stf_Fz.txt";
+    let mut t = String::new();
+    for (i, v) in norm.iter().enumerate() {
+        let _ = writeln!(t, "{:.9e} {v:.9e}", t0 + i as f64 * o.dt);
+    }
+    files.push(write_file(&dir.join(file), &t)?);
     let mut src = String::new();
-    let mut nsrc = 0;
-    // (label, source_type, values, angle, moment slot)
-    let mut comps: Vec<(&str, u8, Vec<f64>, f64, usize)> = Vec::new();
-    for (label, idx, slot) in [("Mxx", 0usize, 0usize), ("Mzz", 2, 1), ("Mxz", 4, 2)] {
-        let v = (0..stf.len())
-            .map(|i| moment_components(stf, i, o.moment)[idx])
-            .collect();
-        comps.push((label, 2, v, 0.0, slot));
-    }
-    comps.push(("Fx", 1, stf.force.iter().map(|f| f[0]).collect(), 90.0, 0));
-    comps.push(("Fz", 1, stf.force.iter().map(|f| f[2]).collect(), 180.0, 0));
-    for (label, kind, vals, angle, slot) in comps {
-        let (peak, norm) = component(stf, vals, o);
-        if peak == 0.0 {
-            continue;
-        }
-        nsrc += 1;
-        let file = format!("stf_{label}.txt");
-        let mut t = String::new();
-        for (i, v) in norm.iter().enumerate() {
-            let _ = writeln!(t, "{:.9e} {v:.9e}", t0 + i as f64 * o.dt);
-        }
-        files.push(write_file(&dir.join(&file), &t)?);
-        let mut m = [0.0; 3];
-        let factor = if kind == 2 {
-            m[slot] = peak;
-            1.0
-        } else {
-            peak
-        };
-        let _ = writeln!(src, "source_surf                     = .false.");
-        let _ = writeln!(src, "xs                              = {xs:.6}");
-        let _ = writeln!(src, "zs                              = {zs:.6}");
-        let _ = writeln!(src, "source_type                     = {kind}");
-        let _ = writeln!(src, "time_function_type              = 8");
-        // Relative to the run folder; the export folder is meant to be DATA/.
-        let _ = writeln!(src, "name_of_source_file             = ./DATA/{file}");
-        let _ = writeln!(src, "burst_band_width                = 0.0");
-        let _ = writeln!(src, "f0                              = {f0:.6e}");
-        let _ = writeln!(src, "tshift                          = 0.0");
-        let _ = writeln!(src, "anglesource                     = {angle:.1}");
-        let _ = writeln!(src, "Mxx                             = {:.6e}", m[0]);
-        let _ = writeln!(src, "Mzz                             = {:.6e}", m[1]);
-        let _ = writeln!(src, "Mxz                             = {:.6e}", m[2]);
-        let _ = writeln!(src, "factor                          = {factor:.6e}");
-        let _ = writeln!(src, "vx                              = 0.0");
-        let _ = writeln!(src, "vz                              = 0.0");
-    }
+    let _ = writeln!(src, "source_surf                     = .false.");
+    let _ = writeln!(src, "xs                              = {:.6}", 0.0);
+    let _ = writeln!(src, "zs                              = {zs:.6}");
+    let _ = writeln!(src, "source_type                     = 1");
+    let _ = writeln!(src, "time_function_type              = 8");
+    // Relative to the run folder; the export folder is meant to be DATA/.
+    let _ = writeln!(src, "name_of_source_file             = ./DATA/{file}");
+    let _ = writeln!(src, "burst_band_width                = 0.0");
+    let _ = writeln!(src, "f0                              = {f0:.6e}");
+    let _ = writeln!(src, "tshift                          = 0.0");
+    let _ = writeln!(src, "anglesource                     = 180.0");
+    let _ = writeln!(src, "Mxx                             = 0.000000e0");
+    let _ = writeln!(src, "Mzz                             = 0.000000e0");
+    let _ = writeln!(src, "Mxz                             = 0.000000e0");
+    let _ = writeln!(src, "factor                          = {peak:.6e}");
+    let _ = writeln!(src, "vx                              = 0.0");
+    let _ = writeln!(src, "vz                              = 0.0");
     files.push(write_file(&dir.join("SOURCE"), &src)?);
     if !o.stations.is_empty() {
         let mut st = String::new();
         for s in &o.stations {
-            // name net x z elevation burial; no comment lines (they crash the solver).
+            // name net r z elevation burial, r the distance from the axis; no
+            // comment lines (they crash the solver).
             let _ = writeln!(
                 st,
                 "{} {} {:.6} {:.6} 0.0 0.0",
-                s.name, s.network, s.position[0], s.position[2]
+                s.name,
+                s.network,
+                s.position[0].hypot(s.position[1]),
+                s.position[2]
             );
         }
         files.push(write_file(&dir.join("STATIONS"), &st)?);
     }
-    let note = format!(
+    let mut note = format!(
         "Par_file keys for this SOURCE (SPECFEM2D 8.1.0):\n\
-         NSOURCES                        = {nsrc}\n\
-         DT                              = {dt:e}   # the files are at this DT; it is never checked\n\
-         NSTEP                           = {nstep}   # each file has this many lines (fewer stops the run)\n\
+         NSOURCES                        = 1\n\
+         DT                              = {dt:e}   # the file is at this DT; it is never checked\n\
+         NSTEP                           = {nstep}   # the file has this many lines (fewer stops the run)\n\
          USE_TRICK_FOR_BETTER_PRESSURE   = .false.\n\
          P_SV                            = .true.\n\
+         AXISYM                          = .true.   # x = 0 is the axis through the impact point\n\
          Sample i acts at (i-1)*DT - t0 with t0 = 1.2/f0 = {t0s:e} s (or USER_T0 if larger);\n\
-         sample 1 is cosim time {t0:e} s. The files hold the moment (N m) and force (N) histories\n\
-         divided by the value in each source. AXISYM runs accept only force sources (source_type 1):\n\
-         keep only the Fz source there. SPECFEM exits 0 after input errors: check\n\
-         OUTPUT_FILES/error_message000000.txt and the output for 'Error'.\n",
+         sample 1 is cosim time {t0:e} s. The file holds F_z (N) divided by `factor`.\n\
+         The vertical force on the axis is the 3-D point force exactly. Left out (an AXISYM\n\
+         run takes force sources only; a plane-strain line source is no equivalent of a 3-D\n\
+         point source): {dropped}. Use SPECFEM3D for them.\n\
+         SPECFEM exits 0 after input errors: check OUTPUT_FILES/error_message000000.txt and\n\
+         the output for 'Error'.\n",
         dt = o.dt,
         nstep = o.nstep,
         t0s = 1.2 / f0,
+        dropped = if dropped.is_empty() {
+            "nothing".to_string()
+        } else {
+            dropped.join(", ")
+        },
     );
+    for n in &o.notes {
+        note.push_str(n);
+        note.push('\n');
+    }
     files.push(write_file(&dir.join("PAR_FILE_KEYS.txt"), &note)?);
     Ok(files)
 }
