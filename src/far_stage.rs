@@ -33,9 +33,9 @@
 use anyhow::{bail, Context, Result};
 use far_field::invariance::{compare, Invariance};
 use far_field::{
-    summarize, Closure, Impactor, LinearityCheck, Medium, OnFailure, Prestress, SourceAccumulator,
-    SourceSummary, SourceTimeFunction, SourceValidity, StrengthLine, SurfaceGeometry, Symmetry,
-    ValidBand,
+    summarize, Closure, ElasticRegion, Impactor, LinearityCheck, Medium, OnFailure, Prestress,
+    SourceAccumulator, SourceCheck, SourceSummary, SourceTimeFunction, SourceValidity,
+    StrengthLine, SurfaceGeometry, Symmetry, ValidBand,
 };
 use hdf5::types::VarLenUnicode;
 use std::path::{Path, PathBuf};
@@ -158,7 +158,11 @@ pub(crate) fn write_far_outputs(o: &FarOutputs<'_>) -> Result<String> {
     }
     let mut linearity = std::collections::BTreeMap::new();
     for (name, stf) in &sources {
-        linearity.insert(name.clone(), o.check.evaluate(name, &stf.linearity)?);
+        linearity.insert(
+            name.clone(),
+            o.check
+                .evaluate_at(name, &stf.linearity, stf.coupling_radius)?,
+        );
     }
     let mut warnings: Vec<String> = o.notes.clone();
     if let Some(why) = &o.incomplete {
@@ -172,11 +176,32 @@ pub(crate) fn write_far_outputs(o: &FarOutputs<'_>) -> Result<String> {
         .expect("chosen surface")
         .1;
     let band = ValidBand::of(stf);
-    let validity = SourceValidity::assess(
+    let mut validity = SourceValidity::assess(
         &inv,
         |n| linearity.get(n).cloned().unwrap_or_default(),
         &band,
     );
+    if let Some(([normal, shear], limit)) =
+        o.check.strain_premise(&stf.linearity, stf.coupling_radius)
+    {
+        let worst = normal.max(shear);
+        validity.premises.push(SourceCheck {
+            name: "small strain".into(),
+            passed: worst <= limit,
+            detail: format!(
+                "the surface lies in the elastic far region, linear by the model; its strain increments reach {normal:.2e} (normal) and {shear:.2e} (shear), {} the linear threshold {limit:.0e} of sand (Vucetic 1994), {}",
+                if worst <= limit { "below" } else { "above" },
+                if worst <= limit {
+                    "so real sand would respond elastically there too".to_string()
+                } else {
+                    format!(
+                        "so real sand would have begun to soften there ({:.1}x the threshold): the elastic far region is an idealization at these strains",
+                        worst / limit
+                    )
+                }
+            ),
+        });
+    }
     for w in &warnings {
         eprintln!("warning: {w}");
     }
@@ -241,7 +266,15 @@ pub(crate) fn write_far_outputs(o: &FarOutputs<'_>) -> Result<String> {
         horizontal_over_vertical(stf),
         status.band.describe(),
         if status.validity.valid() {
-            "valid by its checks (linearity, radius invariance, band)".to_string()
+            format!(
+                "valid by its checks (linearity, radius invariance, band){}",
+                status
+                    .validity
+                    .premises
+                    .iter()
+                    .map(|p| format!("; premise {}: {}", p.name, p.detail))
+                    .collect::<String>()
+            )
         } else {
             format!(
                 "NOT VALID by its own checks, so `cosim export` and `cosim scale` refuse it (unless --allow-invalid-source):\n  {}",
@@ -375,6 +408,22 @@ pub(crate) fn linearity_for(c: &near_field::config::NearFieldConfig) -> Linearit
         p_smax: t.p_smax,
     };
     let nu = (3.0 * t.k_el - 2.0 * t.shear_modulus) / (2.0 * (3.0 * t.k_el + t.shear_modulus));
+    let elastic_region = match (t.continuum_beyond, t.continuum_material) {
+        (Some(r), near_field::config::ContinuumMaterial::Elastic) => {
+            let [lambda, mu] = t
+                .heap_lame(c.contact.penalty_factor)
+                .expect("validated: the heap's moduli are known");
+            let m = &c.mesh;
+            Some(ElasticRegion {
+                radius: r,
+                interface: (m.h_min + m.growth * r).min(m.h_max),
+                p_modulus: lambda + 2.0 * mu,
+                shear_modulus: mu,
+                strain_limit: ElasticRegion::SAND_LINEAR_THRESHOLD,
+            })
+        }
+        _ => None,
+    };
     LinearityCheck {
         p_el: t.p_el,
         strength: Some(strength),
@@ -383,6 +432,7 @@ pub(crate) fn linearity_for(c: &near_field::config::NearFieldConfig) -> Linearit
             g: c.gravity.g,
             k0: Prestress::relaxed_k0(nu, Some(&strength)),
         }),
+        elastic_region,
         ..Default::default()
     }
 }

@@ -60,6 +60,7 @@ pub fn run(a: ScaleArgs) -> Result<()> {
                 passed: false,
                 detail: "the lab source carries none".into(),
             }],
+            premises: Vec::new(),
         });
     let from_file = match (
         crate::far_stage::opt_attr(&g, "impactor_mass"),

@@ -1,34 +1,38 @@
 //! The frequency band in which an equivalent point source holds.
 //!
 //! The point source comes from the first-order expansion of the Green's
-//! function over the coupling surface about the impact point (PHYSICS.md
-//! section 5 in the project's docs: `docs/far_field.md`). The terms left out
-//! are of relative order `k R`, `k = 2 pi f / c` and `R` the surface's
-//! radius: a surface field that reaches `R` a time `R / c` after it left
-//! the impact point enters the expansion as a phase `2 pi f R / c`, which
-//! the first order only keeps while it is small. The slowest wave, S,
-//! limits it, so the upper edge is
+//! function over the coupling surface about the impact point
+//! ([`crate::representation`]). For a spherical source on a sphere of
+//! radius `R` the surface formula gives `M(t) - R^2 / (6 c^2) M''(t) + ...`:
+//! in the frequency domain `M(f) (1 + (k R)^2 / 6)`, `k = 2 pi f / c`, so the
+//! travel time to the surface is undone to first order and the error is the
+//! second-order term `(k R)^2 / 6` (the enclosed inertia of a force source
+//! is of the same order in `omega R / beta`, the Stokes check in
+//! `far_field/tests/verification.rs`). The slowest wave, S, limits it. The
+//! upper edge is where that term reaches the tolerance `eps` of the
+//! radius-invariance check ([`crate::invariance`], 5 %):
 //!
-//! `f_high = beta / (2 pi R)`   (k R = 1 for the S wave)
+//! `f_high = beta sqrt(6 eps) / (2 pi R)`   (`k_S R = 0.548` at 5 %)
 //!
-//! Choice: `k R = 1` rather than a stricter fraction, because at `k R = 1`
-//! the neglected second-order term is about `(k R)^2 / 10 = 10 %` of the
-//! first (the Taylor remainder of `exp(i k R cos theta)` averaged over the
-//! sphere, `1 - sin(kR)/(kR) = (kR)^2 / 6 - ...`, weighted by the dipole's
-//! `cos theta`: `(kR)^2 / 10`), the level of the other errors of the
-//! source; a user who needs 1 % takes `f_high / 3`.
+//! so that in the band a source is what every surface in it should agree on
+//! within the same tolerance.
 //!
 //! The lower edge is set by the record: a source that is still changing at
 //! the end of its record has no spectrum below `1 / T`, `T` the record
 //! length. A source that has settled (over the last fifth of the record,
 //! its force and radiating moment change by less than 5 % of their peaks)
 //! has reached its static value, which is the spectrum's zero-frequency
-//! limit: then the band starts at 0 Hz. The band is empty when `f_low >=
-//! f_high`: no frequency is both resolved by the record and long against
-//! the surface.
+//! limit (the rate spectrum of a settled source is exact, the rate being 0
+//! after the record): then the band starts at 0 Hz. The band is empty when
+//! `f_low >= f_high`: no frequency is both resolved by the record and long
+//! against the surface.
 
 use crate::accumulator::SourceTimeFunction;
 use serde::{Deserialize, Serialize};
+
+/// Relative error of the point source at the upper edge of the band: the
+/// radius-invariance tolerance.
+pub const BAND_TOLERANCE: f64 = 0.05;
 
 /// Share of the record, at its end, over which a settled source must be
 /// steady.
@@ -42,7 +46,7 @@ pub const SETTLED_TOLERANCE: f64 = 0.05;
 pub struct ValidBand {
     /// Lower edge, Hz (0 for a settled source, else 1 / record length).
     pub low_hz: f64,
-    /// Upper edge, Hz: S speed / (2 pi coupling radius).
+    /// Upper edge, Hz: S speed sqrt(6 x 0.05) / (2 pi coupling radius).
     pub high_hz: f64,
     /// Whether the source settled within its record.
     pub settled: bool,
@@ -66,7 +70,7 @@ impl ValidBand {
         let beta = stf.medium.beta();
         let radius = stf.coupling_radius;
         let high_hz = if radius > 0.0 {
-            beta / (2.0 * std::f64::consts::PI * radius)
+            beta * (6.0 * BAND_TOLERANCE).sqrt() / (2.0 * std::f64::consts::PI * radius)
         } else {
             f64::INFINITY
         };
@@ -97,7 +101,7 @@ impl ValidBand {
     pub fn describe(&self) -> String {
         if self.is_empty() {
             format!(
-                "no valid band: the point source holds below {:.3e} Hz (S speed {:.1} m/s / (2 pi x R {:.3} m)) but the record of {:.3e} s, {}, resolves only above {:.3e} Hz",
+                "no valid band: the point source holds within 5 % below {:.3e} Hz (k_S R = 0.55: S speed {:.1} m/s, R {:.3} m) but the record of {:.3e} s, {}, resolves only above {:.3e} Hz",
                 self.high_hz,
                 self.shear_speed,
                 self.radius,
@@ -107,7 +111,7 @@ impl ValidBand {
             )
         } else {
             format!(
-                "valid band {:.3e}..{:.3e} Hz (upper: S speed {:.1} m/s / (2 pi x R {:.3} m); lower: {})",
+                "valid band {:.3e}..{:.3e} Hz (upper: the point source within 5 %, k_S R = 0.55 with S speed {:.1} m/s, R {:.3} m; lower: {})",
                 self.low_hz,
                 self.high_hz,
                 self.shear_speed,
@@ -180,12 +184,14 @@ mod tests {
     }
 
     #[test]
-    fn the_upper_edge_is_the_s_wave_at_kr_one() {
-        // beta = sqrt(10 MPa / 880) = 106.60 m/s; R = 0.2 m: 84.83 Hz.
+    fn the_upper_edge_is_the_s_wave_at_five_percent() {
+        // beta = sqrt(10 MPa / 880) = 106.60 m/s; R = 0.2 m: k_S R = 0.5477
+        // at 84.83 x 0.5477 = 46.46 Hz, where (k R)^2 / 6 = 0.05.
         let b = ValidBand::of(&stf(|t| (t / 1e-3).min(1.0), 20e-3, 0.2));
         let beta = (10e6f64 / 880.0).sqrt();
-        assert!((b.high_hz - beta / (2.0 * std::f64::consts::PI * 0.2)).abs() < 1e-9);
-        assert!((b.high_hz - 84.83).abs() < 0.01, "{}", b.high_hz);
+        let kr = 2.0 * std::f64::consts::PI * b.high_hz * 0.2 / beta;
+        assert!((kr * kr / 6.0 - 0.05).abs() < 1e-12, "{kr}");
+        assert!((b.high_hz - 46.46).abs() < 0.01, "{}", b.high_hz);
         // A ramp that ends at 1 ms of a 20 ms record has settled: from 0 Hz.
         assert!(b.settled && b.low_hz == 0.0 && !b.is_empty(), "{b:?}");
     }
@@ -193,7 +199,7 @@ mod tests {
     #[test]
     fn a_source_still_moving_has_no_band_below_one_over_the_record() {
         // Still rising at the end of 5 ms: the band starts at 200 Hz, above
-        // the 84.8 Hz of R = 0.2 m: empty.
+        // the 46.5 Hz of R = 0.2 m: empty.
         let b = ValidBand::of(&stf(|t| t, 5e-3, 0.2));
         assert!(!b.settled && (b.low_hz - 200.0).abs() < 1e-9, "{b:?}");
         assert!(b.is_empty());
@@ -205,8 +211,9 @@ mod tests {
         // A pulse that has not died out within 5 % either.
         let b = ValidBand::of(&stf(|t| (-(t - 4e-3).powi(2) / 1e-6).exp(), 5e-3, 0.02));
         assert!(!b.settled);
-        // The same surface 10 times smaller: 848 Hz upper edge, band 200..848.
+        // The same surface 10 times smaller: 464.6 Hz upper edge, band
+        // 200..465.
         let b = ValidBand::of(&stf(|t| t, 5e-3, 0.02));
-        assert!(!b.is_empty() && (b.high_hz - 848.3).abs() < 0.1, "{b:?}");
+        assert!(!b.is_empty() && (b.high_hz - 464.6).abs() < 0.1, "{b:?}");
     }
 }

@@ -34,7 +34,7 @@ pub use accumulator::{SourceAccumulator, SourceTimeFunction};
 pub use band::ValidBand;
 pub use error::{FarFieldError, Result};
 pub use linearity::{
-    FacePeaks, LinearityCheck, LinearityReport, OnFailure, Prestress, StrengthLine,
+    ElasticRegion, FacePeaks, LinearityCheck, LinearityReport, OnFailure, Prestress, StrengthLine,
 };
 pub use medium::Medium;
 pub use processing::{summarize, Impactor, SourceSummary};

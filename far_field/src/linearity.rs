@@ -27,6 +27,21 @@
 //! Without a prestress both limits are the constant ones: `margin P_el` and,
 //! with a strength line, `margin Y(0 + the most tensile increment)`; with
 //! `yield_strength` alone, `margin` times that constant.
+//!
+//! A surface inside an elastic far region (`ElasticRegion`: the near
+//! field's far region responds linearly from first contact on) is linear by
+//! the model, so it passes. What the model assumes there is reported beside
+//! the checks, as a premise with its figure ([`LinearityCheck::strain_premise`]):
+//! that the strains are small enough for sand to respond elastically, the
+//! largest normal strain increment `|T.nu| / M` and engineering shear strain
+//! `|T_t| / mu` on any face against `strain_limit` (default 1e-5, the linear
+//! cyclic threshold shear strain of sands: Vucetic 1994, J. Geotech. Eng.
+//! 120, 2208-2228; below it the shear modulus of sand has not yet begun to
+//! fall). It is not a check of the source (the source is the model's, and
+//! the model is linear there) but of how far real sand would follow the
+//! model. A surface that is not wholly beyond the region's radius plus its
+//! interface layer (one element: the layer meets the heap through contact)
+//! is judged as a heap surface.
 
 use crate::error::{FarFieldError, Result};
 use serde::{Deserialize, Serialize};
@@ -115,6 +130,28 @@ impl Prestress {
     }
 }
 
+/// An elastic far region: beyond `radius` the near field's medium responds
+/// linearly (module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ElasticRegion {
+    /// Its inner radius, m.
+    pub radius: f64,
+    /// Distance beyond `radius` a surface must keep, m (the interface layer).
+    pub interface: f64,
+    /// Its P-wave modulus `lambda + 2 mu`, Pa.
+    pub p_modulus: f64,
+    /// Its shear modulus, Pa.
+    pub shear_modulus: f64,
+    /// The largest strain increment taken as elastic (dimensionless).
+    pub strain_limit: f64,
+}
+
+impl ElasticRegion {
+    /// The default strain limit: the linear cyclic threshold shear strain
+    /// of sands (Vucetic 1994).
+    pub const SAND_LINEAR_THRESHOLD: f64 = 1.0e-5;
+}
+
 /// The check's settings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct LinearityCheck {
@@ -132,6 +169,9 @@ pub struct LinearityCheck {
     pub margin: f64,
     /// Warning or error.
     pub on_failure: OnFailure,
+    /// An elastic far region, whose surfaces are judged by their strains.
+    #[serde(default)]
+    pub elastic_region: Option<ElasticRegion>,
 }
 
 impl Default for LinearityCheck {
@@ -143,6 +183,7 @@ impl Default for LinearityCheck {
             prestress: None,
             margin: 0.5,
             on_failure: OnFailure::Warn,
+            elastic_region: None,
         }
     }
 }
@@ -250,6 +291,41 @@ impl LinearityCheck {
             (None, Some(y)) => Some(self.margin * y),
             (None, None) => None,
         }
+    }
+
+    /// As [`LinearityCheck::evaluate`] for a surface of radius `radius` (m):
+    /// inside an elastic far region it is linear by the model (no message),
+    /// elsewhere it is judged as a heap surface.
+    pub fn evaluate_at(
+        &self,
+        surface: &str,
+        r: &LinearityReport,
+        radius: f64,
+    ) -> Result<Vec<String>> {
+        if self.elastic_region_at(radius).is_some() {
+            return Ok(Vec::new());
+        }
+        self.evaluate(surface, r)
+    }
+
+    /// The elastic far region if a surface of radius `radius` lies in it.
+    fn elastic_region_at(&self, radius: f64) -> Option<ElasticRegion> {
+        self.elastic_region
+            .filter(|e| radius >= e.radius + e.interface)
+    }
+
+    /// For a surface of radius `radius` in an elastic far region: its
+    /// largest strain increments `[normal, shear]` (module docs) and the
+    /// strain limit; `None` elsewhere.
+    pub fn strain_premise(&self, r: &LinearityReport, radius: f64) -> Option<([f64; 2], f64)> {
+        let el = self.elastic_region_at(radius)?;
+        let normal = r
+            .faces
+            .iter()
+            .map(|f| f.peak_pressure.abs().max(f.min_pressure.abs()))
+            .fold(r.peak_pressure.abs(), f64::max)
+            / el.p_modulus;
+        Some(([normal, r.peak_shear / el.shear_modulus], el.strain_limit))
     }
 
     /// Apply the check to a report for the surface named `surface`: Ok(messages)
@@ -401,6 +477,34 @@ mod tests {
             .evaluate("s", &r(0.2, 1.1 * lim))
             .unwrap()
             .is_empty());
+    }
+
+    #[test]
+    fn an_elastic_region_is_linear_by_the_model_with_its_strain_premise() {
+        // M = 17 MPa, mu = 8 MPa: 1e-5 of strain is 170 Pa normal, 80 Pa
+        // shear. A surface at 0.5 m beyond a region from 0.3 m (interface
+        // 0.06 m) passes where the heap check (prestress at 0.5 m above
+        // P_el) fails it, and reports its strains: 200 Pa is 1.176e-5.
+        let mut c = check(true);
+        c.elastic_region = Some(ElasticRegion {
+            radius: 0.3,
+            interface: 0.06,
+            p_modulus: 17.0e6,
+            shear_modulus: 8.0e6,
+            strain_limit: ElasticRegion::SAND_LINEAR_THRESHOLD,
+        });
+        let r = |p: f64, s: f64| face_report(0.5, [s, 0.0, p]);
+        assert!(c.evaluate_at("s", &r(200.0, 0.0), 0.5).unwrap().is_empty());
+        assert!(!c.evaluate("s", &r(200.0, 0.0)).unwrap().is_empty());
+        let ([n, sh], lim) = c.strain_premise(&r(200.0, 90.0), 0.5).unwrap();
+        assert!((n - 200.0 / 17.0e6).abs() < 1e-15 && (sh - 90.0 / 8.0e6).abs() < 1e-15);
+        assert_eq!(lim, 1e-5);
+        // Tension counts as much as compression.
+        let ([n, _], _) = c.strain_premise(&r(-200.0, 0.0), 0.5).unwrap();
+        assert!((n - 200.0 / 17.0e6).abs() < 1e-15);
+        // Within the interface layer: a heap surface again.
+        assert!(!c.evaluate_at("s", &r(150.0, 0.0), 0.33).unwrap().is_empty());
+        assert!(c.strain_premise(&r(150.0, 0.0), 0.33).is_none());
     }
 
     #[test]

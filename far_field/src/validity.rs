@@ -40,6 +40,12 @@ pub struct SourceCheck {
 pub struct SourceValidity {
     /// The checks, in the order of the module docs.
     pub checks: Vec<SourceCheck>,
+    /// What the model assumes where the checks pass by construction (the
+    /// small strains of an elastic far region), with its figure: reported,
+    /// not counted in [`SourceValidity::valid`] (`passed` = the premise
+    /// holds).
+    #[serde(default)]
+    pub premises: Vec<SourceCheck>,
 }
 
 impl SourceValidity {
@@ -103,6 +109,7 @@ impl SourceValidity {
         };
         Self {
             checks: vec![linearity, invariance, band_check],
+            premises: Vec::new(),
         }
     }
 
@@ -120,7 +127,8 @@ impl SourceValidity {
             .collect()
     }
 
-    /// Every check, one line each (`name: passed|FAILED: detail`).
+    /// Every check, one line each (`name: passed|FAILED: detail`), then the
+    /// premises (`premise name: holds|exceeded: detail`).
     pub fn describe(&self) -> String {
         self.checks
             .iter()
@@ -132,6 +140,14 @@ impl SourceValidity {
                     c.detail
                 )
             })
+            .chain(self.premises.iter().map(|c| {
+                format!(
+                    "premise {}: {}: {}",
+                    c.name,
+                    if c.passed { "holds" } else { "exceeded" },
+                    c.detail
+                )
+            }))
             .collect::<Vec<_>>()
             .join("\n")
     }

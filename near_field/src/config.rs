@@ -209,6 +209,24 @@ pub struct TargetConfig {
     /// the coupling surfaces (`TargetConfig::heap_lame`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub continuum_stiffness: Option<[f64; 2]>,
+    /// Optional: the far region's material after first contact (only with
+    /// `continuum_beyond`). `"heap"` (the default: the heap's porous EOS,
+    /// elastic limit, crush curve and strength line, at the heap's speeds) or
+    /// `"elastic"`: from first contact on, each far element responds to the
+    /// impact linearly about its relaxed (preloaded) state, with the heap's
+    /// measured elastic moduli: no crushing, no strength cap, no bulk
+    /// viscosity, tension increments allowed. The paper's heap has no linear
+    /// range at all (its strength line from zero cohesion caps the shear of
+    /// an elastic P wave, whose `sqrt(3 J2) / p = 2 G / K = 2` exceeds the
+    /// slope 1.5, and under gravity the heap below 0.23 m sits on its crush
+    /// curve), while sand responds elastically to strains below about 1e-5
+    /// (the linear cyclic threshold shear strain of sands, Vucetic 1994, J.
+    /// Geotech. Eng. 120, 2208-2228); `"elastic"` puts that small-strain
+    /// elasticity beyond the radius, so that coupling surfaces there lie in
+    /// a linear medium (see [`crate::far_continuum`], "An elastic far
+    /// region"). The gravity preload is the same for both.
+    #[serde(default, skip_serializing_if = "ContinuumMaterial::is_default")]
+    pub continuum_material: ContinuumMaterial,
     /// Optional, dimensionless exponent `n` of the depth-dependent stiffness
     /// from confinement: every target element's pressure-strain curve and
     /// shear modulus are multiplied by `f = (1 + d / z_ref)^n`, `d` the depth
@@ -359,6 +377,24 @@ impl TargetConfig {
         } else {
             None
         }
+    }
+}
+
+/// The far region's material after first contact
+/// (`target.continuum_material`).
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum ContinuumMaterial {
+    /// The heap's EOS and strength line at the heap's speeds (the default).
+    #[default]
+    Heap,
+    /// Linear elastic about the relaxed state, at the heap's speeds.
+    Elastic,
+}
+
+impl ContinuumMaterial {
+    fn is_default(&self) -> bool {
+        *self == ContinuumMaterial::Heap
     }
 }
 

@@ -145,6 +145,7 @@ struct ElemInput<'a> {
     stiffness_scale: &'a [f64],
     strain_scale: &'a [f64],
     shear_scale: &'a [f64],
+    elastic_ref: &'a [[f64; 2]],
     atten: Option<&'a AttenView<'a>>,
 }
 
@@ -255,11 +256,22 @@ fn element_update(
             let g = inp.strain_scale[el];
             let shear = m.shear * f * inp.shear_scale[el];
             let eps = (1.0 - vol / volume0) * g;
+            // An elastic far element (`target.continuum_material =
+            // "elastic"`): linear about its state at first contact, at the
+            // elastic bulk modulus (times the same factors), no crushing,
+            // no strength cap, no bulk viscosity.
+            let elastic = inp.elastic_ref.get(el).filter(|r| r[0].is_finite());
             let eps_max_before = *o.eps_max;
-            let (p, k_t) = m.eos.pressure_with(eps, o.eps_max, m.unloading);
+            let (p, k_t) = match elastic {
+                Some(r) => (r[1] + m.eos.k_el * f * (eps - r[0]), m.eos.k_el),
+                None => m.eos.pressure_with(eps, o.eps_max, m.unloading),
+            };
             // Crushing: on the crush curve and loading this step.
-            let crushing = eps > eps_max_before && eps > m.eos.eps_el();
-            let (p, k_t) = (p * f, k_t * f * g);
+            let crushing = elastic.is_none() && eps > eps_max_before && eps > m.eos.eps_el();
+            let (p, k_t) = match elastic {
+                Some(_) => (p, k_t * f * g),
+                None => (p * f, k_t * f * g),
+            };
             // Material stress at the start of the step (for attenuation).
             let (dev0, p0) = (*o.dev, *o.pressure);
             let mut s = to_mat(o.dev);
@@ -270,7 +282,7 @@ fn element_update(
                     *o.yielded = true;
                 }
                 s = Matrix3::zeros();
-            } else if m.strength.radial_return(&mut s, p) {
+            } else if elastic.is_none() && m.strength.radial_return(&mut s, p) {
                 *o.yielded = true;
             }
             *o.dev = from_mat(&s);
@@ -281,7 +293,11 @@ fn element_update(
             let modulus = k_t + 4.0 / 3.0 * shear;
             *o.p_modulus = modulus;
             let c = (modulus / rho).sqrt();
-            let q = m.viscosity.q(rho, c, h, div_v);
+            let q = if elastic.is_some() {
+                0.0
+            } else {
+                m.viscosity.q(rho, c, h, div_v)
+            };
             *o.q = q;
             let mut sigma = s - Matrix3::identity() * (p + q);
             if let Some(av) = inp.atten {
@@ -394,6 +410,7 @@ pub fn element_stage(model: &mut Model, dt: f64) -> ElementStageSums {
         stiffness_scale: &e.stiffness_scale,
         strain_scale: &e.strain_scale,
         shear_scale: &e.shear_scale,
+        elastic_ref: &e.elastic_ref,
         atten: atten.as_ref(),
     };
     // One tuple per element; results are reduced in fixed chunks.
@@ -477,6 +494,7 @@ pub fn element_stage_list(
         stiffness_scale: &e.stiffness_scale,
         strain_scale: &e.strain_scale,
         shear_scale: &e.shear_scale,
+        elastic_ref: &e.elastic_ref,
         atten: atten.as_ref(),
     };
     let (nodes, body, volume0, density0, grad0) =

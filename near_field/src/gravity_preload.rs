@@ -65,7 +65,13 @@ pub struct PreloadInfo {
 pub fn preload_hash(cfg: &NearFieldConfig) -> String {
     let mut target = serde_json::to_value(&cfg.target).unwrap_or_default();
     if let Some(t) = target.as_object_mut() {
-        for k in ["inverse_q", "attenuation_band", "attenuation_mechanisms"] {
+        // Keys that act only from first contact on.
+        for k in [
+            "inverse_q",
+            "attenuation_band",
+            "attenuation_mechanisms",
+            "continuum_material",
+        ] {
             t.remove(k);
         }
         if cfg.target.depth_stiffness_exponent == 0.0 {

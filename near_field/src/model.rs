@@ -152,6 +152,12 @@ pub struct Elements {
     /// Pa) when attenuation was armed: the memory acts on the change from it.
     /// Empty without attenuation.
     pub stress_ref: Vec<[f64; 6]>,
+    /// Per element, `[eps_ref, p_ref]` of an elastic far element
+    /// (`target.continuum_material = "elastic"`): its scaled volumetric
+    /// strain and EOS pressure (Pa) at first contact, about which it
+    /// responds linearly; NaN for every other element. Empty until armed
+    /// ([`Model::arm_elastic_region`]) and without an elastic far region.
+    pub elastic_ref: Vec<[f64; 2]>,
 }
 
 /// A roller constraint: the velocity component along `n` is removed.
@@ -256,8 +262,19 @@ pub struct Model {
     pub constraints: Vec<Constraint>,
     /// Per node, its constraints are `constraints[constraint_start[n]..constraint_start[n + 1]]`.
     pub constraint_start: Vec<u32>,
-    /// Absorbing dashpots.
+    /// Absorbing dashpots (acting once the walls are released).
     pub dashpots: Vec<Dashpot>,
+    /// The dashpots of absorbing walls that are still held rigid (the
+    /// gravity preload); moved to `dashpots` by [`Model::release_walls`].
+    pub held_dashpots: Vec<Dashpot>,
+    /// Per node, the constant force a released absorbing wall keeps (its
+    /// static reaction), N; empty before the release and without absorbing
+    /// walls.
+    pub wall_hold: Vec<[f64; 3]>,
+    /// How many constraints are not held walls.
+    pub free_constraints: usize,
+    /// The walls are absorbing (`boundary.walls`).
+    pub absorbing: bool,
     /// Material constants.
     pub mat: MaterialSet,
     /// The impactor.
@@ -270,6 +287,9 @@ pub struct Model {
     /// discrete one (empty without `target.continuum_beyond`). Always the
     /// last target elements.
     pub bonded: std::ops::Range<usize>,
+    /// The far region turns linear elastic at first contact
+    /// (`target.continuum_material = "elastic"`; [`Model::arm_elastic_region`]).
+    pub elastic_far_region: bool,
     /// For each node, the (element, local vertex) entries that load it, in a
     /// fixed order (CSR): the gather of element forces is deterministic.
     pub node_elem_start: Vec<u32>,
@@ -598,6 +618,10 @@ impl Model {
             constraints: Vec::new(),
             constraint_start: Vec::new(),
             dashpots: Vec::new(),
+            held_dashpots: Vec::new(),
+            wall_hold: Vec::new(),
+            free_constraints: 0,
+            absorbing: cfg.boundary.walls == WallKind::Absorbing,
             mat,
             impactor: Impactor {
                 first_node,
@@ -611,6 +635,9 @@ impl Model {
             },
             mode,
             bonded: first_bonded..n_target_elems,
+            elastic_far_region: mode == TargetMode::Discrete
+                && t.continuum_beyond.is_some()
+                && t.continuum_material == crate::config::ContinuumMaterial::Elastic,
             node_elem_start: count,
             node_elem_entries: entries,
             angle,
@@ -620,6 +647,12 @@ impl Model {
             impactor_speed: 0.0,
         };
         model.build_boundaries(cfg.boundary.walls, t.density);
+        if !cfg.gravity.enabled {
+            // No static load for absorbing walls to hold: dashpots from the
+            // start.
+            let zero = vec![[0.0; 3]; model.nodes.x0.len()];
+            model.release_walls(&zero);
+        }
         model.arm_attenuation();
         model
     }
@@ -644,6 +677,30 @@ impl Model {
             let (d, p) = (e.dev[k], e.pressure[k]);
             [d[0] - p, d[1] - p, d[2] - p, d[3], d[4], d[5]]
         }));
+    }
+
+    /// Start the elastic far region (`target.continuum_material =
+    /// "elastic"`) from the current state: every far element's scaled
+    /// volumetric strain and EOS pressure now become the reference it
+    /// responds to linearly from here on. Called when the impactor is
+    /// launched, so the gravity preload is the heap's own. Nothing without
+    /// an elastic far region.
+    pub fn arm_elastic_region(&mut self) {
+        if !self.elastic_far_region {
+            return;
+        }
+        let far = self.far_region();
+        let e = &mut self.elems;
+        e.elastic_ref = (0..e.nodes.len())
+            .map(|k| {
+                if far.contains(&k) && e.body[k] == Body::Target {
+                    let eps = (1.0 - e.shape[k].volume / e.volume0[k]) * e.strain_scale[k];
+                    [eps, e.pressure[k]]
+                } else {
+                    [f64::NAN; 2]
+                }
+            })
+            .collect();
     }
 
     /// Switch the attenuation off until the next [`Model::arm_attenuation`]
@@ -671,6 +728,7 @@ impl Model {
         let a = self.angle;
         let n_wedge = [-a.sin(), a.cos(), 0.0];
         let mut cons = Vec::new();
+        let mut held = Vec::new();
         for i in 0..self.nodes.x0.len() {
             let tg = self.nodes.tags[i];
             let x = self.nodes.x0[i];
@@ -681,7 +739,11 @@ impl Model {
             if tg & tags::SYM_WEDGE != 0 {
                 normals.push(n_wedge);
             }
-            if walls == WallKind::Rigid {
+            // Absorbing walls are held rigid until the impactor is launched
+            // (the gravity preload needs their support), then released into
+            // dashpots that keep the static reaction ([`Model::release_walls`]).
+            let n_sym = normals.len();
+            {
                 if tg & tags::BOTTOM != 0 {
                     normals.push([0.0, 0.0, 1.0]);
                 }
@@ -690,32 +752,32 @@ impl Model {
                     normals.push([x[0] / r, x[1] / r, 0.0]);
                 }
             }
-            // Gram-Schmidt: an orthonormal basis of the constrained directions.
-            let mut basis: Vec<[f64; 3]> = Vec::new();
-            for n in normals {
+            // Gram-Schmidt: an orthonormal basis of the constrained directions
+            // (the symmetry planes' first, so a wall's direction is what it
+            // adds to them).
+            let mut basis: Vec<([f64; 3], bool)> = Vec::new();
+            for (k, n) in normals.into_iter().enumerate() {
                 let mut w = n;
-                for b in &basis {
+                for (b, _) in &basis {
                     let d = crate::tet_geometry::dot(w, *b);
                     w = [w[0] - d * b[0], w[1] - d * b[1], w[2] - d * b[2]];
                 }
                 let l = crate::tet_geometry::norm(w);
                 if l > 1e-6 {
-                    basis.push([w[0] / l, w[1] / l, w[2] / l]);
+                    basis.push(([w[0] / l, w[1] / l, w[2] / l], k >= n_sym));
                 }
             }
-            for n in basis {
-                cons.push(Constraint { node: i as u32, n });
+            for (n, wall) in basis {
+                if wall && walls == WallKind::Absorbing {
+                    held.push(Constraint { node: i as u32, n });
+                } else {
+                    cons.push(Constraint { node: i as u32, n });
+                }
             }
         }
-        let mut start = vec![0u32; self.nodes.x0.len() + 1];
-        for c in &cons {
-            start[c.node as usize + 1] += 1;
-        }
-        for i in 0..self.nodes.x0.len() {
-            start[i + 1] += start[i];
-        }
-        self.constraints = cons;
-        self.constraint_start = start;
+        self.free_constraints = cons.len();
+        cons.extend(held);
+        self.set_constraints(cons);
         if walls == WallKind::Absorbing {
             let t = self.mat;
             let cp = ((t.eos.k_el + 4.0 / 3.0 * t.shear) / rho).sqrt();
@@ -756,8 +818,81 @@ impl Model {
                     }
                 }
             }
-            self.dashpots = d;
+            self.held_dashpots = d;
         }
+    }
+
+    /// Install `cons` (any order) as the constraints, sorted by node for the
+    /// CSR `constraint_start` (stable: a node's directions keep their order).
+    fn set_constraints(&mut self, mut cons: Vec<Constraint>) {
+        cons.sort_by_key(|c| c.node);
+        let mut start = vec![0u32; self.nodes.x0.len() + 1];
+        for c in &cons {
+            start[c.node as usize + 1] += 1;
+        }
+        for i in 0..self.nodes.x0.len() {
+            start[i + 1] += start[i];
+        }
+        self.constraints = cons;
+        self.constraint_start = start;
+    }
+
+    /// Release held absorbing walls (`boundary.walls = "absorbing"`): until
+    /// now their nodes were rollers (the gravity preload rests on them); from
+    /// now on each keeps, as a constant force, the wall's reaction it felt
+    /// in the total nodal force `f` (the normal part along each wall
+    /// direction: `-(f . b) b`), and the Lysmer dashpots act on its
+    /// velocity. The heap then stays in its relaxed equilibrium and the
+    /// waves leave through the walls: a dashpot alone carries no static
+    /// load, so without the held reaction the preloaded heap would sink
+    /// through its absorbing walls. Called when the impactor is launched;
+    /// nothing to do (and nothing changes) without absorbing walls or when
+    /// already released.
+    pub fn release_walls(&mut self, f: &[[f64; 3]]) {
+        if self.free_constraints == self.constraints.len() && self.held_dashpots.is_empty() {
+            return;
+        }
+        let mut hold = vec![[0.0; 3]; self.nodes.x0.len()];
+        let mut free = Vec::with_capacity(self.free_constraints);
+        // Constraints are sorted by node; the held ones are those not among
+        // the first `free_constraints` as built, so find them by kind.
+        for c in std::mem::take(&mut self.constraints) {
+            if self.held_wall(&c) {
+                let n = c.node as usize;
+                let fn_ = crate::tet_geometry::dot(f[n], c.n);
+                for d in 0..3 {
+                    hold[n][d] -= fn_ * c.n[d];
+                }
+            } else {
+                free.push(c);
+            }
+        }
+        self.free_constraints = free.len();
+        self.set_constraints(free);
+        self.wall_hold = if hold.iter().all(|h| *h == [0.0; 3]) {
+            Vec::new()
+        } else {
+            hold
+        };
+        self.dashpots = std::mem::take(&mut self.held_dashpots);
+    }
+
+    /// Is `c` the direction of a held absorbing wall (not a symmetry plane)?
+    fn held_wall(&self, c: &Constraint) -> bool {
+        let a = self.angle;
+        let n_wedge = [-a.sin(), a.cos(), 0.0];
+        let tg = self.nodes.tags[c.node as usize];
+        let along = |v: [f64; 3]| crate::tet_geometry::dot(v, c.n).abs() > 1.0 - 1e-9;
+        let sym = (tg & tags::SYM_Y0 != 0 && along([0.0, 1.0, 0.0]))
+            || (tg & tags::SYM_WEDGE != 0 && along(n_wedge));
+        self.absorbing && tg & (tags::BOTTOM | tags::OUTER) != 0 && !sym
+    }
+
+    /// The constant force on node `n` from a released absorbing wall, N
+    /// (zero elsewhere and before the release).
+    #[inline]
+    pub fn wall_force(&self, n: usize) -> [f64; 3] {
+        self.wall_hold.get(n).copied().unwrap_or([0.0; 3])
     }
 
     /// Number of nodes.

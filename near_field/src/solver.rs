@@ -242,6 +242,12 @@ impl Solver {
                             acc[d] += mass * g[d];
                         }
                     }
+                    // A released absorbing wall's static reaction (its work
+                    // is the boundary's, with the dashpots' below).
+                    let hw = m.wall_force(n);
+                    for d in 0..3 {
+                        acc[d] += hw[d];
+                    }
                     fc[k] = acc;
                 }
                 work
@@ -251,8 +257,13 @@ impl Solver {
             self.energy.contact -= work_parts.iter().sum::<f64>();
         }
         self.contact_force = fcon;
-        // Dashpots (few, sequential: fixed order).
+        // Dashpots (few, sequential: fixed order), and the work of the held
+        // wall reactions, both the absorbing boundary's.
         let mut wd = 0.0;
+        for (n, hw) in m.wall_hold.iter().enumerate() {
+            let v = m.nodes.v[n];
+            wd -= (hw[0] * v[0] + hw[1] * v[1] + hw[2] * v[2]) * self.dt_prev;
+        }
         for dp in &m.dashpots {
             for &n in &dp.nodes {
                 let v = m.nodes.v[n as usize];
@@ -448,6 +459,18 @@ impl Solver {
         // The start of the impact run: the attenuation acts on the change
         // from the stresses now (the preloaded state).
         self.model.arm_attenuation();
+        self.model.arm_elastic_region();
+        // Absorbing walls held for the preload let go, keeping their static
+        // reaction (the forces are those of the relaxed state).
+        let mut f = std::mem::take(&mut self.model.nodes.f);
+        self.model.release_walls(&f);
+        for (n, fv) in f.iter_mut().enumerate() {
+            let h = self.model.wall_force(n);
+            for d in 0..3 {
+                fv[d] += h[d];
+            }
+        }
+        self.model.nodes.f = f;
         let imp = self.model.impactor.clone();
         if imp.n_nodes == 0 {
             return;

@@ -94,3 +94,46 @@ fn dashpot_bottom_absorbs_a_normal_p_wave() {
         "the dashpot bottom must absorb the pulse: {r_abs}"
     );
 }
+
+/// Absorbing walls under gravity: a dashpot carries no static load, so the
+/// walls are held rigid for the preload and released at launch with their
+/// static reaction kept as a constant force. The relaxed column must then
+/// stay at rest: after release its largest speed over two P transits stays
+/// at the relaxed state's residual, far below the `g t` (about 0.12 m/s
+/// after 12 ms) it would sink at through unheld dashpots, and the bottom's
+/// dashpots act.
+#[test]
+fn absorbing_walls_hold_the_preloaded_heap() {
+    let a = 0.05;
+    let n = 20;
+    let mut cfg = column_config(TargetMode::Continuum, a, n, true);
+    cfg.boundary.walls = WallKind::Absorbing;
+    cfg.gravity.enabled = true;
+    cfg.gravity.relax_max_steps = 20000;
+    let dir = temp_dir("absorbing_gravity");
+    cfg.gravity.state_dir = dir.to_string_lossy().into_owned();
+    let mesh = column(a, n, TargetMode::Continuum);
+    let g = cfg.gravity.g;
+    let mut s = solver(&cfg, &mesh, &no_impactor(), [0.0, 0.0, -g]);
+    assert!(s.model.dashpots.is_empty(), "held walls: no dashpots yet");
+    let info = near_field::gravity_preload::preload(&mut s, &cfg, |_| {}).expect("preload");
+    assert!(info.converged, "{info:?}");
+    let residual = (0..s.model.n_target_nodes)
+        .map(|k| near_field::tet_geometry::norm(s.model.nodes.v[k]))
+        .fold(0.0, f64::max);
+    s.launch_impactor(0.0, 0.0);
+    assert!(!s.model.dashpots.is_empty(), "released: the dashpots act");
+    let c = p_wave_speed(&cfg);
+    let t_end = 2.0 * n as f64 * a / c;
+    let mut vmax = 0.0f64;
+    while s.time < t_end {
+        s.step().unwrap();
+        for k in 0..s.model.n_target_nodes {
+            vmax = vmax.max(near_field::tet_geometry::norm(s.model.nodes.v[k]));
+        }
+    }
+    let sink = g * t_end;
+    eprintln!("residual after preload {residual:.3e} m/s, largest speed after release {vmax:.3e} m/s, unheld sinking speed {sink:.3e} m/s");
+    assert!(vmax < 1e-3 * sink, "{vmax} vs {sink}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -186,6 +186,13 @@ impl NearFieldConfig {
                 ));
             }
         }
+        if t.continuum_material == super::ContinuumMaterial::Elastic && t.continuum_beyond.is_none()
+        {
+            return Err(err(
+                "target.continuum_material",
+                "\"elastic\" acts on the far region only: set target.continuum_beyond = R (m) too, or use \"heap\"".to_string(),
+            ));
+        }
         if let Some(f) = t.continuum_stiffness {
             if t.mode == TargetMode::Continuum {
                 return Err(err(

@@ -73,6 +73,8 @@ fn kick_drift(s: &mut Solver, mr: &mut MultiRate, l: usize) -> KickSums {
     let (mass, inertia) = (&nodes.mass, &nodes.inertia);
     let (force, ns, ent) = (&m.elems.force, &m.node_elem_start, &m.node_elem_entries);
     let (cons, cstart, dashpots) = (&m.constraints, &m.constraint_start, &m.dashpots);
+    let wall_hold = &m.wall_hold;
+    let wall_force = |n: usize| wall_hold.get(n).copied().unwrap_or([0.0; 3]);
     let (dstart, dent, node_level) = (&mr.dashpot_start, &mr.dashpot_entries, &mr.node_level);
     let xs = DisjointSlice::new(&mut nodes.x);
     let vs = DisjointSlice::new(&mut nodes.v);
@@ -124,6 +126,12 @@ fn kick_drift(s: &mut Solver, mr: &mut MultiRate, l: usize) -> KickSums {
                         for d in 0..3 {
                             f[d] += fe[d];
                         }
+                    }
+                    // A released absorbing wall's static reaction.
+                    let hw = wall_force(n);
+                    out.dashpot -= (hw[0] * v[0] + hw[1] * v[1] + hw[2] * v[2]) * *dprev;
+                    for d in 0..3 {
+                        f[d] += hw[d];
                     }
                     for &di in &dent[dstart[n] as usize..dstart[n + 1] as usize] {
                         let dp = &dashpots[di as usize];
@@ -557,7 +565,12 @@ fn gather_forces(s: &mut Solver) {
         for (k, out) in fc.iter_mut().enumerate() {
             let n = ci * CHUNK + k;
             let mass = m.nodes.mass[n];
-            let mut acc = [mass * g[0], mass * g[1], mass * g[2]];
+            let hw = m.wall_force(n);
+            let mut acc = [
+                mass * g[0] + hw[0],
+                mass * g[1] + hw[1],
+                mass * g[2] + hw[2],
+            ];
             for &e in &m.node_elem_entries
                 [m.node_elem_start[n] as usize..m.node_elem_start[n + 1] as usize]
             {
