@@ -250,7 +250,7 @@ pub(crate) fn write_far_outputs(o: &FarOutputs<'_>) -> Result<String> {
     );
     std::fs::write(o.png, png).with_context(|| format!("cannot write {}", o.png.display()))?;
     let line = format!(
-        "far field: surface {chosen} (R = {:.4} m), M0 = {:.4e} N m, fc = {} Hz, seismic efficiency {}, momentum ratio {}, M_h/M_v {:.3}, {}, {}; wrote {} and {}",
+        "far field: surface {chosen} (R = {:.4} m), M0 = {:.4e} N m, fc = {} Hz, seismic efficiency {} (energy through the surface over the impactor's), momentum ratio {}, M_h/M_v {:.3}, {}, {}; wrote {} and {}",
         stf.coupling_radius,
         summary.seismic_moment,
         summary
@@ -727,6 +727,11 @@ pub(crate) fn write_source_file(
     put_f64(&g, "radiated_energy", summary.budget.radiated_energy)?;
     put_f64(
         &g,
+        "surface_energy",
+        summary.budget.surface_energy.unwrap_or(f64::NAN),
+    )?;
+    put_f64(
+        &g,
         "momentum_ratio",
         summary.momentum_ratio.unwrap_or(f64::NAN),
     )?;
@@ -842,6 +847,7 @@ pub(crate) fn read_source(run: &Path) -> Result<(SourceTimeFunction, hdf5::Group
             .and_then(|a| a.read_scalar::<i32>().ok())
             .unwrap_or(0)
             != 0,
+        surface_work: Vec::new(),
     };
     Ok((stf, g))
 }

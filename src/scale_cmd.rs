@@ -19,9 +19,14 @@ use std::path::PathBuf;
 pub struct ScaleArgs {
     /// Lab run folder holding run.h5 with a /source group.
     pub run_dir: PathBuf,
-    /// Impactor mass of the target event, kg.
-    #[arg(long)]
-    pub impactor_mass: f64,
+    /// Impactor mass of the target event, kg (or give --crater-diameter).
+    #[arg(long, required_unless_present = "crater_diameter")]
+    pub impactor_mass: Option<f64>,
+    /// Rim-to-rim crater diameter of the target event, m: the impactor mass
+    /// that makes it at --velocity by the target's crater law (instead of
+    /// --impactor-mass).
+    #[arg(long, conflicts_with = "impactor_mass")]
+    pub crater_diameter: Option<f64>,
     /// Impact speed of the target event, m/s.
     #[arg(long)]
     pub velocity: f64,
@@ -97,8 +102,19 @@ pub fn run(a: ScaleArgs) -> Result<()> {
             toml::from_str(&text).with_context(|| format!("{path}: not a scaling target (fields: name, gravity, medium {{lambda, mu, rho}}, impactor_density, crater {{k1, kr, mu, nu}}, momentum_exponent, wave_speed_exponent, references)"))?
         }
     };
+    let mass = match (a.impactor_mass, a.crater_diameter) {
+        (Some(m), _) => m,
+        (None, Some(d)) => far_field::scaling::impactor_mass_for_crater(d, a.velocity, &target)
+            .with_context(|| {
+                format!(
+                    "--crater-diameter {d}: no impactor mass at --velocity {} m/s",
+                    a.velocity
+                )
+            })?,
+        (None, None) => bail!("give --impactor-mass KG or --crater-diameter M"),
+    };
     let imp = Impactor {
-        mass: a.impactor_mass,
+        mass,
         velocity: a.velocity,
     };
     let scaled = scale(&stf, &lab_imp, &lab, &imp, &target)?;

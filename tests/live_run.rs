@@ -335,3 +335,66 @@ fn two_runs_at_once_do_not_interfere() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The source of a small real run is judged by its own checks: with its
+/// surfaces in the heap (0.10, 0.15 m, 0.2 ms of record) the far stage writes
+/// it flagged not valid, with the checks named, and `cosim export` exits
+/// non-zero naming the check; `--allow-invalid-source` exports it with the
+/// note in what it writes. With the heap made an elastic region beyond
+/// 0.04 m (`target.continuum_material = "elastic"`) the same surfaces pass
+/// the linearity check (the medium there is linear by the model) while the
+/// 0.2 ms record still gives no valid band.
+#[test]
+fn a_small_runs_invalid_source_is_refused_by_export() {
+    let _g = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tmp("refuse");
+    let out = dir.join("run");
+    let o = run(&["run", "--config", s(&config()), "--out", s(&out)]);
+    assert!(o.status.success(), "{}", err(&o));
+    let e = err(&o);
+    assert!(e.contains("NOT VALID") && e.contains("linearity:"), "{e}");
+    assert_eq!(source_i32(&out.join("run.h5"), "valid"), 0);
+    let x = run(&[
+        "export",
+        s(&out),
+        "--to",
+        "json",
+        "--out",
+        s(&dir.join("x")),
+    ]);
+    assert!(!x.status.success());
+    let xe = err(&x);
+    assert!(
+        xe.contains("refuses") && xe.contains("linearity") && xe.contains("Pa"),
+        "{xe}"
+    );
+    let x = run(&[
+        "export",
+        s(&out),
+        "--to",
+        "json",
+        "--out",
+        s(&dir.join("x")),
+        "--allow-invalid-source",
+    ]);
+    assert!(x.status.success(), "{}", err(&x));
+    let j = std::fs::read_to_string(dir.join("x/source.json")).unwrap();
+    assert!(
+        j.contains("allowed_invalid") && j.contains("INVALID SOURCE"),
+        "{j}"
+    );
+    // The same run with an elastic region around the surfaces.
+    let text = std::fs::read_to_string(config()).unwrap().replace(
+        "erosion_volume_ratio = 0.05",
+        "erosion_volume_ratio = 0.05\ncontinuum_beyond = 0.04\ncontinuum_material = \"elastic\"",
+    );
+    let cfg = dir.join("elastic.toml");
+    std::fs::write(&cfg, text).unwrap();
+    let out2 = dir.join("elastic");
+    let o = run(&["run", "--config", s(&cfg), "--out", s(&out2)]);
+    assert!(o.status.success(), "{}", err(&o));
+    let e = err(&o);
+    assert!(!e.contains("linearity:"), "{e}");
+    assert!(e.contains("valid band: no valid band"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -32,6 +32,14 @@ pub struct SourceTimeFunction {
     /// share, which grows with R); see [`Self::radiating_moment`].
     #[serde(default)]
     pub free_surface: bool,
+    /// Work done through the surface on the medium outside it since the
+    /// first sample, J, over the whole (rebuilt) surface, per sample: `-sum
+    /// A T . du` with the traction at mid-interval. In the linear medium
+    /// outside, what the source region sent out (waves and the static field)
+    /// without the point source's truncation. Empty when not known (a source
+    /// read back from a file).
+    #[serde(default)]
+    pub surface_work: Vec<f64>,
 }
 
 impl SourceTimeFunction {
@@ -84,6 +92,8 @@ pub struct SourceAccumulator {
     time: Vec<f64>,
     samples: Vec<SourceSample>,
     linearity: LinearityReport,
+    last: Option<(Vec<[f64; 3]>, Vec<[f64; 3]>)>,
+    work: Vec<f64>,
 }
 
 impl SourceAccumulator {
@@ -95,6 +105,8 @@ impl SourceAccumulator {
             time: Vec::new(),
             samples: Vec::new(),
             linearity: LinearityReport::default(),
+            last: None,
+            work: Vec::new(),
         }
     }
 
@@ -138,6 +150,22 @@ impl SourceAccumulator {
         let s = source_sample(&self.geom, &self.medium, traction, displacement)?;
         self.linearity
             .update(time, traction, self.geom.normals(), self.geom.centroids());
+        let w = match &self.last {
+            Some((t0, u0)) => {
+                let copies = self.geom.rotations().len().max(1) as f64;
+                let mut dw = 0.0;
+                for (f, a) in self.geom.areas().iter().enumerate() {
+                    for d in 0..3 {
+                        dw -=
+                            a * 0.5 * (traction[f][d] + t0[f][d]) * (displacement[f][d] - u0[f][d]);
+                    }
+                }
+                self.work.last().copied().unwrap_or(0.0) + copies * dw
+            }
+            None => 0.0,
+        };
+        self.work.push(w);
+        self.last = Some((traction.to_vec(), displacement.to_vec()));
         self.time.push(time);
         self.samples.push(s);
         Ok(s)
@@ -174,6 +202,7 @@ impl SourceAccumulator {
                 self.geom.closure(),
                 crate::surface::Closure::FreeSurface { .. }
             ),
+            surface_work: self.work,
         })
     }
 }

@@ -180,6 +180,7 @@ mod tests {
             linearity: LinearityReport::default(),
             medium: Medium::from_bulk_shear(10e6, 10e6, 880.0).unwrap(),
             free_surface: true,
+            surface_work: Vec::new(),
         }
     }
 

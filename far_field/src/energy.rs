@@ -32,6 +32,10 @@ pub struct Budget {
     pub radiated_energy_force: f64,
     /// Impulse integral F dt, N s (3 components).
     pub impulse: [f64; 3],
+    /// Work done through the coupling surface by the end of the record, J
+    /// ([`SourceTimeFunction::surface_work`]); `None` when not known.
+    #[serde(default)]
+    pub surface_energy: Option<f64>,
 }
 
 /// Energy and impulse of a source.
@@ -82,5 +86,6 @@ pub fn budget(stf: &SourceTimeFunction) -> Budget {
         radiated_energy_moment: em,
         radiated_energy_force: ef,
         impulse: imp,
+        surface_energy: stf.surface_work.last().copied(),
     }
 }

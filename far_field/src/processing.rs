@@ -239,7 +239,8 @@ pub fn summarize(stf: &SourceTimeFunction, impactor: Option<Impactor>) -> Source
         brune,
         budget: b,
         impactor,
-        seismic_efficiency: impactor.map(|i| b.radiated_energy / i.kinetic_energy()),
+        seismic_efficiency: impactor
+            .map(|i| b.surface_energy.unwrap_or(b.radiated_energy) / i.kinetic_energy()),
         momentum_ratio: impactor.map(|i| -b.impulse[2] / i.momentum()),
         max_antisymmetry_ratio: stf.max_antisymmetry_ratio,
         coupling_radius: stf.coupling_radius,

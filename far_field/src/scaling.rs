@@ -171,6 +171,46 @@ pub fn crater_diameter(
     2.0 * law.kr * v.cbrt()
 }
 
+/// The impactor mass, kg, that makes a crater of rim-to-rim diameter `d`
+/// (m) at `velocity` (m/s) on `target` ([`crater_diameter`] inverted: the
+/// diameter grows monotonically with the mass, so by bisection in log mass
+/// between 1e-12 kg and 1e15 kg to a relative 1e-12).
+pub fn impactor_mass_for_crater(d: f64, velocity: f64, target: &ScalingTarget) -> Result<f64> {
+    if !(d > 0.0 && d.is_finite() && velocity > 0.0 && velocity.is_finite()) {
+        return Err(FarFieldError::Parameter(format!(
+            "crater diameter {d} m and velocity {velocity} m/s must be positive"
+        )));
+    }
+    let diam = |lm: f64| {
+        crater_diameter(
+            &Impactor {
+                mass: lm.exp(),
+                velocity,
+            },
+            target.impactor_density,
+            target.medium.rho,
+            target.gravity,
+            &target.crater,
+        )
+    };
+    let (mut lo, mut hi) = (1e-12f64.ln(), 1e15f64.ln());
+    if !(diam(lo) <= d && d <= diam(hi)) {
+        return Err(FarFieldError::Parameter(format!(
+            "crater diameter {d} m is outside what 1e-12..1e15 kg make at {velocity} m/s on {}",
+            target.name
+        )));
+    }
+    while hi - lo > 1e-12 {
+        let mid = 0.5 * (lo + hi);
+        if diam(mid) < d {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Ok((0.5 * (lo + hi)).exp())
+}
+
 fn check_impactor(i: &Impactor, what: &str) -> Result<()> {
     if !(i.mass > 0.0 && i.mass.is_finite() && i.velocity > 0.0 && i.velocity.is_finite()) {
         return Err(FarFieldError::Parameter(format!(

@@ -29,6 +29,7 @@ fn source() -> SourceTimeFunction {
         linearity: LinearityReport::default(),
         medium: Medium::from_bulk_shear(10e6, 10e6, 880.0).unwrap(),
         free_surface: false,
+        surface_work: Vec::new(),
     }
 }
 

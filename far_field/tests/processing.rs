@@ -21,6 +21,7 @@ fn stf(time: Vec<f64>, force: Vec<[f64; 3]>, moment: Vec<[[f64; 3]; 3]>) -> Sour
         linearity: LinearityReport::default(),
         medium: medium(),
         free_surface: false,
+        surface_work: Vec::new(),
     }
 }
 
@@ -294,4 +295,28 @@ fn scaling_scales_the_effective_surface_source() {
     for i in 0..s.len() {
         assert_eq!(same.source.surface_source(i), s.surface_source(i));
     }
+}
+
+/// The crater law inverted: the mass found for a diameter makes that
+/// diameter again (the law's own round trip), and a 10 kg, 10 km/s Mars
+/// impactor's crater maps back to 10 kg.
+#[test]
+fn impactor_mass_for_a_crater_inverts_the_crater_law() {
+    use far_field::scaling::{crater_diameter, impactor_mass_for_crater, ScalingTarget};
+    let mars = ScalingTarget::mars();
+    let imp = Impactor {
+        mass: 10.0,
+        velocity: 1e4,
+    };
+    let d = crater_diameter(
+        &imp,
+        mars.impactor_density,
+        mars.medium.rho,
+        mars.gravity,
+        &mars.crater,
+    );
+    let m = impactor_mass_for_crater(d, 1e4, &mars).unwrap();
+    assert!((m / 10.0 - 1.0).abs() < 1e-9, "{m}");
+    assert!(impactor_mass_for_crater(-1.0, 1e4, &mars).is_err());
+    assert!(impactor_mass_for_crater(1e9, 1e4, &mars).is_err());
 }

@@ -411,3 +411,51 @@ fn sector_symmetry_half_space_boussinesq() {
         assert!(s.moment[2][2].abs() / (load * r) > 0.05);
     }
 }
+
+/// The work through the coupling surface (`SourceTimeFunction::surface_work`):
+/// loading Lame's pressurised cavity (radius a, pressure p) quasi-statically
+/// from zero, the work done through a sphere of radius R on the medium
+/// outside is the strain energy stored there, `1/2 (-T . u) 4 pi R^2 = pi p^2
+/// a^6 / (2 mu R^3)` (T . nu = -p a^3 / R^3, u = p a^3 / (4 mu R^2);
+/// Timoshenko and Goodier), whatever the number of load steps (both factors
+/// linear in the load: the mid-interval traction integrates exactly). The
+/// flat faces' midpoint rule errs by O(h^2) (the integrand falls as r^-5
+/// and, unlike the moment's, is not divergence free): measured 1.45 %,
+/// 0.64 %, 0.41 % at geodesic frequencies 8, 12, 15 (1280 to 4500 faces), so
+/// the error must fall as h^2 within 20 % and be below 0.5 % at 4500 faces.
+#[test]
+fn surface_work_of_a_loaded_cavity_is_the_energy_stored_outside() {
+    let m = pumice();
+    let cav = StaticCavity {
+        radius: 0.05,
+        pressure: 1e3,
+        medium: m,
+    };
+    for &r in &[0.1, 0.2] {
+        let mut errs = Vec::new();
+        for &n in &[8usize, 12, 15] {
+            let f = geodesic_sphere(r, n, [0.0; 3]);
+            let g = full(&f);
+            let (tr, u) = sample_surface(&cav, g.centroids(), g.normals(), 0.0);
+            let mut acc = SourceAccumulator::new(g.clone(), m);
+            let steps = 10;
+            for k in 0..=steps {
+                let s = k as f64 / steps as f64;
+                let sc = |v: &[[f64; 3]]| v.iter().map(|x| x.map(|c| c * s)).collect::<Vec<_>>();
+                acc.push(s, &sc(&tr), &sc(&u)).unwrap();
+            }
+            let w = *acc.finish().unwrap().surface_work.last().unwrap();
+            let exact =
+                std::f64::consts::PI * 1e3f64.powi(2) * 0.05f64.powi(6) / (2.0 * m.mu * r.powi(3));
+            let err = (w / exact - 1.0).abs();
+            eprintln!("cavity R = {r} m, frequency {n}: surface work {w:.6e} J, exact {exact:.6e} J, error {err:.3e}");
+            errs.push(err);
+        }
+        let order = |a: f64, b: f64, na: f64, nb: f64| (a / b) / (nb / na).powi(2);
+        assert!(
+            (order(errs[0], errs[2], 8.0, 15.0) - 1.0).abs() < 0.2,
+            "{errs:?}"
+        );
+        assert!(errs[2] < 5e-3, "{errs:?}");
+    }
+}

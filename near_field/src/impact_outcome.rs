@@ -8,8 +8,11 @@
 //! - Bead depth: the depth below the pre-impact surface (z = 0 at first
 //!   contact) of the bead's lowest node.
 //! - Crater: from the target nodes that lay on the free surface (`TOP`
-//!   tag) before the impact, less the ejecta, in rings one bead radius
-//!   wide around the axis; a ring's level is the median vertical
+//!   tag) before the impact and are still within the target's reference
+//!   box (horizontally, and above its bottom: loose debris of eroded
+//!   elements can fly out of the target over a long record), less the
+//!   ejecta, in rings one bead radius wide around the axis; a ring's
+//!   level is the median vertical
 //!   displacement of its nodes (a heap vertex has one node per element that
 //!   shares it, and the median is not moved by the one the bead drags
 //!   down). The crater depth is the deepest ring level, or the bead's depth
@@ -154,9 +157,22 @@ pub fn measure(model: &Model, pre: &PreImpact, time: f64, v0: f64) -> ImpactOutc
     // nodes' vertical displacement (a heap vertex has one node per element
     // that shares it; the median is not moved by the one a bead drags down).
     let width = radius.max(1e-6);
+    // Debris that has left the target's reference box is no part of the
+    // surface (loose nodes of eroded elements can fly far over a long
+    // record).
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for p in &pre.x[..n_t] {
+        for d in 0..3 {
+            lo[d] = lo[d].min(p[d]);
+            hi[d] = hi[d].max(p[d]);
+        }
+    }
+    // Within the box's horizontal extent and above its bottom (the surface
+    // may heave above its top).
+    let inside = |x: [f64; 3]| (0..2).all(|d| x[d] >= lo[d] && x[d] <= hi[d]) && x[2] >= lo[2];
     let mut rings: Vec<Vec<f64>> = Vec::new();
     for n in 0..n_t {
-        if model.nodes.tags[n] & TOP == 0 || is_ejecta[n] {
+        if model.nodes.tags[n] & TOP == 0 || is_ejecta[n] || !inside(model.nodes.x[n]) {
             continue;
         }
         let p = pre.x[n];

@@ -531,8 +531,11 @@ pub fn run(
             .push((c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt());
         peak.centroid.push(c);
         peak.pressure.push(m.elems.peak_pressure[e]);
-        peak.crush_strain
-            .push((m.elems.eps_max[e] - eps_max_at_contact[e]).max(0.0));
+        // Crushing: growth of the largest volumetric strain beyond both its
+        // value at first contact and the elastic limit (below it the EOS is
+        // reversible; the largest strain is tracked there too).
+        let from = eps_max_at_contact[e].max(m.mat.eos.eps_el());
+        peak.crush_strain.push((m.elems.eps_max[e] - from).max(0.0));
         peak.yielded.push(m.elems.yielded[e]);
     }
     let complete = blow_up.is_none();
