@@ -14,7 +14,7 @@
 //!   element stage's throughput is also given as a fraction of what the
 //!   memory system allows;
 //! - time per step against element count, with the fitted power-law slope;
-//! - the embedded default run (or the quick example with `--quick`) with the
+//! - the embedded tank case (or the quick example with `--quick`) with the
 //!   global step and with local time stepping: wall time, speed-up, energy
 //!   error, and the relative L2 difference of the sensor traces.
 
@@ -236,7 +236,7 @@ fn sensor_differences(
 /// Run the benchmark.
 pub fn run(a: BenchNearArgs) -> anyhow::Result<()> {
     let threads = rayon::current_num_threads();
-    let base = crate::config_file::load(None)?.config;
+    let base = crate::config_file::load_tank(None)?.config;
     let quick = a.quick;
     println!(
         "cosim bench near{} on {threads} threads",

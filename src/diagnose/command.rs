@@ -26,7 +26,7 @@ pub struct DiagnoseArgs {
     /// Noise standard deviation in the data's physical units (needed for a run file; overrides the pre-event estimate).
     #[arg(long)]
     pub noise_level: Option<f64>,
-    /// The model config (TOML); the embedded default when absent.
+    /// The model config (TOML); the embedded tank case (`examples/avgr_pumice/cosim.toml`) when absent.
     #[arg(long)]
     pub config: Option<PathBuf>,
     /// Output folder.
@@ -89,7 +89,7 @@ pub fn run(a: DiagnoseArgs) -> anyhow::Result<()> {
             why.join(", ")
         );
     }
-    let base = config_file::load(a.config.as_deref())?;
+    let base = config_file::load_tank(a.config.as_deref())?;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let cache = a.cache.clone().unwrap_or_else(|| out.join("runs"));
     std::fs::create_dir_all(&cache)

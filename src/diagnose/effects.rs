@@ -267,7 +267,7 @@ mod tests {
 
     #[test]
     fn apply_sets_the_keys_and_value_in_reads_them_back() {
-        let base = crate::config_file::load(None).unwrap().config;
+        let base = crate::config_file::load_tank(None).unwrap().config;
         for e in &CATALOG {
             let [lo, hi] = e.range;
             let v = if e.kind == Kind::Switch {

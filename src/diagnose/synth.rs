@@ -35,7 +35,7 @@ use std::path::PathBuf;
 /// Arguments of `cosim synth`.
 #[derive(clap::Args, Debug)]
 pub struct SynthArgs {
-    /// The model config (TOML); the embedded default when absent.
+    /// The model config (TOML); the embedded tank case (`examples/avgr_pumice/cosim.toml`) when absent.
     #[arg(long)]
     pub config: Option<PathBuf>,
     /// A hidden effect, `NAME=VALUE` (repeatable; `cosim diagnose --list-effects`).
@@ -107,7 +107,7 @@ impl Gauss {
 
 /// Run `cosim synth`.
 pub fn run(a: SynthArgs) -> anyhow::Result<()> {
-    let base = config_file::load(a.config.as_deref())?;
+    let base = config_file::load_tank(a.config.as_deref())?;
     let mut cfg = base.config.clone();
     let mut gains: Vec<(String, f64)> = Vec::new();
     for s in &a.effects {

@@ -416,7 +416,7 @@ mod tests {
         // embedded default without snapshots, whose bead contact (and mesh
         // at the impact) is the Table 1 base's.
         let mut g = parse(EMBEDDED);
-        let default = parse(crate::config_file::DEFAULT_TOML);
+        let default = parse(crate::config_file::TANK_TOML);
         let studies = parse(super::super::table1::EMBEDDED);
         assert_eq!(g.mesh.h_min, studies.mesh.h_min);
         assert_eq!(g.contact, studies.contact);
