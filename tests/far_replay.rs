@@ -150,6 +150,11 @@ fn cosim(args: &[&str]) -> std::process::Output {
         .unwrap()
 }
 
+/// `cosim run --stage far --replay REC --out OUT`.
+fn replay_far(rec: &Path, out: &Path) -> std::process::Output {
+    cosim(&["run", "--stage", "far", "--replay", s(rec), "--out", s(out)])
+}
+
 fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
@@ -165,15 +170,7 @@ fn replay_export_scale() {
     let rec = dir.join("recorded.h5");
     write_run(&rec, 0, false, true);
     let out = dir.join("run");
-    let o = cosim(&[
-        "run",
-        "--stage",
-        "far",
-        "--replay",
-        s(&rec),
-        "--out",
-        s(&out),
-    ]);
+    let o = replay_far(&rec, &out);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     eprintln!("{}", String::from_utf8_lossy(&o.stderr));
     let png = std::fs::read(out.join("source.png")).unwrap();
@@ -326,15 +323,7 @@ fn an_invalid_source_is_refused() {
             .unwrap();
     }
     let out = dir.join("run");
-    let o = cosim(&[
-        "run",
-        "--stage",
-        "far",
-        "--replay",
-        s(&rec),
-        "--out",
-        s(&out),
-    ]);
+    let o = replay_far(&rec, &out);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
@@ -413,15 +402,7 @@ fn replay_incomplete_and_bad_input() {
     let rec = dir.join("cut.h5");
     write_run(&rec, 20, false, false);
     let out = dir.join("cut");
-    let o = cosim(&[
-        "run",
-        "--stage",
-        "far",
-        "--replay",
-        s(&rec),
-        "--out",
-        s(&out),
-    ]);
+    let o = replay_far(&rec, &out);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(

@@ -97,3 +97,56 @@ fn quick_example_runs_and_shows_the_vertical_pulse() {
         );
     }
 }
+
+/// The source case (`examples/source/cosim.toml`, the main job's default) at
+/// a cut record and a coarse mesh: gravity preload on the held absorbing
+/// walls, release, the elastic far region and both stages run; the far
+/// stage finds its surfaces linear (they lie in the elastic region) and,
+/// with 1 ms of record, no valid band, and says so in `/source`.
+#[test]
+fn the_source_case_runs_at_a_cut_record() {
+    let out = tempfile::tempdir().unwrap();
+    let state = out.path().join("preload");
+    let text = std::fs::read_to_string(root().join("examples/source/cosim.toml"))
+        .unwrap()
+        .replace(
+            "state_dir = \"runs/.preload\"",
+            &format!("state_dir = {:?}", state.display().to_string()),
+        );
+    let mut cfg = String::new();
+    for line in text.lines() {
+        let key = line.split('=').next().unwrap_or("").trim();
+        let new = match key {
+            "h_min" => "h_min = 0.05".to_string(),
+            "h_max" => "h_max = 0.15".to_string(),
+            "growth" => "growth = 0.3".to_string(),
+            "h" => "h = 3.0e-3".to_string(),
+            "end" => "end = 1.0e-3".to_string(),
+            "relax_tolerance" => "relax_tolerance = 1.0e-3".to_string(),
+            "snapshots" => "snapshots = []".to_string(),
+            _ => line.to_string(),
+        };
+        cfg.push_str(&new);
+        cfg.push('\n');
+    }
+    let cfg_path = out.path().join("source.toml");
+    std::fs::write(&cfg_path, cfg).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_cosim"))
+        .env("IOX2_LOG_LEVEL", "Error")
+        .args(["run", "--config"])
+        .arg(&cfg_path)
+        .arg("--out")
+        .arg(out.path().join("run"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "cosim run failed: {err}");
+    assert!(err.contains("valid band: no valid band"), "{err}");
+    assert!(!err.contains("linearity:"), "{err}");
+    let f = hdf5::File::open(out.path().join("run/run.h5")).unwrap();
+    let g = f.group("source").unwrap();
+    let valid: i32 = g.attr("valid").unwrap().read_scalar().unwrap();
+    assert_eq!(valid, 0);
+    let v: hdf5::types::VarLenUnicode = g.attr("validity").unwrap().read_scalar().unwrap();
+    assert!(v.as_str().contains("linearity: passed"), "{}", v.as_str());
+}

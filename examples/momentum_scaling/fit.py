@@ -120,14 +120,16 @@ def main(argv=None):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(1, 2, figsize=(10, 4.2), constrained_layout=True)
-    for axis, x, c, se, lab in ((ax[0], p, cp, sep, "momentum $p = m v$ (N s)"),
-                                (ax[1], E, ce, see, "kinetic energy $E$ (J)")):
+    from matplotlib.ticker import NullFormatter
+    for axis, x, c, se, lab in ((ax[0], p, cp, sep[1], "momentum $p = m v$ (N s)"),
+                                (ax[1], E, ce, see[1], "kinetic energy $E$ (J)")):
         for mass in sorted(set(m)):
             k = m == mass
             axis.loglog(x[k], M0[k], "o", label=f"bead {mass * 1e3:.3f} g")
         xs = np.geomspace(x.min() / 1.2, x.max() * 1.2, 50)
         axis.loglog(xs, 10 ** (c[0] + c[1] * np.log10(xs)), "k-",
-                    label=f"fit: exponent {c[1]:.2f} ± {se:.2f}" if np.isscalar(se) else "fit")
+                    label=f"fit: exponent {c[1]:.2f} ± {se:.2f}")
+        axis.xaxis.set_minor_formatter(NullFormatter())
         axis.set_xlabel(lab)
         axis.set_ylabel("seismic moment $M_0$ (N m)")
         axis.grid(True, which="both", alpha=0.3)

@@ -14,6 +14,7 @@ bash scripts/setup.sh >/dev/null
 export IOX2_LOG_LEVEL=${IOX2_LOG_LEVEL:-Error}
 cargo build --release --bin cosim >/dev/null 2>&1 || cargo build --release --bin cosim
 out=${1:-runs/momentum_scaling}
+ref=${REFERENCE:-examples/momentum_scaling/reference}
 mkdir -p "$out"
 base=examples/source/cosim.toml
 cases=(
@@ -46,3 +47,7 @@ for c in "${cases[0]}" "${cases[2]}" "${cases[3]}" "${cases[4]}"; do
 done
 wait
 .venv/bin/python examples/momentum_scaling/fit.py "$out" ${CUT:+--allow-invalid}
+if [ -z "${CUT:-}" ]; then
+  mkdir -p "$ref"
+  cp "$out/fit.json" "$out/fit.md" "$out/scaling.png" "$ref/"
+fi
