@@ -255,7 +255,15 @@ pub(crate) fn write_far_outputs(o: &FarOutputs<'_>) -> Result<String> {
         summary.seismic_moment,
         summary
             .brune
-            .map(|b| format!("{:.3e}", b.corner_frequency))
+            .map(|b| format!(
+                "{:.3e}{}",
+                b.corner_frequency,
+                if b.corner_frequency > status.band.high_hz {
+                    " (above the valid band: the point source does not carry it)"
+                } else {
+                    ""
+                }
+            ))
             .unwrap_or("n/a".into()),
         summary
             .seismic_efficiency

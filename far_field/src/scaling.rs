@@ -280,6 +280,9 @@ pub fn scale(
     }
     src.medium = target.medium;
     src.coupling_radius *= s * c_ratio.powf(w);
+    // The lab's energy through its coupling surface is the lab's: no stated
+    // law carries it to the target.
+    src.surface_work.clear();
     let refs = target.references.join("; ");
     let a = |what: &str, value: f64, unit: &str, reference: &str| Assumption {
         what: what.into(),
