@@ -85,8 +85,8 @@ fn read_stations(path: &Path) -> Result<Vec<Station>> {
 /// Run `cosim export`.
 pub fn run(a: ExportArgs) -> Result<()> {
     let run = a.run_dir.join("run.h5");
-    let (stf, g) = crate::far_stage::read_source(&run)?;
-    let allowed = crate::far_stage::require_valid(&g, &run, "export", a.allow_invalid_source)?;
+    let (stf, g) = crate::source_file::read_source(&run)?;
+    let allowed = crate::source_file::require_valid(&g, &run, "export", a.allow_invalid_source)?;
     let mut o = ExportOptions::for_source(&stf);
     let choice = match a.moment.as_str() {
         "surface" => MomentChoice::Surface,
@@ -120,13 +120,13 @@ pub fn run(a: ExportArgs) -> Result<()> {
         "mu",
         "rho",
     ] {
-        if let Some(v) = crate::far_stage::opt_attr(&g, k) {
+        if let Some(v) = crate::source_file::opt_attr(&g, k) {
             meta.insert(k.into(), v.into());
         }
     }
     let band = [
-        crate::far_stage::opt_attr(&g, "band_low_hz"),
-        crate::far_stage::opt_attr(&g, "band_high_hz"),
+        crate::source_file::opt_attr(&g, "band_low_hz"),
+        crate::source_file::opt_attr(&g, "band_high_hz"),
     ];
     let band_line = g
         .attr("band")

@@ -27,7 +27,8 @@
 //! sequence number and time.
 
 use crate::config_file::LoadedConfig;
-use crate::far_stage::{surface_closure, surface_symmetry, triples, write_far_outputs, FarOutputs};
+use crate::far_stage::{surface_closure, surface_symmetry, write_far_outputs, FarOutputs};
+use crate::source_file::triples;
 use anyhow::{anyhow, bail, Context, Result};
 use coupler::{Consumer, Error as CouplerError, Expect, Field, Options, Received, StreamCut};
 use far_field::{Impactor, Medium, SourceAccumulator, SurfaceGeometry};

@@ -19,6 +19,7 @@ mod run_cmd;
 mod runfile;
 mod scale_cmd;
 mod seismic_io;
+mod source_file;
 mod study;
 mod vtu;
 

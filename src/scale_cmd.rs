@@ -52,14 +52,10 @@ pub struct ScaleArgs {
 /// Run `cosim scale`.
 pub fn run(a: ScaleArgs) -> Result<()> {
     let run = a.run_dir.join("run.h5");
-    let (stf, g) = crate::far_stage::read_source(&run)?;
-    let allowed = crate::far_stage::require_valid(&g, &run, "scale", a.allow_invalid_source)?;
-    let lab_validity: far_field::SourceValidity = g
-        .attr("validity_json")
-        .ok()
-        .and_then(|x| x.read_scalar::<hdf5::types::VarLenUnicode>().ok())
-        .and_then(|v| serde_json::from_str(v.as_str()).ok())
-        .unwrap_or_else(|| far_field::SourceValidity {
+    let (stf, g) = crate::source_file::read_source(&run)?;
+    let allowed = crate::source_file::require_valid(&g, &run, "scale", a.allow_invalid_source)?;
+    let lab_validity =
+        crate::source_file::read_validity(&g).unwrap_or_else(|| far_field::SourceValidity {
             checks: vec![far_field::SourceCheck {
                 name: "validity record".into(),
                 passed: false,
@@ -68,8 +64,8 @@ pub fn run(a: ScaleArgs) -> Result<()> {
             premises: Vec::new(),
         });
     let from_file = match (
-        crate::far_stage::opt_attr(&g, "impactor_mass"),
-        crate::far_stage::opt_attr(&g, "impactor_velocity"),
+        crate::source_file::opt_attr(&g, "impactor_mass"),
+        crate::source_file::opt_attr(&g, "impactor_velocity"),
     ) {
         (Some(m), Some(v)) => Some(Impactor {
             mass: m,
@@ -183,12 +179,12 @@ pub fn run(a: ScaleArgs) -> Result<()> {
         "scaled source: see scaling.txt; lab impactor from {lab_src}"
     )];
     warnings.extend(allowed.clone());
-    let status = crate::far_stage::SourceStatus {
+    let status = crate::source_file::SourceStatus {
         validity: lab_validity,
         band,
         allowed_invalid: allowed.clone(),
     };
-    crate::far_stage::write_source_file(
+    crate::source_file::write_source_file(
         &out_run,
         &run,
         &scaled.source,

@@ -81,10 +81,18 @@ pub struct SourceSummary {
     pub budget: Budget,
     /// Impactor (when known).
     pub impactor: Option<Impactor>,
-    /// Radiated energy / impactor kinetic energy.
+    /// Seismic energy over the impactor's kinetic energy: the energy through
+    /// the coupling surface when known ([`Budget::surface_energy`]), else the
+    /// point-source estimate [`Budget::radiated_energy`].
     pub seismic_efficiency: Option<f64>,
     /// -impulse_z / (m v): momentum delivered over the impactor's momentum.
     pub momentum_ratio: Option<f64>,
+    /// `M_h / M_v`: the peak over the record of the full tensor's horizontal
+    /// moment `(M_xx + M_yy) / 2` over the peak of its vertical `M_zz` (the
+    /// ratio the iSALE studies of small Mars impacts report, about 1; NaN
+    /// without a vertical moment).
+    #[serde(default)]
+    pub horizontal_over_vertical: f64,
     /// Antisymmetry diagnostic of the source.
     pub max_antisymmetry_ratio: f64,
     /// Coupling radius, m.
@@ -214,6 +222,20 @@ pub fn spectra(stf: &SourceTimeFunction) -> Spectra {
     }
 }
 
+/// See [`SourceSummary::horizontal_over_vertical`].
+fn horizontal_over_vertical(stf: &SourceTimeFunction) -> f64 {
+    let (mut h, mut v) = (0.0f64, 0.0f64);
+    for m in &stf.moment {
+        h = h.max((0.5 * (m[0][0] + m[1][1])).abs());
+        v = v.max(m[2][2].abs());
+    }
+    if v > 0.0 {
+        h / v
+    } else {
+        f64::NAN
+    }
+}
+
 /// Process a source; `impactor` gives the efficiency and momentum ratio.
 pub fn summarize(stf: &SourceTimeFunction, impactor: Option<Impactor>) -> SourceSummary {
     let fm = final_moment(stf);
@@ -242,6 +264,7 @@ pub fn summarize(stf: &SourceTimeFunction, impactor: Option<Impactor>) -> Source
         seismic_efficiency: impactor
             .map(|i| b.surface_energy.unwrap_or(b.radiated_energy) / i.kinetic_energy()),
         momentum_ratio: impactor.map(|i| -b.impulse[2] / i.momentum()),
+        horizontal_over_vertical: horizontal_over_vertical(stf),
         max_antisymmetry_ratio: stf.max_antisymmetry_ratio,
         coupling_radius: stf.coupling_radius,
     }

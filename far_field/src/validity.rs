@@ -35,6 +35,32 @@ pub struct SourceCheck {
     pub detail: String,
 }
 
+impl SourceCheck {
+    /// The small-strain premise of a surface in an elastic far region: its
+    /// largest strain increments (`normal`, `shear`) against the strain
+    /// below which sand is linear (`limit`; [`crate::linearity`]).
+    pub fn small_strain(normal: f64, shear: f64, limit: f64) -> Self {
+        let worst = normal.max(shear);
+        let holds = worst <= limit;
+        SourceCheck {
+            name: "small strain".into(),
+            passed: holds,
+            detail: format!(
+                "the surface lies in the elastic far region, linear by the model; its strain increments reach {normal:.2e} (normal) and {shear:.2e} (shear), {} the linear threshold {limit:.0e} of sand (Vucetic 1994), {}",
+                if holds { "below" } else { "above" },
+                if holds {
+                    "so real sand would respond elastically there too".to_string()
+                } else {
+                    format!(
+                        "so real sand would have begun to soften there ({:.1}x the threshold): the elastic far region is an idealization at these strains",
+                        worst / limit
+                    )
+                }
+            ),
+        }
+    }
+}
+
 /// All checks of a source.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SourceValidity {

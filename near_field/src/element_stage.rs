@@ -263,15 +263,14 @@ fn element_update(
             let elastic = inp.elastic_ref.get(el).filter(|r| r[0].is_finite());
             let eps_max_before = *o.eps_max;
             let (p, k_t) = match elastic {
-                Some(r) => (r[1] + m.eos.k_el * f * (eps - r[0]), m.eos.k_el),
-                None => m.eos.pressure_with(eps, o.eps_max, m.unloading),
+                Some(r) => (r[1] + m.eos.k_el * f * (eps - r[0]), m.eos.k_el * f * g),
+                None => {
+                    let (p, k) = m.eos.pressure_with(eps, o.eps_max, m.unloading);
+                    (p * f, k * f * g)
+                }
             };
             // Crushing: on the crush curve and loading this step.
             let crushing = elastic.is_none() && eps > eps_max_before && eps > m.eos.eps_el();
-            let (p, k_t) = match elastic {
-                Some(_) => (p, k_t * f * g),
-                None => (p * f, k_t * f * g),
-            };
             // Material stress at the start of the step (for attenuation).
             let (dev0, p0) = (*o.dev, *o.pressure);
             let mut s = to_mat(o.dev);

@@ -261,10 +261,10 @@ def _check_valid(g, path, allow):
         why = ("the source carries no validity record (written before the checks existed): replay the far "
                "stage, `cosim run --stage far --replay RUN/run.h5 --out RUN`")
     else:
-        text = g.attrs.get("validity", b"")
-        text = text.decode() if isinstance(text, bytes) else str(text)
-        why = "; ".join(line.replace(": FAILED: ", ": ", 1) for line in text.splitlines()
-                        if ": FAILED: " in line) or "the source is marked not valid"
+        record = g.attrs.get("validity_json", b"{}")
+        record = json.loads(record.decode() if isinstance(record, bytes) else str(record))
+        why = "; ".join(f"{c['name']}: {c['detail']}" for c in record.get("checks", [])
+                        if not c.get("passed")) or "the source is marked not valid"
     if not allow:
         raise RunFileError(f"{path}: /source is not valid by its own checks, so it is refused: {why}. Give "
                            "--allow-invalid-source (allow_invalid=True) to take it anyway (recorded in what is "
