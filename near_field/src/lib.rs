@@ -26,3 +26,4 @@ pub mod run;
 pub mod sensors;
 pub mod solver;
 pub mod tet_geometry;
+pub mod walls;

@@ -57,9 +57,9 @@
 //! [`crate::material::Attenuation`]. With `inverse_q = 0` both are empty and
 //! the element stage does nothing extra.
 
-use crate::config::{ImpactorModel, NearFieldConfig, TargetMode, WallKind};
+use crate::config::{ImpactorModel, NearFieldConfig, TargetMode};
 use crate::material::{BulkViscosity, NeoHookean, PorousEos, Strength};
-use crate::mesh::{tags, TetMesh};
+use crate::mesh::TetMesh;
 use crate::tet_geometry::TetShape;
 
 /// Which body an element or node belongs to.
@@ -269,12 +269,14 @@ pub struct Model {
     pub held_dashpots: Vec<Dashpot>,
     /// Per node, the constant force a released absorbing wall keeps (its
     /// static reaction), N; empty before the release and without absorbing
-    /// walls.
+    /// walls ([`crate::walls`]).
     pub wall_hold: Vec<[f64; 3]>,
-    /// How many constraints are not held walls.
-    pub free_constraints: usize,
-    /// The walls are absorbing (`boundary.walls`).
-    pub absorbing: bool,
+    /// The roller directions of absorbing walls still held rigid (also in
+    /// `constraints` until released).
+    pub held_walls: Vec<Constraint>,
+    /// The constraints once the held walls are released (empty when none
+    /// are held).
+    pub unheld_constraints: Vec<Constraint>,
     /// Material constants.
     pub mat: MaterialSet,
     /// The impactor.
@@ -620,8 +622,8 @@ impl Model {
             dashpots: Vec::new(),
             held_dashpots: Vec::new(),
             wall_hold: Vec::new(),
-            free_constraints: 0,
-            absorbing: cfg.boundary.walls == WallKind::Absorbing,
+            held_walls: Vec::new(),
+            unheld_constraints: Vec::new(),
             mat,
             impactor: Impactor {
                 first_node,
@@ -649,9 +651,8 @@ impl Model {
         model.build_boundaries(cfg.boundary.walls, t.density);
         if !cfg.gravity.enabled {
             // No static load for absorbing walls to hold: dashpots from the
-            // start.
-            let zero = vec![[0.0; 3]; model.nodes.x0.len()];
-            model.release_walls(&zero);
+            // start (the forces are all zero yet).
+            model.release_walls();
         }
         model.arm_attenuation();
         model
@@ -720,179 +721,6 @@ impl Model {
             }
             _ => [0.0; 6],
         }
-    }
-
-    /// Roller constraints on the symmetry planes (always) and on the walls
-    /// (rigid), or dashpots on the walls (absorbing).
-    fn build_boundaries(&mut self, walls: WallKind, rho: f64) {
-        let a = self.angle;
-        let n_wedge = [-a.sin(), a.cos(), 0.0];
-        let mut cons = Vec::new();
-        let mut held = Vec::new();
-        for i in 0..self.nodes.x0.len() {
-            let tg = self.nodes.tags[i];
-            let x = self.nodes.x0[i];
-            let mut normals: Vec<[f64; 3]> = Vec::new();
-            if tg & tags::SYM_Y0 != 0 {
-                normals.push([0.0, 1.0, 0.0]);
-            }
-            if tg & tags::SYM_WEDGE != 0 {
-                normals.push(n_wedge);
-            }
-            // Absorbing walls are held rigid until the impactor is launched
-            // (the gravity preload needs their support), then released into
-            // dashpots that keep the static reaction ([`Model::release_walls`]).
-            let n_sym = normals.len();
-            {
-                if tg & tags::BOTTOM != 0 {
-                    normals.push([0.0, 0.0, 1.0]);
-                }
-                if tg & tags::OUTER != 0 {
-                    let r = (x[0] * x[0] + x[1] * x[1]).sqrt().max(1e-300);
-                    normals.push([x[0] / r, x[1] / r, 0.0]);
-                }
-            }
-            // Gram-Schmidt: an orthonormal basis of the constrained directions
-            // (the symmetry planes' first, so a wall's direction is what it
-            // adds to them).
-            let mut basis: Vec<([f64; 3], bool)> = Vec::new();
-            for (k, n) in normals.into_iter().enumerate() {
-                let mut w = n;
-                for (b, _) in &basis {
-                    let d = crate::tet_geometry::dot(w, *b);
-                    w = [w[0] - d * b[0], w[1] - d * b[1], w[2] - d * b[2]];
-                }
-                let l = crate::tet_geometry::norm(w);
-                if l > 1e-6 {
-                    basis.push(([w[0] / l, w[1] / l, w[2] / l], k >= n_sym));
-                }
-            }
-            for (n, wall) in basis {
-                if wall && walls == WallKind::Absorbing {
-                    held.push(Constraint { node: i as u32, n });
-                } else {
-                    cons.push(Constraint { node: i as u32, n });
-                }
-            }
-        }
-        self.free_constraints = cons.len();
-        cons.extend(held);
-        self.set_constraints(cons);
-        if walls == WallKind::Absorbing {
-            let t = self.mat;
-            let cp = ((t.eos.k_el + 4.0 / 3.0 * t.shear) / rho).sqrt();
-            let cs = (t.shear / rho).sqrt();
-            let mut d = Vec::new();
-            for e in 0..self.n_target_elems {
-                let en = self.elems.nodes[e];
-                // The face's element's depth factor: speeds scale with sqrt(f).
-                let sf = self.elems.stiffness_scale[e].sqrt();
-                // The far region's moduli factors (1.0, exact, elsewhere).
-                let (gk, gg) = (self.elems.strain_scale[e], self.elems.shear_scale[e]);
-                let sp = ((t.eos.k_el * gk + 4.0 / 3.0 * t.shear * gg)
-                    / (t.eos.k_el + 4.0 / 3.0 * t.shear))
-                    .sqrt();
-                let ss = gg.sqrt();
-                for f in crate::tet_geometry::FACE_VERTICES {
-                    let fn_ = f.map(|k| en[k]);
-                    let common = fn_
-                        .iter()
-                        .fold(0xffu8, |acc, &n| acc & self.nodes.tags[n as usize]);
-                    for wall in [tags::BOTTOM, tags::OUTER] {
-                        if common & wall == 0 {
-                            continue;
-                        }
-                        let p = fn_.map(|n| self.nodes.x0[n as usize]);
-                        let c = crate::tet_geometry::cross(
-                            crate::tet_geometry::sub(p[1], p[0]),
-                            crate::tet_geometry::sub(p[2], p[0]),
-                        );
-                        let l = crate::tet_geometry::norm(c);
-                        d.push(Dashpot {
-                            nodes: fn_,
-                            n: [c[0] / l, c[1] / l, c[2] / l],
-                            area3: l / 6.0,
-                            zp: rho * cp * sf * sp,
-                            zs: rho * cs * sf * ss,
-                        });
-                    }
-                }
-            }
-            self.held_dashpots = d;
-        }
-    }
-
-    /// Install `cons` (any order) as the constraints, sorted by node for the
-    /// CSR `constraint_start` (stable: a node's directions keep their order).
-    fn set_constraints(&mut self, mut cons: Vec<Constraint>) {
-        cons.sort_by_key(|c| c.node);
-        let mut start = vec![0u32; self.nodes.x0.len() + 1];
-        for c in &cons {
-            start[c.node as usize + 1] += 1;
-        }
-        for i in 0..self.nodes.x0.len() {
-            start[i + 1] += start[i];
-        }
-        self.constraints = cons;
-        self.constraint_start = start;
-    }
-
-    /// Release held absorbing walls (`boundary.walls = "absorbing"`): until
-    /// now their nodes were rollers (the gravity preload rests on them); from
-    /// now on each keeps, as a constant force, the wall's reaction it felt
-    /// in the total nodal force `f` (the normal part along each wall
-    /// direction: `-(f . b) b`), and the Lysmer dashpots act on its
-    /// velocity. The heap then stays in its relaxed equilibrium and the
-    /// waves leave through the walls: a dashpot alone carries no static
-    /// load, so without the held reaction the preloaded heap would sink
-    /// through its absorbing walls. Called when the impactor is launched;
-    /// nothing to do (and nothing changes) without absorbing walls or when
-    /// already released.
-    pub fn release_walls(&mut self, f: &[[f64; 3]]) {
-        if self.free_constraints == self.constraints.len() && self.held_dashpots.is_empty() {
-            return;
-        }
-        let mut hold = vec![[0.0; 3]; self.nodes.x0.len()];
-        let mut free = Vec::with_capacity(self.free_constraints);
-        // Constraints are sorted by node; the held ones are those not among
-        // the first `free_constraints` as built, so find them by kind.
-        for c in std::mem::take(&mut self.constraints) {
-            if self.held_wall(&c) {
-                let n = c.node as usize;
-                let fn_ = crate::tet_geometry::dot(f[n], c.n);
-                for d in 0..3 {
-                    hold[n][d] -= fn_ * c.n[d];
-                }
-            } else {
-                free.push(c);
-            }
-        }
-        self.free_constraints = free.len();
-        self.set_constraints(free);
-        self.wall_hold = if hold.iter().all(|h| *h == [0.0; 3]) {
-            Vec::new()
-        } else {
-            hold
-        };
-        self.dashpots = std::mem::take(&mut self.held_dashpots);
-    }
-
-    /// Is `c` the direction of a held absorbing wall (not a symmetry plane)?
-    fn held_wall(&self, c: &Constraint) -> bool {
-        let a = self.angle;
-        let n_wedge = [-a.sin(), a.cos(), 0.0];
-        let tg = self.nodes.tags[c.node as usize];
-        let along = |v: [f64; 3]| crate::tet_geometry::dot(v, c.n).abs() > 1.0 - 1e-9;
-        let sym = (tg & tags::SYM_Y0 != 0 && along([0.0, 1.0, 0.0]))
-            || (tg & tags::SYM_WEDGE != 0 && along(n_wedge));
-        self.absorbing && tg & (tags::BOTTOM | tags::OUTER) != 0 && !sym
-    }
-
-    /// The constant force on node `n` from a released absorbing wall, N
-    /// (zero elsewhere and before the release).
-    #[inline]
-    pub fn wall_force(&self, n: usize) -> [f64; 3] {
-        self.wall_hold.get(n).copied().unwrap_or([0.0; 3])
     }
 
     /// Number of nodes.

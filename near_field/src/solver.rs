@@ -462,15 +462,7 @@ impl Solver {
         self.model.arm_elastic_region();
         // Absorbing walls held for the preload let go, keeping their static
         // reaction (the forces are those of the relaxed state).
-        let mut f = std::mem::take(&mut self.model.nodes.f);
-        self.model.release_walls(&f);
-        for (n, fv) in f.iter_mut().enumerate() {
-            let h = self.model.wall_force(n);
-            for d in 0..3 {
-                fv[d] += h[d];
-            }
-        }
-        self.model.nodes.f = f;
+        self.model.release_walls();
         let imp = self.model.impactor.clone();
         if imp.n_nodes == 0 {
             return;
