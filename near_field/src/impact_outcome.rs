@@ -7,21 +7,27 @@
 //! run's final state, not a fit):
 //! - Bead depth: the depth below the pre-impact surface (z = 0 at first
 //!   contact) of the bead's lowest node.
-//! - Crater: from the target nodes that lay on the free surface (`TOP`
-//!   tag) before the impact and are still within the target's reference
-//!   box (horizontally, and above its bottom: loose debris of eroded
-//!   elements can fly out of the target over a long record), less the
-//!   ejecta, in rings one bead radius wide around the axis; a ring's
-//!   level is the median vertical
-//!   displacement of its nodes (a heap vertex has one node per element that
-//!   shares it, and the median is not moved by the one the bead drags
-//!   down). The crater depth is the deepest ring level, or the bead's depth
-//!   where the bead lies deeper (it lines the floor). The crater radius is
-//!   the outer edge of the rings, counted outward from the axis, whose level
-//!   lies below `RIM_FRACTION` of the depth (the innermost ring may lie
-//!   higher: the bead pushes the axis nodes aside). This is the transient
-//!   crater of the run's last instant, resolved to the surface mesh, not
-//!   the final (collapsed) crater of an experiment.
+//! - Crater: the cavity in the target's material now, measured on the
+//!   target nodes that are not ejecta (below) and still within the target's
+//!   reference box (horizontally, and above its bottom: loose debris of
+//!   eroded elements can fly out of the target over a long record) and
+//!   belong to an intact element (not to the loose debris of eroded ones).
+//!   The depth is that of the highest such node within half a bead radius
+//!   `a` of the axis (by its current position: the axis is a line of mesh
+//!   vertices, so the column has nodes unless all were excavated; within
+//!   `a` it would take the hole's walls), below the pre-impact surface, or
+//!   the bead's depth where that column is empty. Intact material that
+//!   slid back into the hole counts (an apparent crater, as measured in an
+//!   experiment). The radius is the
+//!   innermost current horizontal distance from the axis of the nodes that
+//!   were on the free surface (`TOP` tag) before the impact and are still
+//!   above `RIM_FRACTION` of the depth: the inner edge of the surface that
+//!   was not excavated. Both are of the run's last instant (the transient
+//!   crater when the record is short, resolved to the mesh), not the final
+//!   collapsed crater of an experiment. An earlier measure followed the
+//!   pre-impact surface nodes in rings around the axis; excavation carries
+//!   those away (on the default run, 163 of the 165 within 5 cm of the axis
+//!   were ejecta at 12 ms) and it read a radius of 0.
 //! - Momentum: in the vertical (the sector's symmetry keeps the horizontal
 //!   ones zero), counted from the pre-impact state (the preload's reactions
 //!   balance gravity there). The bead's loss `m_b (v_0 - v_end)` is what it
@@ -36,8 +42,8 @@
 use crate::mesh::tags::TOP;
 use crate::model::Model;
 
-/// The crater's edge: where the surface is back above this fraction of the
-/// crater depth.
+/// The crater's edge: where the surface that is left lies above this
+/// fraction of the crater depth below the pre-impact surface.
 pub const RIM_FRACTION: f64 = 0.1;
 
 /// Gravity of the ejecta criterion, m/s^2: a node is ejecta when it is above
@@ -152,13 +158,8 @@ pub fn measure(model: &Model, pre: &PreImpact, time: f64, v0: f64) -> ImpactOutc
             m_ej += model.nodes.mass[n];
         }
     }
-    // The crater profile: the pre-impact surface nodes in rings of the
-    // bead's radius around the axis, each ring's level the median of its
-    // nodes' vertical displacement (a heap vertex has one node per element
-    // that shares it; the median is not moved by the one a bead drags down).
-    let width = radius.max(1e-6);
     // Debris that has left the target's reference box is no part of the
-    // surface (loose nodes of eroded elements can fly far over a long
+    // crater (loose nodes of eroded elements can fly far over a long
     // record).
     let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
     for p in &pre.x[..n_t] {
@@ -170,39 +171,55 @@ pub fn measure(model: &Model, pre: &PreImpact, time: f64, v0: f64) -> ImpactOutc
     // Within the box's horizontal extent and above its bottom (the surface
     // may heave above its top).
     let inside = |x: [f64; 3]| (0..2).all(|d| x[d] >= lo[d] && x[d] <= hi[d]) && x[2] >= lo[2];
-    let mut rings: Vec<Vec<f64>> = Vec::new();
-    for n in 0..n_t {
-        if model.nodes.tags[n] & TOP == 0 || is_ejecta[n] || !inside(model.nodes.x[n]) {
-            continue;
-        }
-        let p = pre.x[n];
-        let k = ((p[0] * p[0] + p[1] * p[1]).sqrt() / width) as usize;
-        if k >= rings.len() {
-            rings.resize(k + 1, Vec::new());
-        }
-        rings[k].push(model.nodes.x[n][2] - p[2]);
-    }
-    let level: Vec<Option<f64>> = rings
-        .iter_mut()
-        .map(|v| {
-            (!v.is_empty()).then(|| {
-                v.sort_by(f64::total_cmp);
-                v[v.len() / 2]
+    // A node of an intact (not eroded) element: loose debris of eroded
+    // elements is no wall or floor.
+    let intact = |n: usize| {
+        model.node_elem_entries
+            [model.node_elem_start[n] as usize..model.node_elem_start[n + 1] as usize]
+            .iter()
+            .any(|&entry| model.elems.active[(entry / 4) as usize])
+    };
+    let in_crater = |n: usize| !is_ejecta[n] && inside(model.nodes.x[n]) && intact(n);
+    let r_now = |n: usize| {
+        let x = model.nodes.x[n];
+        (x[0] * x[0] + x[1] * x[1]).sqrt()
+    };
+    // The pre-impact surface level (z = 0 at first contact).
+    let z0 = pre.x[..n_t]
+        .iter()
+        .enumerate()
+        .filter(|(n, _)| model.nodes.tags[*n] & TOP != 0)
+        .map(|(_, p)| p[2])
+        .fold(f64::NEG_INFINITY, f64::max)
+        .min(0.0);
+    let width = radius.max(1e-6);
+    let axis_top = (0..n_t)
+        .filter(|&n| in_crater(n) && r_now(n) < 0.5 * width)
+        .map(|n| model.nodes.x[n][2])
+        .fold(f64::NEG_INFINITY, f64::max);
+    let crater_depth = if axis_top.is_finite() {
+        (z0 - axis_top).max(0.0)
+    } else {
+        bead_depth
+    };
+    // The inner edge of the surface that is left.
+    let crater_radius = if crater_depth > 0.0 {
+        (0..n_t)
+            .filter(|&n| {
+                model.nodes.tags[n] & TOP != 0
+                    && in_crater(n)
+                    && model.nodes.x[n][2] - z0 > -RIM_FRACTION * crater_depth
             })
-        })
-        .collect();
-    let deepest = level.iter().flatten().fold(0.0f64, |a, &z| a.min(z));
-    let crater_depth = (-deepest).max(bead_depth);
-    // The radius: the outer edge of the rings, counted from the axis, that
-    // lie below `RIM_FRACTION` of the depth (empty rings skipped).
-    let mut crater_radius = 0.0;
-    for (k, l) in level.iter().enumerate() {
-        match l {
-            Some(z) if *z < -RIM_FRACTION * crater_depth => crater_radius = (k + 1) as f64 * width,
-            Some(_) if k > 0 => break,
-            _ => {}
-        }
-    }
+            .map(r_now)
+            .fold(f64::INFINITY, f64::min)
+    } else {
+        0.0
+    };
+    let crater_radius = if crater_radius.is_finite() {
+        crater_radius
+    } else {
+        0.0
+    };
     let m_b = imp.mass;
     let momentum_bead = m_b * v0;
     let momentum_transferred = m_b * (v0 + bead_vz);
