@@ -25,7 +25,7 @@ pub struct ExportArgs {
     #[arg(long)]
     pub nstep: Option<usize>,
     /// Which moment tensor: the full tensor or the effective surface source
-    /// (Mxx - k Mzz, Myy - k Mzz, Mxy; PHYSICS.md section 5); `auto`: the effective
+    /// (Mxx - k Mzz, Myy - k Mzz, Mxy; docs/physics.md section 5); `auto`: the effective
     /// one for a half-space (free-surface) source, the full one otherwise.
     #[arg(long, value_parser = ["auto", "full", "surface"], default_value = "auto")]
     pub moment: String,

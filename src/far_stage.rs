@@ -1,6 +1,6 @@
 //! The far-field stage as run by `cosim run --stage far --replay RUN.h5 --out DIR`:
 //! reads the coupling surfaces a near-field run recorded (`/coupling/<surface>`,
-//! DESIGN.md), computes each surface's equivalent source, checks linearity and
+//! docs/run_file.md), computes each surface's equivalent source, checks linearity and
 //! coupling-radius invariance, and writes `/source` to `DIR/run.h5` with a PNG of
 //! the source (`DIR/source.png`).
 //!

@@ -1,4 +1,4 @@
-//! The run file `run.h5` (layout in DESIGN.md), written as
+//! The run file `run.h5` (layout in docs/run_file.md), written as
 //! `run.h5.partial` and renamed to `run.h5` only when closed, with a root
 //! attribute `complete` (1 when the run reached its end time, 0 when it
 //! stopped early, with `stop_reason`). A killed process leaves only the

@@ -4,7 +4,7 @@
 //!
 //! The coupling data are Boussinesq's surface load (Johnson 1985 eq. 3.20) with a
 //! smooth ramp of the load, sampled on three 30 degree wedges of the lower
-//! hemisphere (R = 0.2, 0.3, 0.4 m), laid out as DESIGN.md says a near-field run
+//! hemisphere (R = 0.2, 0.3, 0.4 m), laid out as docs/run_file.md says a near-field run
 //! writes them. The field is quasi-static, so the source is exact up to the faces'
 //! midpoint rule: F = (0, 0, -P(t)) and a zero effective surface moment, for every
 //! radius.

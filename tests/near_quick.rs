@@ -1,10 +1,10 @@
 //! The quick example end to end (`cosim run --stage near`), checked against
 //! what the experiment and the paper say it must show:
-//! - the run file has the groups of DESIGN.md and is marked complete;
+//! - the run file has the groups of docs/run_file.md and is marked complete;
 //! - the 21 cm vertical sensor sees a downward pulse, and the vertical
 //!   move-out of the pulse beyond it (30 and 42 cm sensors, half-peak
 //!   arrivals) implies a speed between 100 and 170 m/s (the measured
-//!   vertical move-out is 150 m/s, PHYSICS.md section 1; the paper's model
+//!   vertical move-out is 150 m/s, docs/physics.md section 1; the paper's model
 //!   gives 133-138 m/s). At the quick example's resolution (12 mm elements
 //!   at the impact, 5 cm at 21 cm) the bead is smaller than the elements it
 //!   hits and penetrates far too deep, so the arrival at 21 cm itself is

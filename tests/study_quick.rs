@@ -4,7 +4,7 @@
 //! Checked: every output is written whole and agrees with itself (CSV
 //! against JSON, one row per run, provenance), and the qualitative
 //! relations of the paper that this model reproduces at any resolution
-//! tried (PHYSICS.md section 4; the quantitative comparison is the full
+//! tried (docs/physics.md section 4; the quantitative comparison is the full
 //! studies' reports in `examples/paper_*`):
 //! - Table 1: the peak pressure at 20 cm falls with K_trans (run 1, 7.9 MPa,
 //!   against run 4, 0.9 MPa: the paper's ratio is 6.1, a linear Hugoniot

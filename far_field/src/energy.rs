@@ -13,7 +13,7 @@
 //! differently (Miller and Pursey 1955 give the partition for a surface force), so it
 //! is an order-of-magnitude estimate; the efficiency is E / (m v^2 / 2).
 //! Momentum: the impulse integral of F_z dt (trapezoid) against the impactor's
-//! momentum m v (PHYSICS.md section 5: their ratio, with the downward sign, is the
+//! momentum m v (docs/physics.md section 5: their ratio, with the downward sign, is the
 //! momentum multiplication factor, >= 1 with ejecta).
 
 use crate::accumulator::SourceTimeFunction;

@@ -1,4 +1,4 @@
-//! Coupling-radius invariance (PHYSICS.md section 5 in the project's terms:
+//! Coupling-radius invariance (docs/physics.md section 5 in the project's terms:
 //! `docs/far_field.md`): the sources of several coupling surfaces must agree
 //! within a few percent when the surfaces are in the linear region, in the
 //! band where a point source holds ([`crate::band`]). The moments compared

@@ -2,7 +2,7 @@
 //!
 //! From tractions and displacements sampled on a coupling surface in the linear
 //! region it computes the equivalent point force and moment tensor at the impact
-//! point (representation theorem, PHYSICS.md section 5), processes them (rates,
+//! point (representation theorem, docs/physics.md section 5), processes them (rates,
 //! spectra, decomposition, corner frequency, radiated energy), computes full-space
 //! traces from them (Aki and Richards' Green's functions), scales them to Mars-scale
 //! impacts, and exports them for SPECFEM and other tools. Pure physics: it knows

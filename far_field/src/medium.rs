@@ -46,7 +46,7 @@ impl Medium {
         self.lambda / (2.0 * (self.lambda + self.mu))
     }
 
-    /// The free-surface factor k = lambda / (lambda + 2 mu) of PHYSICS.md section 5:
+    /// The free-surface factor k = lambda / (lambda + 2 mu) of docs/physics.md section 5:
     /// at z = 0, eps_zz = -k (eps_xx + eps_yy).
     pub fn surface_k(&self) -> f64 {
         self.lambda / (self.lambda + 2.0 * self.mu)

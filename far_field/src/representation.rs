@@ -1,5 +1,5 @@
 //! The equivalent point source of one time sample, by the representation theorem
-//! (PHYSICS.md section 5):
+//! (docs/physics.md section 5):
 //!
 //! ```text
 //! F_i  = - integral_S sigma_ij nu_j dS

@@ -1,4 +1,4 @@
-//! Scaling a lab equivalent source to an InSight-scale impact (PHYSICS.md section 6).
+//! Scaling a lab equivalent source to an InSight-scale impact (docs/physics.md section 6).
 //!
 //! Stated assumptions (each is written next to the numbers by [`ScaledSource`]):
 //! 1. Crater size by point-source (pi-group) scaling in the gravity regime
@@ -93,7 +93,9 @@ impl ScalingTarget {
             crater: CraterLaw::default(),
             momentum_exponent: 1.0,
             wave_speed_exponent: 1.0,
-            references: vec!["PHYSICS.md section 1 (NASA Ames Vertical Gun Range set-up)".into()],
+            references: vec![
+                "docs/physics.md section 1 (NASA Ames Vertical Gun Range set-up)".into(),
+            ],
         }
     }
 

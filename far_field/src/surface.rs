@@ -14,7 +14,7 @@
 //!   traction-free plane z = z_free (the half-space coupling surface of the impact).
 //!   The closing disk carries no traction, so it adds nothing to the force; for the
 //!   moment it is left out, which is exact with half-space Green's functions (their
-//!   traction vanishes on the free surface, PHYSICS.md section 5), and the disk's
+//!   traction vanishes on the free surface, docs/physics.md section 5), and the disk's
 //!   would-be contribution, lambda delta_pq u_z + mu (u_p delta_qz + u_q delta_pz),
 //!   cancels exactly in the effective surface source M_xx - k M_zz, M_yy - k M_zz,
 //!   M_xy (see `representation`).

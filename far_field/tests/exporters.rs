@@ -1,4 +1,4 @@
-//! Golden-file tests of the exporters (layouts: shared/NOTES-specfem.md, which
+//! Golden-file tests of the exporters (layouts: docs/specfem.md, which
 //! records what SPECFEM2D 8.1.0 and SPECFEM3D_Cartesian 4.1.1 actually read, and
 //! the CMTSOLUTION / FORCESOLUTION / SOURCE sections of their manuals; see
 //! tests/data/README.md). Set UPDATE_GOLDEN=1 to rewrite the golden files after a

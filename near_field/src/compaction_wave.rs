@@ -48,7 +48,7 @@ pub struct CompactionWave {
     pub strength_behind_precursor: f64,
 }
 
-/// Pressure on the loading curve at strain `eps` (PHYSICS.md section 3,
+/// Pressure on the loading curve at strain `eps` (docs/physics.md section 3,
 /// paper eq. 1), Pa.
 fn loading_pressure(t: &TargetConfig, eps: f64) -> f64 {
     t.eos().loading_pressure(eps)

@@ -127,7 +127,7 @@ pub struct TargetConfig {
     /// unloading").
     pub k_unload: f64,
     /// Unloading rule below the largest strain reached: `constant` (slope
-    /// `k_unload`, PHYSICS.md's literal rule) or `stiffening` (slope
+    /// `k_unload`, the rule of docs/physics.md section 3 taken literally) or `stiffening` (slope
     /// `max(k_unload, loading tangent at eps_max)`). With `constant`, an
     /// element crushed past the strain where the crush curve is steeper than
     /// K_el (eps ~ 0.045, 350 kPa for the paper's parameters) unloads along a
@@ -176,7 +176,7 @@ pub struct TargetConfig {
     /// collapse (its strain passes the largest reached so far beyond the
     /// elastic limit, i.e. it is on the crush curve and loading):
     /// `"strength"` (the default: the strength line caps it there as
-    /// everywhere, PHYSICS.md section 3) or `"relaxed"` (it is set to zero:
+    /// everywhere, docs/physics.md section 3) or `"relaxed"` (it is set to zero:
     /// a grain skeleton that is collapsing carries no shear; it builds up
     /// again elastically, under the strength line, once the element stops
     /// crushing). The paper leaves this open. What decides it: with the

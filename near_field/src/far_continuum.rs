@@ -7,7 +7,7 @@
 //! from the crater the heap only carries a weak elastic wave: its contacts
 //! stay closed and stuck, nothing slides, opens or crushes, and it behaves
 //! as a softer elastic solid. There its elements may as well share nodes.
-//! PHYSICS.md section 2 asks for the continuum mode "for verification and as
+//! docs/physics.md section 2 has the continuum mode "for verification and as
 //! a fast far-region option"; this is the option.
 //!
 //! # What the far region is

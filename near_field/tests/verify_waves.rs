@@ -2,7 +2,7 @@
 //!
 //! A vertical column of cubes (one cube in cross section, each split into six
 //! Kuhn tets) with lateral rollers on every node, so the strain is
-//! one-dimensional (PHYSICS.md section 2: the symmetry planes are rollers).
+//! one-dimensional (docs/physics.md section 2: the symmetry planes are rollers).
 //! Its top face is driven down at a constant small speed `v0` (the top nodes
 //! are given a huge inertia and the initial velocity `-v0`: a velocity-step
 //! boundary condition), so a compressive step wave of particle velocity `v0`
@@ -16,7 +16,7 @@
 //! Reference: the P-wave speed of a linear elastic solid in one-dimensional
 //! strain, c = sqrt((K + 4/3 G) / rho) (e.g. Achenbach, Wave Propagation in
 //! Elastic Solids, 1973, section 4.2); K = G = 10 MPa and rho = 880 kg/m^3
-//! give c = 162.8 m/s (PHYSICS.md section 2 quotes 162 m/s).
+//! give c = 162.8 m/s (docs/physics.md section 2 quotes 162 m/s).
 //!
 //! The material is made linear elastic (elastic limit at 40 % strain,
 //! practically infinite strength, no bulk viscosity); the wave's strain is
@@ -228,13 +228,13 @@ fn discrete_wave_speed_against_penalty() {
     );
 }
 
-/// The studies' material (PHYSICS.md section 3: P_el 1 kPa, strength line
+/// The studies' material (docs/physics.md section 3: P_el 1 kPa, strength line
 /// Y = 1.5 P from zero cohesion) carries the same weak wave (P ~ 700 Pa,
 /// below P_el) with its shear stress capped: in one-dimensional strain the
 /// elastic deviator would be q = 2 G eps = 2 P (K = G), above Y, so the
 /// axial stress is P + (2/3) Y and the wave's modulus K + (2/3) min(1.5 K,
 /// 2 G) = 2 K, not K + 4/3 G (the jump conditions of a steady front;
-/// `src/study/hugoniot.rs` of the cosim crate computes the same). Reference:
+/// `near_field/src/compaction_wave.rs` computes such fronts). Reference:
 /// c = sqrt(2 K / rho) = 150.8 m/s. The continuum column must give it within
 /// 2 % (item 3's tolerance), and the heap (p = 5.5) must be slowed by the
 /// same factor sqrt(2 K / (K + 4/3 G)) = 0.926 within 1 % of its elastic

@@ -1,6 +1,6 @@
 """Read a cosim run file (``run.h5``) into obspy.
 
-The layout is the one in DESIGN.md: ``/sensors/<name>`` groups with attribute
+The layout is the one in docs/run_file.md: ``/sensors/<name>`` groups with attribute
 ``position (3)`` and datasets ``time (T)``, ``acc``/``vel``/``disp (T,3)`` and
 ``pressure (T)``; ``/source`` with ``time (T)``, ``force (T,3)``,
 ``moment (T,3,3)`` and attributes ``seismic_moment``, ``corner_frequency``,
@@ -43,7 +43,7 @@ DEFAULT_ORIGIN = UTCDateTime(0)
 
 
 class RunFileError(ValueError):
-    """A run file that does not follow the layout of DESIGN.md."""
+    """A run file that does not follow the layout of docs/run_file.md."""
 
 
 def _open(path):

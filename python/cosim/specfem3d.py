@@ -14,7 +14,7 @@ its external time-function files ``stf_*.txt``.  A part whose components are all
 is not written.  SPECFEM takes one kind of source a run; the medium is linear, so
 the two parts' seismograms add (``cosim-py collect OUT``).
 
-File layouts (shared/NOTES-specfem.md):
+File layouts (docs/specfem.md):
 
 * STF files: ``#`` comment lines, then exactly NSTEP lines of one value (no time
   column), sample i = time step i at DT; the moment (step-like) for a CMT block;

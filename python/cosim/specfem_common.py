@@ -3,7 +3,7 @@
 One code path per file type: every SPECFEM input file (Par_file, Mesh_Par_file,
 interfaces, CMTSOLUTION, FORCESOLUTION, SOURCE, the external source time
 functions, STATIONS) is written by this package from ``run.h5``, following
-``shared/NOTES-specfem.md`` (how the solvers really read them).  The source
+``docs/specfem.md`` (how the solvers really read them).  The source
 conventions are the ones of the Rust exporter (``far_field/src/export/``):
 
 * the same moment choice (``auto``: the effective surface source

@@ -1,4 +1,4 @@
-"""Small synthetic run files in the DESIGN.md layout, for tests and examples.
+"""Small synthetic run files in the layout of docs/run_file.md, for tests and examples.
 
 The real ``run.h5`` comes from the Rust solver; these files only need the same
 layout.  :func:`write_synthetic_run` writes sensors with smooth pulses that

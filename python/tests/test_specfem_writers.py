@@ -1,4 +1,4 @@
-"""SPECFEM DATA/ writers, run scripts and OUTPUT_FILES collection, against shared/NOTES-specfem.md.
+"""SPECFEM DATA/ writers, run scripts and OUTPUT_FILES collection, against docs/specfem.md.
 
 SPECFEM itself is not needed: the files are parsed back and checked against the layouts
 the solvers read; the run scripts run against fake executables on PATH.

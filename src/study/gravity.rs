@@ -1,5 +1,5 @@
 //! `cosim study gravity`: the calibrated model with and without gravity (the
-//! paper's Figures 3 and 4; PHYSICS.md section 4) at the 21 cm vertical
+//! paper's Figures 3 and 4; docs/physics.md section 4) at the 21 cm vertical
 //! sensor (`V21`) and the 30 cm shallow sensor (`H30`):
 //!
 //! - after the main pulse, `V21`'s vertical velocity turns positive with
@@ -12,7 +12,7 @@
 //!   |a - a(0)| at 10 % of each trace's peak, or above twice the pre-arrival
 //!   noise of the gravity preload, against depth on the vertical line
 //!   15-60 cm and against horizontal range on the shallow line 10-70 cm),
-//!   compared with the measured 150 and ~80 m/s (PHYSICS.md section 1),
+//!   compared with the measured 150 and ~80 m/s (docs/physics.md section 1),
 //!   and with each other: the paper's model gives the shallow line the
 //!   vertical line's move-out, ahead of the measured one (its section 3.2),
 //!   so the ratio is checked within 20 % of 1;

@@ -1,4 +1,4 @@
-//! `cosim study`: the paper's studies (PHYSICS.md section 4), each a set of
+//! `cosim study`: the paper's studies (docs/physics.md section 4), each a set of
 //! near-field runs measured the paper's way, compared point by point with
 //! the paper, with PNG figures and a `report.md`:
 //!

@@ -1,4 +1,4 @@
-//! `cosim study table1`: the paper's Table 1 (PHYSICS.md section 4): eight
+//! `cosim study table1`: the paper's Table 1 (docs/physics.md section 4): eight
 //! runs without gravity, K_el = G = 10 MPa, K_trans and m as listed.
 //!
 //! Measured the paper's way along a line of sensors every 1 cm
@@ -78,7 +78,7 @@ pub struct PaperRow {
 }
 
 /// The paper's Table 1 (reference: the paper in `shared/paper`, Table 1;
-/// PHYSICS.md section 4).
+/// docs/physics.md section 4).
 pub const PAPER: [PaperRow; 8] = [
     PaperRow {
         run: 1,

@@ -4,7 +4,7 @@
 //!
 //! The paper varies "P_Smax" and speaks of lowering "the yield strength"; we
 //! keep the strength law's slope `S_max / P_Smax` at 1.5 (the Mohr-Coulomb
-//! slope of the default, PHYSICS.md section 3), so lowering P_Smax lowers
+//! slope of the default, docs/physics.md section 3), so lowering P_Smax lowers
 //! the saturated strength S_max with it. The change of the waves is measured
 //! against the P_Smax = 1e6 Pa run at sensors of the measuring line from
 //! 15 cm out: relative L2 difference of the velocity vector over the whole

@@ -4,7 +4,7 @@
 //!
 //! Cavity radius a, internal pressure p: u = p a^3 / (4 mu r^2) r_hat,
 //! sigma_rr = -p a^3 / r^3, sigma_tt = sigma_pp = p a^3 / (2 r^3). Its equivalent
-//! source is the isotropic moment M = pi a^3 p (lambda + 2 mu) / mu (PHYSICS.md 5).
+//! source is the isotropic moment M = pi a^3 p (lambda + 2 mu) / mu (docs/physics.md section 5).
 
 use super::ElasticField;
 use crate::medium::Medium;

@@ -1,11 +1,11 @@
 //! Exporters of the equivalent source for other tools: SPECFEM3D_Cartesian,
 //! SPECFEM2D, CSV and JSON. The layouts follow how the solvers read their files
-//! (shared/NOTES-specfem.md, checked by running them), not only their manuals.
+//! (docs/specfem.md, checked by running them), not only their manuals.
 //!
 //! Frame: x east, y north, z up (the run's frame), source at the origin unless
 //! [`ExportOptions::position`] says otherwise. Which moment tensor is carried is a
 //! choice ([`MomentChoice`]): the full tensor (for a propagator with the source at
-//! depth 0 or a small depth) or the effective surface source of PHYSICS.md
+//! depth 0 or a small depth) or the effective surface source of docs/physics.md
 //! section 5 (M_xx - k M_zz, M_yy - k M_zz, M_xy, the rest zero), which radiates the
 //! same from the free surface. For a source from a half-space coupling surface the
 //! default is the effective surface source: the full tensor's M_zz, M_xz, M_yz hold

@@ -1,6 +1,6 @@
 //! SPECFEM2D (8.1.0) SOURCE file with external time functions.
 //!
-//! Layout (shared/NOTES-specfem.md, "SPECFEM2D"; read by position): 16 `key = value`
+//! Layout (docs/specfem.md, "SPECFEM2D"; read by position): 16 `key = value`
 //! lines per source in the order `source_surf`, `xs`, `zs`, `source_type` (1 force,
 //! 2 moment tensor), `time_function_type` (8: external file), `name_of_source_file`,
 //! `burst_band_width`, `f0`, `tshift`, `anglesource` (degrees; the force is

@@ -1,6 +1,6 @@
 //! SPECFEM3D_Cartesian (4.1.1) source files with external source time functions.
 //!
-//! Layout (shared/NOTES-specfem.md, "SPECFEM3D_Cartesian", and the manual's
+//! Layout (docs/specfem.md, "SPECFEM3D_Cartesian", and the manual's
 //! CMTSOLUTION / FORCESOLUTION sections): CMTSOLUTION blocks are a `PDE` header line,
 //! `event name:`, `time shift:` (s), `half duration:` (s), `latorUTM:` (y, m),
 //! `longorUTM:` (x, m), `depth:` (km; the z coordinate in m with

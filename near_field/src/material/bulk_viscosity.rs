@@ -4,7 +4,7 @@
 //!
 //! # Choices (and why)
 //!
-//! * **Compression only** (PHYSICS.md section 2): an expanding element gets no viscous
+//! * **Compression only** (docs/physics.md section 2): an expanding element gets no viscous
 //!   pressure, so rarefactions are not smeared and no artificial tension appears.
 //! * **Linear + quadratic terms.** The quadratic (von Neumann-Richtmyer) term spreads a
 //!   shock over a few elements; the linear (Landshoff) term damps the post-shock ringing.

@@ -39,7 +39,7 @@ pub struct NeoHookean {
 }
 
 impl NeoHookean {
-    /// Pyrex (borosilicate glass): `E` 64 GPa, `nu` 0.2, `rho` 2230 kg/m^3 (PHYSICS.md
+    /// Pyrex (borosilicate glass): `E` 64 GPa, `nu` 0.2, `rho` 2230 kg/m^3 (docs/physics.md
     /// section 1; 0.29 g in a 6.3 mm sphere gives 2215 kg/m^3).
     pub fn pyrex() -> Self {
         Self {

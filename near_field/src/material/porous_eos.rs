@@ -2,7 +2,7 @@
 //!
 //! Volumetric strain is `eps = 1 - V/V0` (positive in compression, measured from the
 //! porous reference volume `V0`) and pressure `P` is positive in compression. The
-//! virgin (loading) curve has three domains (PHYSICS.md section 3, paper equation 1):
+//! virgin (loading) curve has three domains (docs/physics.md section 3, paper equation 1):
 //!
 //! | domain | strain | pressure |
 //! |---|---|---|
@@ -38,8 +38,8 @@
 //!   `(eps_max, P_load(eps_max))`, identical for unloading and reloading (no hysteresis
 //!   inside it); it rejoins the virgin curve at `eps_max`. Its slope is chosen by
 //!   [`Unloading`]:
-//!   - [`Unloading::Constant`] (what [`PorousEos::pressure`] does, as PHYSICS.md and the
-//!     API brief specify): slope `k_unload`, default `K_el`.
+//!   - [`Unloading::Constant`] (what [`PorousEos::pressure`] does, as the model of docs/physics.md section 3
+//!     specifies): slope `k_unload`, default `K_el`.
 //!   - [`Unloading::Stiffening`] ([`PorousEos::pressure_with`]): slope
 //!     `max(k_unload, dP_load/deps at eps_max)`.
 //!
@@ -66,7 +66,7 @@
 //!   compaction front leaves behind, so the recovered fraction of a crush cycle from
 //!   `P_max` is about `K_trans / k_unload` (0.79 at `k_unload = K_el` for `K_trans` 7.9 MPa,
 //!   0.16 at 50 MPa); the release behind the front also travels at the unloading modulus.
-//!   The paper does not state its unloading slope; PHYSICS.md's default is `K_el`.
+//!   The paper does not state its unloading slope; the default is `K_el` (docs/physics.md section 3).
 //! * **Tension.** Granular material carries no tension: `P >= 0` always. If the unloading
 //!   line reaches zero the element is *open* and `P = 0` for all smaller strains (it
 //!   recloses on the same line). For `eps < 0` on the virgin curve `P = 0` as well.
@@ -91,7 +91,7 @@ pub const PUMICE_GLASS_BULK_MODULUS: f64 = 36.0e9;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Unloading {
-    /// Slope `k_unload` (PHYSICS.md default, `= K_el`).
+    /// Slope `k_unload` (default `= K_el`, docs/physics.md section 3).
     #[default]
     Constant,
     /// Slope `max(k_unload, loading tangent at eps_max)`: never above the virgin curve.
@@ -114,7 +114,7 @@ pub struct PorousEos {
     pub eps_fc: f64,
     /// Slope `dP/deps` beyond full compaction, Pa (see the module docs for the default).
     pub k_fc: f64,
-    /// Unloading / reloading slope `dP/deps` below `eps_max`, Pa; PHYSICS.md default `K_el`.
+    /// Unloading / reloading slope `dP/deps` below `eps_max`, Pa; default `K_el` (docs/physics.md section 3).
     pub k_unload: f64,
 }
 
@@ -301,7 +301,7 @@ mod tests {
 
     #[test]
     fn pumice_paper_values() {
-        // Reference: paper section 2 / PHYSICS.md section 3 table (final model).
+        // Reference: paper section 2 / docs/physics.md section 3 table (final model).
         let e = PorousEos::pumice_paper();
         assert_eq!(e.k_el, 10.0e6);
         assert_eq!(e.p_el, 1.0e3);
@@ -507,7 +507,7 @@ mod tests {
 
     #[test]
     fn elastic_domain_is_reversible_whatever_the_unloading_slope() {
-        // Reference: PHYSICS.md section 3, the elastic domain P = K_el eps is a line
+        // Reference: docs/physics.md section 3, the elastic domain P = K_el eps is a line
         // that loading and unloading share; only crushed material keeps a permanent
         // strain. With a stiff crushed-unloading slope (5 K_el) an excursion to
         // 0.9 eps_el returns on K_el to zero pressure at zero strain.

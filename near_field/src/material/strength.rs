@@ -1,6 +1,6 @@
 //! Pressure-dependent strength (deviatoric response of the target) with radial return.
 //!
-//! Yield criterion (PHYSICS.md section 3, paper Figure 1 right): the von Mises equivalent
+//! Yield criterion (docs/physics.md section 3, paper Figure 1 right): the von Mises equivalent
 //! stress `sqrt(3 J2)`, `J2 = s:s / 2`, must not exceed
 //!
 //! ```text
@@ -129,7 +129,7 @@ mod tests {
 
     #[test]
     fn paper_values_and_shape() {
-        // Reference: PHYSICS.md section 3 (P_Smax 1 MPa, S_c 0, slope 1.5 default).
+        // Reference: docs/physics.md section 3 (P_Smax 1 MPa, S_c 0, slope 1.5 default).
         let st = Strength::pumice_paper();
         st.validate().unwrap();
         assert_eq!(st.s_c, 0.0);

@@ -1,7 +1,7 @@
 """Write the small SPECFEM-layout test files in this folder (run: python make_data.py).
 
 Provenance: synthetic, written by this script (no SPECFEM run), in the layouts
-SPECFEM3D_Cartesian 4.1.1 / SPECFEM2D 8.1.0 write (see /work/shared/NOTES-specfem.md):
+SPECFEM3D_Cartesian 4.1.1 / SPECFEM2D 8.1.0 write (see docs/specfem.md):
 
 * ``OUTPUT_FILES/NET.STA.CHA.semd``: two ASCII columns, time (s) and value, the
   first time negative (-t0 = -2e-4 s), dt = 1e-5 s, 64 samples, a Gaussian of
