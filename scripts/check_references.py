@@ -43,7 +43,9 @@ PATH = re.compile(
 )
 
 #: Documents that are not in the repository.
-FOREIGN = re.compile(r"PHYSICS\.md|DESIGN\.md|NOTES-specfem|NOTES-dependencies|\.\./shared")
+FOREIGN = re.compile(
+    r"PHYSICS\.md|DESIGN\.md|NOTES-specfem|NOTES-dependencies|\.\./shared|(?<![\w/])shared/paper"
+)
 
 #: First components of paths that name outputs (written by runs, exports,
 #: SPECFEM or the tests), not files of the repository.

@@ -89,7 +89,7 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
                         .map(|c| format!(" --config {}", c.display()))
                         .unwrap_or_default();
                     eprintln!(
-                        "near field: streaming live as run {id:?}; start the far field (within {} min of the mesh being built) with `cosim run --stage far --live {id}{config} --out DIR`",
+                        "near field: streaming live as run {id:?}; start the far field (within {} min of the handshake, after the preload) with `cosim run --stage far --live {id}{config} --out DIR`",
                         HAND_STARTED_WAIT.as_secs() / 60
                     );
                     crate::near_stage::run_near(&cfg, &a.out, Some(&mut sink))?;

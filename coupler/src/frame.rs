@@ -177,8 +177,9 @@ impl OwnedFrame {
     }
 }
 
-/// Receives every frame the producer sends, before it is sent (the recording
-/// hook: the root crate writes `/coupling` of the run file through it).
+/// Receives every frame the producer sends, before it is sent (a recording
+/// hook; the root crate's live stream passes none: it records `/coupling`
+/// from the near field's observer instead).
 ///
 /// Calls: `begin` once at initialize (after the consumer accepted),
 /// `record` once per data frame in sequence order, `end` once at finalize.

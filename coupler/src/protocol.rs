@@ -148,7 +148,8 @@ pub enum Reply {
         /// Every mismatch, "what was expected, what came".
         reason: String,
     },
-    /// The consumer gives up mid-stream (e.g. the far field found a non-linear surface).
+    /// The consumer gives up mid-stream (e.g. the far field found a surface it
+    /// cannot use, or its accumulator failed).
     Abort {
         /// Human-readable reason.
         reason: String,

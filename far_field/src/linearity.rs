@@ -4,7 +4,7 @@
 //! The surface records tractions, not the full stress, so the mean pressure is not
 //! known there. The compressive normal stress -T.nu is used in its place: for an
 //! outgoing P wave it exceeds the pressure by (lambda + 2 mu) / K, so the check errs
-//! on the safe side. "Well below" (docs/physics.md section 5) is a margin factor: linear
+//! on the safe side. "Well below" the elastic limit is a margin factor: linear
 //! when the peak is at most `margin` times the limit (default 0.5, because the
 //! elastic branch of the EOS ends at P_el and a steepening wave approaches it from
 //! below).

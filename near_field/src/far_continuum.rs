@@ -7,8 +7,8 @@
 //! from the crater the heap only carries a weak elastic wave: its contacts
 //! stay closed and stuck, nothing slides, opens or crushes, and it behaves
 //! as a softer elastic solid. There its elements may as well share nodes.
-//! docs/physics.md section 2 has the continuum mode "for verification and as
-//! a fast far-region option"; this is the option.
+//! Shared nodes serve for verification (the continuum target) and as a fast
+//! far-region option (docs/physics.md section 2.4); this is the option.
 //!
 //! # What the far region is
 //! * **Which elements.** Target elements whose initial centroid lies farther

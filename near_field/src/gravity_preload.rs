@@ -56,7 +56,9 @@ pub struct PreloadInfo {
 /// The `[target]` keys enter as serialised, except: the attenuation keys
 /// (`inverse_q`, `attenuation_band`, `attenuation_mechanisms`) never do,
 /// since the attenuation is suspended during the relaxation and armed after
-/// it (it acts on the change from the preloaded state only); and the depth
+/// it (it acts on the change from the preloaded state only); nor does
+/// `continuum_material` (the elastic far region is armed at launch, about
+/// the relaxed state, and relaxes as the heap does); and the depth
 /// stiffness keys (`depth_stiffness_exponent`, `depth_stiffness_reference`)
 /// enter only when the exponent is not 0 (they change the relaxed
 /// equilibrium then, and with the exponent 0 the reference depth does

@@ -4,8 +4,9 @@
 //! 1. `nodes`: `v(n+1/2) = v(n-1/2) + dt a(n)` (mass-proportional damping
 //!    during relaxation), roller constraints, the rigid impactor, then
 //!    `x(n+1) = x(n) + dt v(n+1/2)`; NaN detection.
-//! 2. `broad_phase`: rebuilt only when a node has moved half its buffer.
-//! 3. `elements`: stress update and internal forces at `x(n+1)`.
+//! 2. `elements`: stress update and internal forces at `x(n+1)` (first:
+//!    contact needs the current shapes and moduli).
+//! 3. `broad_phase`: rebuilt only when a node has moved half its buffer.
 //! 4. `contact`: penalty and friction forces.
 //! 5. `gather`: nodal forces summed in a fixed order (element forces,
 //!    contact, gravity, dashpots), so results are bitwise identical for any

@@ -2,7 +2,7 @@
 
 pyfk (Xi et al., a Python port of Zhu & Rivera's FK, 2002) computes Green's
 functions for a point source in a stack of flat elastic layers.  Facts this
-module relies on, checked by :mod:`cosim.tests.test_fk` against Lamb's problem:
+module relies on, checked by ``python/tests/test_fk_lamb.py`` against Lamb's problem:
 
 * convolved with the per-sample *increments* of a source history (a source
   time function summing to one), pyfk returns *velocity* in cm/s (up, radial,

@@ -77,7 +77,7 @@ pub struct PaperRow {
     pub p20: f64,
 }
 
-/// The paper's Table 1 (reference: the paper in `shared/paper`, Table 1;
+/// The paper's Table 1 (reference: the paper, Table 1;
 /// docs/physics.md section 4).
 pub const PAPER: [PaperRow; 8] = [
     PaperRow {

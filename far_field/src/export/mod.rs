@@ -1,6 +1,7 @@
 //! Exporters of the equivalent source for other tools: SPECFEM3D_Cartesian,
 //! SPECFEM2D, CSV and JSON. The layouts follow how the solvers read their files
-//! (docs/specfem.md, checked by running them), not only their manuals.
+//! (docs/specfem.md, checked against the solvers' source code), not only
+//! their manuals.
 //!
 //! Frame: x east, y north, z up (the run's frame), source at the origin unless
 //! [`ExportOptions::position`] says otherwise. Which moment tensor is carried is a
