@@ -21,6 +21,7 @@ pub mod material;
 pub mod mesh;
 pub mod model;
 pub mod multi_rate;
+pub mod preload_balance;
 pub mod probes;
 pub mod run;
 pub mod sensors;

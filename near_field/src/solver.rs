@@ -464,6 +464,11 @@ impl Solver {
         // Absorbing walls held for the preload let go, keeping their static
         // reaction (the forces are those of the relaxed state).
         self.model.release_walls();
+        // The relaxation's residual held, so that the preloaded state is an
+        // exact equilibrium (`preload_balance`).
+        if self.gravity != [0.0; 3] {
+            self.model.hold_preload_balance();
+        }
         let imp = self.model.impactor.clone();
         if imp.n_nodes == 0 {
             return;

@@ -11,8 +11,12 @@
 //! Choice: the run is axisymmetric (`AXISYM = .true.`, the axis x = 0 the
 //! vertical through the impact point), and the SOURCE carries the vertical
 //! force F_z alone, on the axis. A vertical point force on the axis of an
-//! axisymmetric model is the 3-D point force exactly, so its traces are the
-//! 3-D ones at every range. What is not exported, and why:
+//! axisymmetric model is physically the 3-D point force, so its traces are
+//! the 3-D ones at every range. How SPECFEM2D's axisymmetric solver scales
+//! a source on the axis (its mass matrix is weighted by the radius without
+//! a factor 2 pi, and the force is added as it is) is not confirmed: the
+//! amplitude wants one comparison with the SPECFEM3D force run
+//! (docs/specfem.md). What is not exported, and why:
 //! - The plane-strain (P-SV) alternative is a line source, per unit length
 //!   along y. A 3-D point source has no line-source equivalent: the 2-D
 //!   field spreads as `1 / sqrt(r)` with a `sqrt(omega)`-dependent phase,
@@ -126,12 +130,21 @@ pub fn write(stf: &SourceTimeFunction, o: &ExportOptions, dir: &Path) -> Result<
          USE_TRICK_FOR_BETTER_PRESSURE   = .false.\n\
          P_SV                            = .true.\n\
          AXISYM                          = .true.   # x = 0 is the axis through the impact point\n\
-         Sample i acts at (i-1)*DT - t0 with t0 = 1.2/f0 = {t0s:e} s (or USER_T0 if larger);\n\
-         sample 1 is cosim time {t0:e} s. The file holds F_z (N) divided by `factor`.\n\
-         The vertical force on the axis is the 3-D point force exactly. Left out (an AXISYM\n\
+         xmin                            = 0.0      # the mesh starts on the axis\n\
+         absorbleft                      = .false.  # the axis is no boundary\n\
+         USER_T0                         = 0.0d0    # a positive USER_T0 below t0 stops the run\n\
+         NOISE_TOMOGRAPHY                = 0\n\
+         ADD_PERIODIC_CONDITIONS         = .false.\n\
+         Absorbing boundaries at the far radius and the bottom: PML (PML_BOUNDARY_CONDITIONS\n\
+         = .true.) with STACEY_ABSORBING_CONDITIONS = .false., as specfem/specfem2d/Par_file.template.\n\
+         Sample i acts at (i-1)*DT - t0 with t0 = 1.2/f0 = {t0s:e} s (plus the source's tshift,\n\
+         0 here); sample 1 is cosim time {t0:e} s. The file holds F_z (N) divided by `factor`.\n\
+         The vertical force on the axis stands for the 3-D point force; whether the AXISYM\n\
+         solver takes `factor` as that force or as 2 pi times it is not confirmed: compare\n\
+         one trace with the SPECFEM3D force run before using 2-D amplitudes. Left out (an AXISYM\n\
          run takes force sources only; a plane-strain line source is no equivalent of a 3-D\n\
          point source): {dropped}. Use SPECFEM3D for them.\n\
-         SPECFEM exits 0 after input errors: check OUTPUT_FILES/error_message000000.txt and\n\
+         SPECFEM may exit 0 after input errors: check OUTPUT_FILES/error_message000000.txt and\n\
          the output for 'Error'.\n",
         dt = o.dt,
         nstep = o.nstep,
