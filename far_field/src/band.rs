@@ -23,7 +23,9 @@
 //! its force and radiating moment change by less than 5 % of their peaks)
 //! has reached its static value, which is the spectrum's zero-frequency
 //! limit (the rate spectrum of a settled source is exact, the rate being 0
-//! after the record): then the band starts at 0 Hz. The band is empty when
+//! after the record): then the band starts at 0 Hz. A source that is zero
+//! throughout (nothing reached the surfaces within the record) has not
+//! settled: it has not begun. The band is empty when
 //! `f_low >= f_high`: no frequency is both resolved by the record and long
 //! against the surface.
 
@@ -157,7 +159,10 @@ fn settled(stf: &SourceTimeFunction) -> bool {
                 <= SETTLED_TOLERANCE * peak
         })
     };
-    steady(&series[..9]) && steady(&series[9..])
+    // A source that never rose above zero (nothing reached the surfaces
+    // within the record) has not settled: it has not begun.
+    let begun = series.iter().any(|p| p.iter().any(|&x| x != 0.0));
+    begun && steady(&series[..9]) && steady(&series[9..])
 }
 
 #[cfg(test)]
@@ -212,6 +217,10 @@ mod tests {
         // A pulse that has not died out within 5 % either.
         let b = ValidBand::of(&stf(|t| (-(t - 4e-3).powi(2) / 1e-6).exp(), 5e-3, 0.02));
         assert!(!b.settled);
+        // Nothing at all within the record (the wave has not reached the
+        // surface): not settled, the band from 1 / T as for a moving source.
+        let b = ValidBand::of(&stf(|_| 0.0, 5e-3, 0.2));
+        assert!(!b.settled && b.is_empty(), "{b:?}");
         // The same surface 10 times smaller: 464.6 Hz upper edge, band
         // 200..465.
         let b = ValidBand::of(&stf(|t| t, 5e-3, 0.02));

@@ -133,7 +133,8 @@ pub struct TargetConfig {
     /// K_el (eps ~ 0.045, 350 kPa for the paper's parameters) unloads along a
     /// line above the virgin curve and springs back beyond its original
     /// volume, creating energy from nothing in the crater region; `stiffening`
-    /// (the default) unloads crushed material at its compacted stiffness.
+    /// (what every shipped config sets; the key has no fallback) unloads
+    /// crushed material at its compacted stiffness.
     pub unloading: crate::material::Unloading,
     /// Objective stress rate: `jaumann` or `hughes_winget`.
     pub stress_rate: crate::material::StressRate,

@@ -396,24 +396,26 @@ pub fn run(
                     s.push(ts, &v);
                 }
             });
+        // The samples due since the last observation, handed over in time
+        // order and, at one time, in surface order (the observer's frames
+        // hold every surface of one time): an observation can cover more
+        // than one sample time, and then each surface's sampler emits
+        // several in a row.
+        let mut due: Vec<(f64, usize, CouplingSample)> = Vec::new();
         for (k, smp) in rec.coupling_samplers.iter_mut().enumerate() {
-            let mut err = None;
             smp.offer(t, &surface_probes[k], &solver.model, |ts, vals| {
-                if err.is_none() {
-                    let pert: Vec<ProbeValues> = vals
-                        .iter()
-                        .zip(&surface_base[k])
-                        .map(|(v, b)| v.perturbation(b))
-                        .collect();
-                    let sample = surfaces[k].sample(&pert);
-                    if let Err(e) = obs.coupling_sample(k, ts, &sample) {
-                        err = Some(e);
-                    }
-                }
+                let pert: Vec<ProbeValues> = vals
+                    .iter()
+                    .zip(&surface_base[k])
+                    .map(|(v, b)| v.perturbation(b))
+                    .collect();
+                due.push((ts, k, surfaces[k].sample(&pert)));
             });
-            if let Some(e) = err {
-                return Err(NearFieldError::Observer(e));
-            }
+        }
+        due.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        for (ts, k, sample) in &due {
+            obs.coupling_sample(*k, *ts, sample)
+                .map_err(NearFieldError::Observer)?;
         }
         if t >= rec.energy_next - 1e-15 {
             rec.energy.time.push(t);
