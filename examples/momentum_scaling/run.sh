@@ -7,7 +7,7 @@
 #   bash examples/momentum_scaling/run.sh [OUT]      # default runs/momentum_scaling
 #   CUT=2e-3 bash examples/momentum_scaling/run.sh   # a cut record (CI: runs, not physics)
 #
-# Two runs at a time (each takes about 6 minutes on one core for 0.1 s).
+# Two runs at a time (about 8 minutes for the five on 2 cores).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 bash scripts/setup.sh >/dev/null
