@@ -59,10 +59,8 @@ OUTPUT_ROOTS = {
     "export",
     "exported",
     "tmp",
-    "$OUT",
     "specfem_run",
     "run",
-    "RUN",
     "s2d",
     "s3d",
 }

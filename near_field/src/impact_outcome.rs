@@ -18,11 +18,10 @@
 //!   `a` it would take the hole's walls), below the pre-impact surface, or
 //!   the bead's depth where that column is empty. Intact material that
 //!   slid back into the hole counts (an apparent crater, as measured in an
-//!   experiment). The radius is the
-//!   innermost current horizontal distance from the axis of the nodes that
-//!   were on the free surface (`TOP` tag) before the impact and are still
-//!   above `RIM_FRACTION` of the depth: the inner edge of the surface that
-//!   was not excavated. Both are of the run's last instant (the transient
+//!   experiment). The radius is the innermost current horizontal distance
+//!   from the axis of the nodes that were on the free surface (`TOP` tag)
+//!   before the impact and are still above `RIM_FRACTION` of the depth: the
+//!   inner edge of the surface that was not excavated. Both are of the run's last instant (the transient
 //!   crater when the record is short, resolved to the mesh), not the final
 //!   collapsed crater of an experiment. An earlier measure followed the
 //!   pre-impact surface nodes in rings around the axis; excavation carries
@@ -202,24 +201,18 @@ pub fn measure(model: &Model, pre: &PreImpact, time: f64, v0: f64) -> ImpactOutc
     } else {
         bead_depth
     };
-    // The inner edge of the surface that is left.
-    let crater_radius = if crater_depth > 0.0 {
-        (0..n_t)
-            .filter(|&n| {
-                model.nodes.tags[n] & TOP != 0
-                    && in_crater(n)
-                    && model.nodes.x[n][2] - z0 > -RIM_FRACTION * crater_depth
-            })
-            .map(r_now)
-            .fold(f64::INFINITY, f64::min)
-    } else {
-        0.0
-    };
-    let crater_radius = if crater_radius.is_finite() {
-        crater_radius
-    } else {
-        0.0
-    };
+    // The inner edge of the surface that is left (0 without a crater, or
+    // with no surface left).
+    let crater_radius = (0..n_t)
+        .filter(|&n| {
+            crater_depth > 0.0
+                && model.nodes.tags[n] & TOP != 0
+                && in_crater(n)
+                && model.nodes.x[n][2] - z0 > -RIM_FRACTION * crater_depth
+        })
+        .map(r_now)
+        .reduce(f64::min)
+        .unwrap_or(0.0);
     let m_b = imp.mass;
     let momentum_bead = m_b * v0;
     let momentum_transferred = m_b * (v0 + bead_vz);

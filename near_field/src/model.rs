@@ -267,10 +267,11 @@ pub struct Model {
     /// The dashpots of absorbing walls that are still held rigid (the
     /// gravity preload); moved to `dashpots` by [`Model::release_walls`].
     pub held_dashpots: Vec<Dashpot>,
-    /// Per node, the constant force a released absorbing wall keeps (its
-    /// static reaction), N; empty before the release and without absorbing
-    /// walls ([`crate::walls`]).
-    pub wall_hold: Vec<[f64; 3]>,
+    /// Per node, the constant load held since launch, N: the static reaction
+    /// a released absorbing wall keeps ([`crate::walls`]) and, under gravity,
+    /// the preload's residual ([`crate::preload_balance`]); empty before the
+    /// launch and when neither applies.
+    pub held_load: Vec<[f64; 3]>,
     /// The roller directions of absorbing walls still held rigid (also in
     /// `constraints` until released).
     pub held_walls: Vec<Constraint>,
@@ -621,7 +622,7 @@ impl Model {
             constraint_start: Vec::new(),
             dashpots: Vec::new(),
             held_dashpots: Vec::new(),
-            wall_hold: Vec::new(),
+            held_load: Vec::new(),
             held_walls: Vec::new(),
             unheld_constraints: Vec::new(),
             mat,

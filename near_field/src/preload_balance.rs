@@ -37,14 +37,14 @@ impl Model {
     /// Hold the residual of the relaxed state (`nodes.f`, the total nodal
     /// force at rest, evaluated at the relaxed positions) as a constant load
     /// on every target node: its free part (along no roller) is added with
-    /// the opposite sign to the held loads ([`Model::wall_force`]) and to
+    /// the opposite sign to the held loads ([`Model::held_force`]) and to
     /// `nodes.f`, which is then zero in every free direction. Call once, at
     /// launch, after [`Model::release_walls`]; only with gravity (without
     /// it the relaxed state is the unloaded one and has no residual).
     pub fn hold_preload_balance(&mut self) {
         let nt = self.n_target_nodes;
-        if self.wall_hold.len() != self.nodes.x0.len() {
-            self.wall_hold = vec![[0.0; 3]; self.nodes.x0.len()];
+        if self.held_load.len() != self.nodes.x0.len() {
+            self.held_load = vec![[0.0; 3]; self.nodes.x0.len()];
         }
         for n in 0..nt {
             let mut r = self.nodes.f[n];
@@ -59,7 +59,7 @@ impl Model {
                 }
             }
             for d in 0..3 {
-                self.wall_hold[n][d] -= r[d];
+                self.held_load[n][d] -= r[d];
                 self.nodes.f[n][d] -= r[d];
             }
         }

@@ -245,7 +245,7 @@ impl Solver {
                     }
                     // A released absorbing wall's static reaction (its work
                     // is the boundary's, with the dashpots' below).
-                    let hw = m.wall_force(n);
+                    let hw = m.held_force(n);
                     for d in 0..3 {
                         acc[d] += hw[d];
                     }
@@ -259,9 +259,9 @@ impl Solver {
         }
         self.contact_force = fcon;
         // Dashpots (few, sequential: fixed order), and the work of the held
-        // wall reactions, both the absorbing boundary's.
+        // loads (the walls' reactions and the preload's residual).
         let mut wd = 0.0;
-        for (n, hw) in m.wall_hold.iter().enumerate() {
+        for (n, hw) in m.held_load.iter().enumerate() {
             let v = m.nodes.v[n];
             wd -= (hw[0] * v[0] + hw[1] * v[1] + hw[2] * v[2]) * self.dt_prev;
         }

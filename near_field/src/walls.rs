@@ -166,15 +166,15 @@ impl Model {
                     f[d] += h[d];
                 }
             }
-            self.wall_hold = hold;
+            self.held_load = hold;
         }
         self.dashpots = std::mem::take(&mut self.held_dashpots);
     }
 
-    /// The constant force on node `n` from a released absorbing wall, N
-    /// (zero elsewhere and before the release).
+    /// The constant load held on node `n` since launch (a released wall's
+    /// reaction, the preload's residual), N; zero elsewhere and before.
     #[inline]
-    pub fn wall_force(&self, n: usize) -> [f64; 3] {
-        self.wall_hold.get(n).copied().unwrap_or([0.0; 3])
+    pub fn held_force(&self, n: usize) -> [f64; 3] {
+        self.held_load.get(n).copied().unwrap_or([0.0; 3])
     }
 }

@@ -73,8 +73,8 @@ fn kick_drift(s: &mut Solver, mr: &mut MultiRate, l: usize) -> KickSums {
     let (mass, inertia) = (&nodes.mass, &nodes.inertia);
     let (force, ns, ent) = (&m.elems.force, &m.node_elem_start, &m.node_elem_entries);
     let (cons, cstart, dashpots) = (&m.constraints, &m.constraint_start, &m.dashpots);
-    let wall_hold = &m.wall_hold;
-    let wall_force = |n: usize| wall_hold.get(n).copied().unwrap_or([0.0; 3]);
+    let held_load = &m.held_load;
+    let held_force = |n: usize| held_load.get(n).copied().unwrap_or([0.0; 3]);
     let (dstart, dent, node_level) = (&mr.dashpot_start, &mr.dashpot_entries, &mr.node_level);
     let xs = DisjointSlice::new(&mut nodes.x);
     let vs = DisjointSlice::new(&mut nodes.v);
@@ -127,8 +127,9 @@ fn kick_drift(s: &mut Solver, mr: &mut MultiRate, l: usize) -> KickSums {
                             f[d] += fe[d];
                         }
                     }
-                    // A released absorbing wall's static reaction.
-                    let hw = wall_force(n);
+                    // The load held since launch (a released wall's reaction,
+                    // the preload's residual).
+                    let hw = held_force(n);
                     out.dashpot -= (hw[0] * v[0] + hw[1] * v[1] + hw[2] * v[2]) * *dprev;
                     for d in 0..3 {
                         f[d] += hw[d];
@@ -565,7 +566,7 @@ fn gather_forces(s: &mut Solver) {
         for (k, out) in fc.iter_mut().enumerate() {
             let n = ci * CHUNK + k;
             let mass = m.nodes.mass[n];
-            let hw = m.wall_force(n);
+            let hw = m.held_force(n);
             let mut acc = [
                 mass * g[0] + hw[0],
                 mass * g[1] + hw[1],
