@@ -5,13 +5,15 @@
 #
 # Each PART holds DATA/ (Par_file, meshfem3D_files/, CMTSOLUTION or FORCESOLUTION, STF
 # files, STATIONS). For each part this runs, from inside it:
-#   mpirun -np NPROC xmeshfem3D; mpirun -np NPROC xgenerate_databases; mpirun -np NPROC xspecfem3D
+#   [mpirun -np NPROC] xmeshfem3D; xgenerate_databases; xspecfem3D
+# (mpirun only for a build linked against MPI; a serial build is run directly)
 # The seismograms land in PART/OUTPUT_FILES/; sum the parts with
 #   cosim-py collect cmt/OUTPUT_FILES force/OUTPUT_FILES --out traces.mseed
 #
 # Environment: SPECFEM3D_BIN (folder with the x* executables, prepended to PATH),
-# MPIRUN (launcher, default mpirun).
-# Exit status: 0 ok; 2 executables or mpirun missing; 1 SPECFEM reported an error (SPECFEM
+# MPIRUN (launcher for an MPI build, default mpirun).
+# Exit status: 0 ok; 2 executables missing, or mpirun missing for an MPI build,
+# or NPROC > 1 with a serial build; 1 SPECFEM reported an error (SPECFEM
 # exits 0 even after fatal input errors, so its output is scanned for "Error" and for
 # OUTPUT_FILES/error_message*.txt).
 set -u
@@ -20,7 +22,7 @@ if [ -n "${SPECFEM3D_BIN:-}" ]; then PATH="$SPECFEM3D_BIN:$PATH"; fi
 MPIRUN="${MPIRUN:-mpirun}"
 
 missing=()
-for exe in xmeshfem3D xgenerate_databases xspecfem3D "$MPIRUN"; do
+for exe in xmeshfem3D xgenerate_databases xspecfem3D; do
   command -v "$exe" >/dev/null 2>&1 || missing+=("$exe")
 done
 if [ ${#missing[@]} -gt 0 ]; then
@@ -29,8 +31,9 @@ if [ ${#missing[@]} -gt 0 ]; then
     echo "  Install SPECFEM3D_Cartesian 4.1.1 (https://github.com/SPECFEM/specfem3d, tag v4.1.1):"
     echo "    ./configure FC=gfortran CC=gcc MPIFC=mpif90 --with-mpi && make all"
     echo "  then put its bin/ folder on PATH or set SPECFEM3D_BIN=/path/to/specfem3d/bin."
-    echo "  mpirun comes with an MPI library (e.g. apt-get install openmpi-bin libopenmpi-dev);"
-    echo "  set MPIRUN=srun (or another launcher) to use something else."
+    echo "  A serial build (./configure --without-mpi) runs without mpirun; an MPI build"
+    echo "  needs mpirun (e.g. apt-get install openmpi-bin libopenmpi-dev) or MPIRUN=srun."
+    echo "  specfem/build_specfem.sh in the cosim repository builds both from a source tree."
   } >&2
   exit 2
 fi
@@ -44,6 +47,42 @@ if [ ${#parts[@]} -eq 0 ]; then
   echo "run_specfem3d.sh: no run folder with DATA/ given or found next to $0" >&2
   exit 2
 fi
+
+# launcher EXE NPROC: the command prefix that starts EXE with NPROC processes.
+# A build linked against an MPI library (ldd lists libmpi) is started with
+# $MPIRUN -np NPROC; a serial build (./configure --without-mpi) is run directly
+# and needs NPROC = 1. Where ldd is missing, mpirun is used when found.
+launcher() {
+  local exe path
+  exe="$1"; path="$(command -v "$exe")"
+  local mpi=unknown
+  if command -v ldd >/dev/null 2>&1; then
+    if ldd "$path" 2>/dev/null | grep -q "libmpi"; then mpi=yes; else mpi=no; fi
+  fi
+  if [ "$mpi" = unknown ]; then
+    if command -v "$MPIRUN" >/dev/null 2>&1; then mpi=yes; else mpi=no; fi
+  fi
+  if [ "$mpi" = no ]; then
+    if [ "$2" -ne 1 ]; then
+      echo "run_specfem3d.sh: $path is a serial build (no MPI library linked) but NPROC = $2 in the Par_file:" >&2
+      echo "  write the folder again with --nproc 1, or build SPECFEM with --with-mpi" >&2
+      return 2
+    fi
+    LAUNCH=()
+  else
+    if ! command -v "$MPIRUN" >/dev/null 2>&1; then
+      echo "run_specfem3d.sh: $path is an MPI build but $MPIRUN is not on PATH:" >&2
+      echo "  install an MPI launcher (e.g. apt-get install openmpi-bin) or set MPIRUN" >&2
+      return 2
+    fi
+    LAUNCH=("$MPIRUN" -np "$2")
+    # Open MPI refuses to start as root without these two switches.
+    if [ "$(id -u)" = 0 ] && "$MPIRUN" --version 2>/dev/null | grep -q "Open MPI"; then
+      LAUNCH+=(--allow-run-as-root --oversubscribe)
+    fi
+  fi
+  return 0
+}
 
 scan() {  # scan LOG PART: fail on SPECFEM's error markers
   local log="$1" part="$2"
@@ -74,8 +113,9 @@ for part in "${parts[@]}"; do
   echo "== $part (NPROC = $nproc)"
   for step in xmeshfem3D xgenerate_databases xspecfem3D; do
     log="$part/OUTPUT_FILES/run_$step.log"
-    echo "   $MPIRUN -np $nproc $step  > $log"
-    ( cd "$part" && "$MPIRUN" -np "$nproc" "$step" ) >"$log" 2>&1
+    launcher "$step" "$nproc" || exit 2
+    echo "   ${LAUNCH[*]:-} $step  > $log"
+    ( cd "$part" && "${LAUNCH[@]}" "$step" ) >"$log" 2>&1
     rc=$?
     scan "$log" "$part" || exit 1
     for out in output_mesher.txt output_generate_databases.txt output_solver.txt; do

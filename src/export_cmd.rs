@@ -17,13 +17,26 @@ pub struct ExportArgs {
     #[arg(long)]
     pub out: PathBuf,
     /// Propagator time step DT for the SPECFEM time-function files, s
-    /// (default: the source's own sample interval).
+    /// (default: the source's own sample interval, or the one --fmax sets).
     #[arg(long)]
     pub dt: Option<f64>,
     /// Number of time steps NSTEP of the SPECFEM run (each time-function file gets
-    /// exactly this many samples; default: the source's duration at DT).
+    /// exactly this many samples; default: a record long enough for the S wave to
+    /// pass the farthest receiver of --stations, the source duration plus 1.5 x
+    /// its distance from the source / the S speed sqrt(mu / rho) of /source; the
+    /// source duration without --stations). Exclusive with --duration.
     #[arg(long)]
     pub nstep: Option<usize>,
+    /// Record length of the SPECFEM run, s (NSTEP = duration / DT rounded up,
+    /// plus 1). Exclusive with --nstep.
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Highest frequency the propagator must carry, Hz. Without --dt, DT is then
+    /// 1 / (10 fmax) rounded down to 2 significant digits (10 steps a period; the
+    /// resampler's anti-alias cutoff 0.4 / DT is then 4 fmax), but never finer
+    /// than the source's own sample interval (give --dt for that).
+    #[arg(long)]
+    pub fmax: Option<f64>,
     /// Which moment tensor: the full tensor or the effective surface source
     /// (Mxx - k Mzz, Myy - k Mzz, Mxy; docs/physics.md section 5); `auto`: the effective
     /// one for a half-space (free-surface) source, the full one otherwise.
@@ -82,6 +95,28 @@ fn read_stations(path: &Path) -> Result<Vec<Station>> {
     Ok(out)
 }
 
+/// The S speed sqrt(mu / rho) of the medium, from the `/source` attributes
+/// (lambda is not needed for it).
+fn s_speed(g: &hdf5::Group, run: &Path) -> Result<f64> {
+    let get = |name: &str, what: &str| {
+        crate::source_file::opt_attr(g, name).with_context(|| {
+            format!(
+                "{}: /source has no numeric attribute `{name}` ({what}): the default record length with --stations needs the S speed sqrt(mu / rho); give --duration or --nstep",
+                run.display()
+            )
+        })
+    };
+    let mu = get("mu", "shear modulus, Pa")?;
+    let rho = get("rho", "density, kg/m^3")?;
+    if !(mu > 0.0 && rho > 0.0) {
+        bail!(
+            "{}: /source mu = {mu} Pa, rho = {rho} kg/m^3: the S speed sqrt(mu / rho) needs both positive; give --duration or --nstep",
+            run.display()
+        );
+    }
+    Ok((mu / rho).sqrt())
+}
+
 /// Run `cosim export`.
 pub fn run(a: ExportArgs) -> Result<()> {
     let run = a.run_dir.join("run.h5");
@@ -93,17 +128,29 @@ pub fn run(a: ExportArgs) -> Result<()> {
         "full" => MomentChoice::Full,
         _ => o.moment,
     };
-    if let Some(dt) = a.dt {
-        o.dt = dt;
-    }
-    let duration = stf.time[stf.len() - 1] - stf.time[0];
-    o.nstep = a
-        .nstep
-        .unwrap_or(((duration / o.dt).ceil() as usize + 1).max(2));
     o.moment = choice;
     o.position = parse_position(&a.position)?;
     if let Some(p) = &a.stations {
         o.stations = read_stations(p)?;
+    }
+    let req = export::RecordRequest {
+        dt: a.dt,
+        nstep: a.nstep,
+        duration: a.duration,
+        fmax: a.fmax,
+    };
+    // The S speed is needed only for the default record length with receivers.
+    let vs = if !o.stations.is_empty() && req.nstep.is_none() && req.duration.is_none() {
+        Some(s_speed(&g, &run)?)
+    } else {
+        None
+    };
+    let plan = export::plan_record(&stf, &req, o.position, &o.stations, vs)?;
+    o.dt = plan.dt;
+    o.nstep = plan.nstep;
+    let specfem = matches!(a.to.as_str(), "specfem3d" | "specfem2d");
+    if specfem {
+        eprintln!("cosim export: plan: {}", plan.line());
     }
     let mut meta = serde_json::Map::new();
     for k in [
@@ -169,6 +216,13 @@ pub fn run(a: ExportArgs) -> Result<()> {
     );
     for n in &o.notes {
         v.push_str(n);
+        v.push('\n');
+    }
+    if specfem {
+        v.push_str(&format!("record plan: {}\n", plan.line()));
+        v.push_str(&export::rounding_zeros_note(&export::rounding_zeros(
+            &stf, choice,
+        )));
         v.push('\n');
     }
     let vpath = a.out.join("SOURCE_VALIDITY.txt");

@@ -166,6 +166,19 @@ fn specfem2d_golden() {
     ];
     let lines: Vec<&str> = src.lines().collect();
     assert_eq!(lines.len() % 16, 0);
+    // `factor`: the 3-D point force per radian, the peak of F_z over 2 pi
+    // (SPECFEM2D's AXISYM system is integrated over r dr dz without 2 pi;
+    // measured against Lamb's problem, specfem/reference/README.md).
+    let stf = source();
+    let peak = (0..stf.len())
+        .map(|i| stf.force[i][2].abs())
+        .fold(0.0, f64::max);
+    let factor: f64 = lines[13].split('=').nth(1).unwrap().trim().parse().unwrap();
+    assert!(
+        (factor - peak / (2.0 * std::f64::consts::PI)).abs() <= 1e-6 * factor.abs(),
+        "factor {factor} against peak / 2 pi = {}",
+        peak / (2.0 * std::f64::consts::PI)
+    );
     for b in lines.chunks(16) {
         for (k, key) in keys.iter().enumerate() {
             assert_eq!(b[k].split('=').next().unwrap().trim(), *key);
@@ -214,4 +227,233 @@ fn resample_anti_alias() {
         .map(|i| (r[i] - lo(i as f64 * 1e-3)).abs())
         .fold(0.0, f64::max);
     assert!(err < 0.01, "{err}");
+}
+
+/// A source like the golden one whose M_xy, M_yz and F_x are zero to rounding
+/// (1e-14 where the others are ~1e2, as the summed surface integrals leave them).
+fn source_with_rounding_zeros() -> SourceTimeFunction {
+    let mut s = source();
+    let n = s.time.len();
+    for i in 0..n {
+        let r = 1e-14 * ((i as f64) * 0.7).sin();
+        s.moment[i][0][1] = r;
+        s.moment[i][1][0] = r;
+        s.moment[i][1][2] = -r;
+        s.moment[i][2][1] = -r;
+        s.force[i][0] = 3.0 * r;
+    }
+    s
+}
+
+/// Components zero to rounding (peak below `ZERO_RELATIVE` of the largest of
+/// their kind) get no block and no STF file, and the export says so.
+#[test]
+fn export_specfem3d_skips_rounding_zeros() {
+    let dir = tmp("3d_rounding");
+    let files = export::specfem3d::write(&source_with_rounding_zeros(), &options(), &dir).unwrap();
+    let names: Vec<String> = files
+        .iter()
+        .map(|f| f.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    for skipped in ["stf_cmt_Mrt.txt", "stf_cmt_Mtp.txt", "stf_force_E.txt"] {
+        assert!(
+            !names.contains(&skipped.to_string()),
+            "{skipped} written: {names:?}"
+        );
+        assert!(!dir.join(skipped).exists(), "{skipped} exists");
+    }
+    for kept in [
+        "stf_cmt_Mrr.txt",
+        "stf_cmt_Mtt.txt",
+        "stf_cmt_Mpp.txt",
+        "stf_cmt_Mrp.txt",
+    ] {
+        assert!(
+            names.contains(&kept.to_string()),
+            "{kept} missing: {names:?}"
+        );
+    }
+    let cmt = std::fs::read_to_string(dir.join("CMTSOLUTION")).unwrap();
+    assert_eq!(cmt.matches("PDE ").count(), 4, "{cmt}");
+    let force = std::fs::read_to_string(dir.join("FORCESOLUTION")).unwrap();
+    assert_eq!(force.matches("FORCE ").count(), 1, "{force}");
+    assert!(force.contains("stf_force_Z_UP.txt"));
+    let keys = std::fs::read_to_string(dir.join("PAR_FILE_KEYS.txt")).unwrap();
+    let line = keys
+        .lines()
+        .find(|l| l.contains("zero to rounding"))
+        .unwrap_or_else(|| panic!("no zero-to-rounding line in\n{keys}"));
+    for c in ["Mrt", "Mtp", "F_E"] {
+        assert!(keys.contains(c), "{c} not recorded in\n{keys}");
+    }
+    assert!(line.contains("1e-9") || keys.contains("1e-9"), "{keys}");
+    // The same source with a genuinely small (not rounding) component keeps it.
+    let mut s = source_with_rounding_zeros();
+    for m in s.moment.iter_mut() {
+        m[0][1] *= 1e8; // 1e-6 of the largest moment: physical, kept
+        m[1][0] *= 1e8;
+    }
+    let dir2 = tmp("3d_small");
+    export::specfem3d::write(&s, &options(), &dir2).unwrap();
+    assert!(dir2.join("stf_cmt_Mtp.txt").exists());
+    assert!(!dir2.join("stf_cmt_Mrt.txt").exists());
+}
+
+/// SPECFEM2D lists what an AXISYM run leaves out; components zero to rounding
+/// are not among them (they are no source at all) and are named as such.
+#[test]
+fn export_specfem2d_rounding_zeros_not_listed_as_dropped() {
+    let dir = tmp("2d_rounding");
+    export::specfem2d::write(&source_with_rounding_zeros(), &options(), &dir).unwrap();
+    let keys = std::fs::read_to_string(dir.join("PAR_FILE_KEYS.txt")).unwrap();
+    let left = keys
+        .split("Left out")
+        .nth(1)
+        .and_then(|t| t.split("Use SPECFEM3D").next())
+        .unwrap_or_else(|| panic!("no Left out list in\n{keys}"));
+    for c in ["Mxx", "Myy", "Mzz", "Mxz"] {
+        assert!(
+            left.contains(c),
+            "{c} missing from the dropped list: {left}"
+        );
+    }
+    for c in ["Mxy", "Myz", "Fx"] {
+        assert!(
+            !left.contains(c),
+            "{c} (zero to rounding) listed as dropped: {left}"
+        );
+    }
+    assert!(keys.contains("zero to rounding"), "{keys}");
+}
+
+/// The axisymmetric STATIONS put each receiver at its range sqrt(x^2 + y^2)
+/// from the axis, whatever its azimuth.
+#[test]
+fn export_specfem2d_stations_at_range() {
+    let mut o = options();
+    o.stations = vec![
+        Station {
+            name: "N35".into(),
+            network: "CO".into(),
+            position: [0.0, 0.35, 0.0],
+        },
+        Station {
+            name: "W30".into(),
+            network: "CO".into(),
+            position: [-0.3, 0.0, 0.0],
+        },
+        Station {
+            name: "D50".into(),
+            network: "CO".into(),
+            position: [0.3, -0.4, -0.02],
+        },
+    ];
+    let dir = tmp("2d_stations");
+    export::specfem2d::write(&source(), &o, &dir).unwrap();
+    let st = std::fs::read_to_string(dir.join("STATIONS")).unwrap();
+    let rows: Vec<Vec<&str>> = st.lines().map(|l| l.split_whitespace().collect()).collect();
+    assert_eq!(rows.len(), 3, "{st}");
+    let want = [("N35", 0.35, 0.0), ("W30", 0.3, 0.0), ("D50", 0.5, -0.02)];
+    for (row, (name, r, z)) in rows.iter().zip(want) {
+        assert_eq!(row.len(), 6, "{st}");
+        assert_eq!(row[0], name);
+        let got_r: f64 = row[2].parse().unwrap();
+        let got_z: f64 = row[3].parse().unwrap();
+        assert!((got_r - r).abs() < 1e-9, "{name}: r = {got_r}, want {r}");
+        assert!((got_z - z).abs() < 1e-9, "{name}: z = {got_z}, want {z}");
+    }
+}
+
+fn station(name: &str, position: [f64; 3]) -> Station {
+    Station {
+        name: name.into(),
+        network: "CO".into(),
+        position,
+    }
+}
+
+/// `cosim export`'s default record: the source duration (1e-3 s here) plus
+/// 1.5 x the farthest receiver distance / the S speed, so that the S wave has
+/// passed it; the source duration alone without receivers.
+#[test]
+fn export_plan_record_covers_the_s_wave() {
+    use export::{plan_record, RecordRequest};
+    let s = source();
+    let req = RecordRequest::default();
+    let far = [
+        station("A", [0.1, 0.0, 0.0]),
+        station("B", [0.0, 0.25, 0.0]),
+    ];
+    let p = plan_record(&s, &req, [0.0; 3], &far, Some(100.0)).unwrap();
+    assert!((p.dt - 1e-4).abs() < 1e-15, "{p:?}");
+    let need = 1e-3 + 1.5 * 0.25 / 100.0;
+    assert!(
+        p.record_s >= need - 1e-12 && p.record_s < need + p.dt,
+        "{p:?}"
+    );
+    assert_eq!(p.nstep, 49);
+    assert!(
+        p.set_by.contains("S wave") && p.set_by.contains('B'),
+        "{}",
+        p.set_by
+    );
+    assert!(p.line().contains("NSTEP = 49"), "{}", p.line());
+    // Distances from the source position.
+    let q = plan_record(&s, &req, [0.0, -0.25, 0.0], &far, Some(100.0)).unwrap();
+    assert!(q.record_s >= 1e-3 + 1.5 * 0.5 / 100.0 - 1e-12, "{q:?}");
+    // Without receivers: the source duration.
+    let p = plan_record(&s, &req, [0.0; 3], &[], None).unwrap();
+    assert_eq!(p.nstep, 11);
+    assert!(p.set_by.contains("source duration"), "{}", p.set_by);
+    // Receivers but no S speed: an error, unless the length is given.
+    assert!(plan_record(&s, &req, [0.0; 3], &far, None).is_err());
+    let d = RecordRequest {
+        duration: Some(2e-3),
+        ..Default::default()
+    };
+    let p = plan_record(&s, &d, [0.0; 3], &far, None).unwrap();
+    assert_eq!(p.nstep, 21);
+    assert!(p.set_by.contains("--duration"));
+    // --duration and --nstep exclude each other.
+    let both = RecordRequest {
+        duration: Some(2e-3),
+        nstep: Some(30),
+        ..Default::default()
+    };
+    let e = plan_record(&s, &both, [0.0; 3], &far, Some(100.0)).unwrap_err();
+    assert!(e.to_string().contains("--duration") && e.to_string().contains("--nstep"));
+}
+
+/// --fmax sets DT = 1/(10 fmax) rounded down to 2 digits, never finer than the
+/// source's own step unless --dt asks; the highest frequency carried is
+/// min(fmax, 0.4 / DT).
+#[test]
+fn export_plan_record_fmax() {
+    use export::{dt_for_fmax, plan_record, RecordRequest};
+    assert_eq!(dt_for_fmax(2000.0), 5e-5);
+    assert_eq!(dt_for_fmax(3000.0), 3.3e-5);
+    assert_eq!(dt_for_fmax(95.0), 1.0e-3);
+    assert_eq!(dt_for_fmax(1000.0), 1e-4);
+    let s = source(); // step 1e-4 s
+    let r = |fmax: f64, dt: Option<f64>| RecordRequest {
+        fmax: Some(fmax),
+        dt,
+        ..Default::default()
+    };
+    let p = plan_record(&s, &r(300.0, None), [0.0; 3], &[], None).unwrap();
+    assert_eq!(p.dt, 3.3e-4);
+    assert_eq!(p.fmax_resolved, 300.0);
+    assert_eq!(p.nstep, 5); // 1e-3 s at 3.3e-4 s: 4 steps, 5 samples
+    let p = plan_record(&s, &r(1e5, None), [0.0; 3], &[], None).unwrap();
+    assert!(
+        (p.dt - 1e-4).abs() < 1e-15,
+        "not finer than the source: {p:?}"
+    );
+    assert!((p.fmax_resolved - 4000.0).abs() < 1e-6, "{p:?}");
+    let p = plan_record(&s, &r(1e5, Some(1e-6)), [0.0; 3], &[], None).unwrap();
+    assert_eq!(p.dt, 1e-6);
+    assert_eq!(p.fmax_resolved, 1e5);
+    let p = plan_record(&s, &RecordRequest::default(), [0.0; 3], &[], None).unwrap();
+    assert!((p.fmax_resolved - 4000.0).abs() < 1e-6, "{p:?}");
+    assert!(plan_record(&s, &r(-1.0, None), [0.0; 3], &[], None).is_err());
 }

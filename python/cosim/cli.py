@@ -8,7 +8,10 @@ import sys
 def compare_main(argv=None):
     """``cosim-compare A B [--out DIR]``: compare two sets of traces."""
     p = argparse.ArgumentParser(prog="cosim-compare", description=(
-        "Compare traces A against the reference B (matched by station and channel): "
+        "Compare traces A against the reference B (matched by station, quantity and channel code or "
+        "orientation; SPECFEM's X, Y, Z meet the run's E, N, Z; the quantity comes from the file "
+        "(run.h5, .semd/.semv/.sema/.semp, units in a MiniSEED .xml side file or SAC), never from a "
+        "channel letter): "
         "cross-correlation maximum and lag, gain, relative L2, envelope and phase misfits. "
         "A and B: run.h5 or a run folder, SPECFEM OUTPUT_FILES or .sem? files, SU, MiniSEED, SAC, "
         "a folder or a quoted glob."))
@@ -17,18 +20,28 @@ def compare_main(argv=None):
     p.add_argument("--out", help="folder for table.txt, table.csv and PNG overlays")
     p.add_argument("--freqmin", type=float)
     p.add_argument("--freqmax", type=float)
-    p.add_argument("--quantity", action="append", help="acc, vel, disp, pressure (run files; default all)")
+    p.add_argument("--quantity", action="append",
+                   help="acc, vel, disp, pressure: read from run files and SPECFEM folders (repeat for "
+                        "several; default all)")
     args = p.parse_args(argv)
+    import warnings
+
     from .compare import compare_streams, format_table, match, write_csv
     from .readers import read_any
 
     q = tuple(args.quantity) if args.quantity else ("acc", "vel", "disp", "pressure")
-    try:
-        st_a, st_b = read_any(args.a, q), read_any(args.b, q)
-        rows = compare_streams(st_a, st_b, freqmin=args.freqmin, freqmax=args.freqmax)
-    except ValueError as err:
-        print(f"cosim-compare: error: {err}", file=sys.stderr)
-        return 2
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            st_a, st_b = read_any(args.a, q), read_any(args.b, q)
+            pairs = match(st_a, st_b)
+            rows = compare_streams(st_a, st_b, freqmin=args.freqmin, freqmax=args.freqmax)
+        except ValueError as err:
+            print(f"cosim-compare: error: {err}", file=sys.stderr)
+            return 2
+        finally:
+            for msg in dict.fromkeys(str(w.message) for w in caught):
+                print(f"cosim-compare: warning: {msg}", file=sys.stderr)
     table = format_table(rows)
     print(table)
     if args.out:
@@ -39,7 +52,7 @@ def compare_main(argv=None):
         with open(os.path.join(args.out, "table.txt"), "w") as f:
             f.write(table + "\n")
         write_csv(rows, os.path.join(args.out, "table.csv"))
-        for (a, b), row in zip(match(st_a, st_b), rows):
+        for (a, b), row in zip(pairs, rows):
             a2, b2 = common_grid(a, b, args.freqmin, args.freqmax)
             overlay(a2, b2, os.path.join(args.out, f"{a.stats.station}.{a.stats.channel}.png"),
                     args.a, args.b, row=row)
@@ -64,9 +77,20 @@ def main(argv=None):
         sp.add_argument("--allow-invalid-source", action="store_true",
                         help="take a source that failed its own checks anyway (recorded in README.txt and "
                              "cosim_processing.json)")
-    co = sub.add_parser("collect", help="SPECFEM OUTPUT_FILES (parts summed) to MiniSEED")
+        sp.add_argument("--fmax", type=float, help="highest frequency (Hz) the mesh must carry; sets the element "
+                        "size min vs / fmax (default: [mesh] fmax, else 2 x the source's corner frequency; wins "
+                        "over the model file)")
+        sp.add_argument("--duration", type=float, help="record length, s (default: [mesh] duration, else the "
+                        "source duration + 1.5 x the farthest receiver distance / min vs; wins over the model file)")
+        sp.add_argument("--plan-only", action="store_true",
+                        help="print the plan (elements, DT, NSTEP, record, estimated run time) and write nothing")
+    co = sub.add_parser("collect", help="SPECFEM OUTPUT_FILES (parts summed) to MiniSEED, one quantity a call")
     co.add_argument("paths", nargs="+", help="OUTPUT_FILES folders, or the folder cosim-py specfem3d|2d wrote")
     co.add_argument("--out", default="specfem.mseed", help="MiniSEED file (a StationXML side file is written too)")
+    co.add_argument("--quantity", choices=["disp", "vel", "acc", "pressure"],
+                    help="seismograms to collect: disp (.semd), vel (.semv), acc (.sema) or pressure (.semp); "
+                         "default: the one quantity the folders hold (refused, naming them, when they hold "
+                         "several). Different quantities are never added")
     pc = sub.add_parser("pointcheck", help="point-source synthetics against the run's own sensors")
     pc.add_argument("run")
     pc.add_argument("--out", default="pointcheck")
@@ -88,7 +112,11 @@ def main(argv=None):
             from .specfem3d import write_specfem3d
             s = write_specfem3d(args.run, args.out, model=args.model, stations=args.stations,
                                 moment=args.moment, nproc=args.nproc,
-                                allow_invalid=args.allow_invalid_source)
+                                allow_invalid=args.allow_invalid_source, fmax=args.fmax,
+                                duration=args.duration, plan_only=args.plan_only, report=print)
+            if args.plan_only:
+                print("(--plan-only: nothing written)")
+                return 0
             m = s["mesh"]
             print(f"SPECFEM3D run folders in {args.out}/: parts {', '.join(s['parts'])}; DT = {m['dt']:e} s, "
                   f"NSTEP = {m['nstep']}, {m['nex_xi']} x {m['nex_eta']} x {sum(m['nz'])} elements; "
@@ -98,7 +126,11 @@ def main(argv=None):
             from .specfem2d import write_specfem2d
             s = write_specfem2d(args.run, args.out, model=args.model, stations=args.stations,
                                 moment=args.moment, nproc=args.nproc,
-                                allow_invalid=args.allow_invalid_source)
+                                allow_invalid=args.allow_invalid_source, fmax=args.fmax,
+                                duration=args.duration, plan_only=args.plan_only, report=print)
+            if args.plan_only:
+                print("(--plan-only: nothing written)")
+                return 0
             m = s["mesh"]
             print(f"SPECFEM2D AXISYM run folder in {args.out}/: DT = {m['dt']:e} s, NSTEP = {m['nstep']}, "
                   f"{m['nx']} x {sum(m['nz_per_layer'])} elements")
@@ -107,7 +139,7 @@ def main(argv=None):
         elif args.cmd == "collect":
             from .specfem_io import collect_output_files
             from .writers import write_mseed
-            st = collect_output_files(args.paths)
+            st = collect_output_files(args.paths, quantity=args.quantity)
             d = os.path.dirname(args.out)
             if d:
                 os.makedirs(d, exist_ok=True)

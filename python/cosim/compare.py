@@ -1,6 +1,6 @@
 """Compare two sets of traces: simulation against simulation or against measurement.
 
-For each pair (matched by station and channel, see :func:`match`), both traces
+For each pair (matched by station, quantity and component, see :func:`match`), both traces
 are put on one time grid (the overlap of the two, at the lower of the two
 sampling rates, optionally band-passed) and compared by
 
@@ -17,6 +17,30 @@ sampling rates, optionally band-passed) and compared by
     obspy's time-frequency envelope and phase misfits (single-valued, global norm) (Kristekova et al.
     2006, 2009; :func:`obspy.signal.tf_misfit.em` / ``pm``; the goodness-of-fit forms eg/pg map these to 0-10), B the reference.
 
+Matching
+    Traces meet when they are at the same station and hold the same quantity
+    (``disp``, ``vel``, ``acc``, ``pressure``), and have the same channel code
+    or else the same orientation.  The quantity is the recorded one,
+    ``stats.cosim["quantity"]`` (run files, SPECFEM files by their suffix
+    ``.semd``/``.semv``/``.sema``/``.semp``, :func:`cosim.specfem_io.collect_output_files`),
+    or else the one ``stats.units`` names (``M``, ``M/S``, ``M/S**2``, ``PA``:
+    MiniSEED with its StationXML side file, SAC); it is never read from a
+    channel letter (the ``X`` of SPECFEM's ``BXZ`` is no displacement).  A
+    trace of A and one of B left unpaired at one station and orientation
+    (their quantities differ, or cannot be told) are refused
+    (:class:`ValueError` naming both and their quantities); two with the same
+    station and channel code whose quantity cannot be told are paired, with a
+    warning.
+Orientation
+    The frame is cosim's: x east, y north, z up; the run's channels end in
+    ``E``, ``N``, ``Z`` (:mod:`cosim.codes`).  SPECFEM's ``X``, ``Y``, ``Z``
+    are matched as ``E``, ``N``, ``Z`` (:data:`ORIENTATION_ALIASES`):
+    SPECFEM3D_Cartesian's X is +x (east), Y is +y (north), Z is up.
+    SPECFEM2D's AXISYM X is the radial direction r and Z is up; matched with
+    ``E`` it is the radial component only for receivers on the +x axis (y = 0,
+    x > 0, where ``cosim-py specfem2d``'s test runs put them); elsewhere rotate
+    the run's E and N to radial first.
+
 >>> import numpy as np
 >>> from obspy import Trace
 >>> t = np.arange(2000) * 1e-3
@@ -26,56 +50,137 @@ sampling rates, optionally band-passed) and compared by
 (1.0, 0.0, 0.0, 0.0, 0.0)
 """
 
+import warnings
+
 import numpy as np
 from obspy import Stream
 from obspy.signal import tf_misfit
 from obspy.signal.cross_correlation import correlate
 
-from .codes import quantity_of
+from .codes import QUANTITIES
 from .history import add_history
 
 COLUMNS = ["station", "channel", "channel_b", "cc", "lag", "gain", "l2", "envelope", "phase"]
 
 
-def _key(tr):
-    return (tr.stats.station, tr.stats.channel)
+#: orientation letters of other codes -> the run's (frame x east, y north, z up): SPECFEM's X, Y
+ORIENTATION_ALIASES = {"X": "E", "Y": "N"}
+
+_UNITS_QUANTITY = {units: q for q, (_, units) in QUANTITIES.items()}
 
 
-def _loose_key(tr):
-    """station + quantity + orientation: matches JHZ (run.h5) with BXZ (SPECFEM), say."""
-    s = tr.stats
-    q = s.get("cosim", {}).get("quantity") or quantity_of(s.channel) or s.get("units")
-    return (s.station, q, s.channel[-1:])
+def trace_quantity(tr):
+    """The quantity of a trace, ``"disp"``, ``"vel"``, ``"acc"`` or ``"pressure"``; None when it cannot be told.
+
+    From ``stats.cosim["quantity"]``, else from ``stats.units``; never from the channel code.
+
+    >>> from obspy import Trace
+    >>> tr = Trace(header={"channel": "BXZ"})
+    >>> trace_quantity(tr) is None
+    True
+    >>> tr.stats.units = "M/S"
+    >>> trace_quantity(tr)
+    'vel'
+    """
+    q = (tr.stats.get("cosim") or {}).get("quantity")
+    if q in QUANTITIES:
+        return q
+    return _UNITS_QUANTITY.get(str(tr.stats.get("units", "")).strip().upper())
+
+
+def orientation(tr):
+    """The orientation letter of a trace's channel in the run's letters (SPECFEM X, Y -> E, N)."""
+    o = tr.stats.channel[-1:]
+    return ORIENTATION_ALIASES.get(o, o)
+
+
+def _label(tr, q):
+    return f"{tr.id} ({q or 'quantity unknown'})"
 
 
 def match(st_a, st_b):
-    """Pairs ``(a, b)`` with the same station and channel code.
+    """Pairs ``(a, b)`` at one station holding one quantity (see the module doc).
 
-    Traces left unmatched are then paired on station, quantity and orientation
-    (so a 100 kHz ``JHZ`` matches a SPECFEM ``BXZ`` velocity at one station).
+    First by channel code (a ``JHZ`` with a ``JHZ``), then by orientation (a 100 kHz
+    ``JHZ`` velocity with a SPECFEM ``BXZ`` velocity, ``JHE`` with ``BXX``).  Raises
+    :class:`ValueError` when a trace left over in A and one in B share station and
+    orientation but their quantities differ or cannot be told; warns when two traces
+    with the same code are paired though a quantity cannot be told.
+
+    >>> from obspy import Stream, Trace
+    >>> a = Stream([Trace(header={"station": "R1", "channel": c}) for c in ("BXX", "BXZ")])
+    >>> b = Stream([Trace(header={"station": "R1", "channel": c}) for c in ("JHE", "JHZ", "JXZ")])
+    >>> for tr in a:
+    ...     tr.stats.units = "M/S"
+    >>> for tr in b:
+    ...     tr.stats.cosim = {"quantity": "disp" if tr.stats.channel[1] == "X" else "vel"}
+    >>> [(x.stats.channel, y.stats.channel) for x, y in match(a, b)]
+    [('BXX', 'JHE'), ('BXZ', 'JHZ')]
     """
+    qa = [trace_quantity(tr) for tr in st_a]
+    qb = [trace_quantity(tr) for tr in st_b]
     pairs = []
     used_a, used_b = set(), set()
-    by_b = {}
+
+    def pair(i, j):
+        pairs.append((i, j))
+        used_a.add(i)
+        used_b.add(j)
+
+    by_code = {}
     for j, tr in enumerate(st_b):
-        by_b.setdefault(_key(tr), j)
-    for i, tr in enumerate(st_a):
-        j = by_b.get(_key(tr))
-        if j is not None and j not in used_b:
-            pairs.append((i, j))
-            used_a.add(i)
-            used_b.add(j)
+        by_code.setdefault((tr.stats.station, tr.stats.channel), []).append(j)
+    for sure in (True, False):
+        for i, tr in enumerate(st_a):
+            if i in used_a:
+                continue
+            for j in by_code.get((tr.stats.station, tr.stats.channel), []):
+                if j in used_b:
+                    continue
+                if sure and qa[i] is not None and qa[i] == qb[j]:
+                    pair(i, j)
+                    break
+                if not sure and (qa[i] is None or qb[j] is None):
+                    warnings.warn(
+                        f"quantity of {_label(tr, qa[i])} in A or {_label(st_b[j], qb[j])} in B cannot be "
+                        "told: paired by their identical station and channel code only (the quantity is "
+                        "read from stats.cosim['quantity'] or stats.units, never from the channel code)",
+                        UserWarning, stacklevel=2)
+                    pair(i, j)
+                    break
     loose_b = {}
     for j, tr in enumerate(st_b):
-        if j not in used_b:
-            loose_b.setdefault(_loose_key(tr), j)
+        if j not in used_b and qb[j] is not None:
+            loose_b.setdefault((tr.stats.station, qb[j], orientation(tr)), []).append(j)
     for i, tr in enumerate(st_a):
-        if i in used_a:
+        if i in used_a or qa[i] is None:
             continue
-        j = loose_b.get(_loose_key(tr))
-        if j is not None and j not in used_b:
-            pairs.append((i, j))
-            used_b.add(j)
+        for j in loose_b.get((tr.stats.station, qa[i], orientation(tr)), []):
+            if j not in used_b:
+                pair(i, j)
+                break
+    left_b = {}
+    for j, tr in enumerate(st_b):
+        if j not in used_b:
+            left_b.setdefault((tr.stats.station, orientation(tr)), []).append(j)
+    clashes = []
+    for i, tr in enumerate(st_a):
+        if i not in used_a:
+            clashes += [(i, j) for j in left_b.get((tr.stats.station, orientation(tr)), [])]
+    if clashes:
+        i, j = clashes[0]
+        a, b = st_a[i], st_b[j]
+        if qa[i] is None or qb[j] is None:
+            why = ("cannot be paired: the quantity of "
+                   + " and of ".join(f"{tr.id} (units {tr.stats.get('units')!r})"
+                                     for tr, q in ((a, qa[i]), (b, qb[j])) if q is None)
+                   + " cannot be told; it is read from stats.cosim['quantity'] or stats.units (a MiniSEED "
+                   "file's .xml side file, SAC kuser0), never from the channel code")
+        else:
+            why = "hold different quantities and are not compared (read or collect one quantity on both sides)"
+        more = f" ({len(clashes) - 1} more such pairs)" if len(clashes) > 1 else ""
+        raise ValueError(f"{_label(a, qa[i])} in A and {_label(b, qb[j])} in B, at station {a.stats.station} "
+                         f"orientation {orientation(a)}, {why}{more}")
     return [(st_a[i], st_b[j]) for i, j in sorted(pairs)]
 
 
@@ -159,7 +264,8 @@ def compare_streams(st_a, st_b, **kwargs):
     if not pairs:
         ids_a = sorted({tr.id for tr in st_a})[:5]
         ids_b = sorted({tr.id for tr in st_b})[:5]
-        raise ValueError(f"no traces match by station and channel: A has {ids_a}..., B has {ids_b}...")
+        raise ValueError(f"no traces match by station, quantity and channel or orientation: "
+                         f"A has {ids_a}..., B has {ids_b}...")
     return [compare_traces(a, b, **kwargs) for a, b in pairs]
 
 

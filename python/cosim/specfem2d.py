@@ -14,6 +14,8 @@ Layout written under ``OUT``::
 in axisymmetric mode, and a horizontal force is not axisymmetric.  The moment tensor
 and the horizontal forces of the impact source are left out; the writer says so
 (returned ``dropped``, printed by the CLI, recorded in ``cosim_processing.json``).
+Components zero to rounding (peak at most ``specfem_common.ZERO_RELATIVE`` of the largest of
+their kind) are no source at all: they are not in ``dropped`` but in ``zero_to_rounding``.
 Use :mod:`cosim.specfem3d` for the whole source.
 
 Time: sample i acts at ``(i - 1) DT - t0`` with ``t0 = 1.2 / f0``; f0 = 1.2 / (10 DT)
@@ -27,13 +29,20 @@ import os
 
 import numpy as np
 
-from .specfem_common import (RunSource, SpecfemSetupError, copy_script, fill, fortran, load_model, plan,
-                             read_station_file, read_template, run_stations, write_json)
+from .specfem_common import (SECONDS_PER_ELEMENT_STEP_2D, RunSource, SpecfemSetupError, copy_script, fill,
+                             format_plan, fortran, load_model, plan, plan_record, read_station_file, read_template,
+                             rounding_record, rounding_zeros, run_stations, write_json)
 
 #: the order in which SPECFEM2D reads the 16 lines of a SOURCE block
 SOURCE_KEYS = ["source_surf", "xs", "zs", "source_type", "time_function_type", "name_of_source_file",
                "burst_band_width", "f0", "tshift", "anglesource", "Mxx", "Mzz", "Mxz", "factor", "vx", "vz"]
 NELEM_PML = 3
+#: ``factor`` per newton of 3-D point force.  SPECFEM2D's axisymmetric solver integrates
+#: its mass and stiffness over ``r dr dz`` without the 2 pi of the revolution and adds the
+#: source to that system as given, so it takes a force per radian: a 3-D point force F is
+#: ``factor = F / (2 pi)``.  Measured with SPECFEM2D 8.1.0 (``specfem/reference/``): with
+#: ``factor = F`` the traces were 6.1-6.4 times the 3-D ones.
+AXISYM_FORCE_PER_RADIAN = 1.0 / (2.0 * math.pi)
 
 
 def source_block(xs, zs, f0, factor, angle, fname):
@@ -45,8 +54,11 @@ def source_block(xs, zs, f0, factor, angle, fname):
 
 
 def write_specfem2d(run, out, model=None, stations=None, moment="auto", nproc=None, position=(0.0, 0.0, 0.0),
-                    allow_invalid=False):
-    """Write the SPECFEM2D AXISYM run folder for ``run`` into ``out``; returns a summary dict."""
+                    allow_invalid=False, fmax=None, duration=None, plan_only=False, report=None):
+    """Write the SPECFEM2D AXISYM run folder for ``run`` into ``out``; returns a summary dict.
+
+    ``fmax``, ``duration``, ``plan_only`` and ``report`` as in :func:`cosim.specfem3d.write_specfem3d`.
+    """
     src = RunSource(run, moment, allow_invalid=allow_invalid)
     name, layers, mesh = load_model(model, run)
     sta = read_station_file(stations) if stations else run_stations(run)
@@ -54,36 +66,43 @@ def write_specfem2d(run, out, model=None, stations=None, moment="auto", nproc=No
         raise ValueError(f"{run}: no sensors to use as receivers: give --stations FILE (NAME NET x y z)")
     if abs(position[0]) > 0 or abs(position[1]) > 0:
         raise SpecfemSetupError("an AXISYM source must sit on the axis (x = y = 0)")
-    p = plan(layers, mesh, src, sta, nproc, pml_elements=NELEM_PML)
+    p = plan(layers, mesh, src, sta, nproc, pml_elements=NELEM_PML, overrides={"fmax": fmax, "duration": duration},
+             position=position)
     dt, nstep, h = p["dt"], p["nstep"], p["element_size"]
-    f0 = 1.2 / (10.0 * dt)
-    t0 = 1.2 / f0
-    peak, norm = src.component(src.force[:, 2], dt, nstep)
-    if peak == 0.0:
-        raise ValueError(f"{run}: the vertical force F_z is zero: an AXISYM run has no source "
-                         "(use cosim-py specfem3d for the moment tensor)")
-    dropped = {}
-    for lab, c in (("F_x", 0), ("F_y", 1)):
-        v = float(np.max(np.abs(src.force[:, c])))
-        if v > 0:
-            dropped[lab] = v
-    for lab, i in zip(("Mxx", "Myy", "Mzz", "Mxy", "Mxz", "Myz"), range(6)):
-        v = float(np.max(np.abs(src.moment6[:, i])))
-        if v > 0:
-            dropped[lab] = v
-    data = os.path.join(out, "DATA")
-    os.makedirs(data, exist_ok=True)
-    # STF: two columns, time ignored by SPECFEM, exactly NSTEP lines, no header (a # line fails)
-    t_col = src.t0 + np.arange(nstep) * dt
-    stf = "".join(f"{t:.9e} {v:.9e}\n" for t, v in zip(t_col, norm))
-    # force = STF * (sin a, -cos a): a = 180 degrees points up (+z), factor = peak F_z (N)
-    source = source_block(0.0, position[2], f0, peak, 180.0, "./DATA/stf_Fz.txt")
     # mesh: x in [0, radius + PML], z in [-(depth + PML), 0]
     radius = p["half_width"]
     nx = int(math.ceil(radius / h)) + NELEM_PML
     xmax = nx * h
     nz = list(p["nz"])
     nz[-1] += NELEM_PML  # PML at the bottom, inside the half-space layer
+    run_plan = plan_record(p, "SPECFEM2D (AXISYM)", {"nx": nx, "nz": sum(nz), "total": nx * sum(nz)},
+                           SECONDS_PER_ELEMENT_STEP_2D)
+    if report is not None:
+        report(format_plan(run_plan))
+    if plan_only:
+        return {"plan": run_plan, "mesh": p, "plan_only": True}
+    f0 = 1.2 / (10.0 * dt)
+    t0 = 1.2 / f0
+    # what the AXISYM run leaves out, apart from what is zero to rounding (no source at all)
+    fpeaks = {lab: float(np.max(np.abs(src.force[:, c]))) for lab, c in (("F_x", 0), ("F_y", 1), ("F_z", 2))}
+    mpeaks = {lab: float(np.max(np.abs(src.moment6[:, i])))
+              for lab, i in zip(("Mxx", "Myy", "Mzz", "Mxy", "Mxz", "Myz"), range(6))}
+    zero = rounding_zeros(fpeaks) | rounding_zeros(mpeaks)
+    allp = {**fpeaks, **mpeaks}
+    rounding = {k: v for k, v in allp.items() if k in zero and v > 0}
+    if "F_z" in zero:
+        raise ValueError(f"{run}: the vertical force F_z is zero (or zero to rounding): an AXISYM run has no source "
+                         "(use cosim-py specfem3d for the moment tensor)")
+    peak, norm = src.component(src.force[:, 2], dt, nstep)
+    dropped = {k: v for k, v in allp.items() if k != "F_z" and k not in zero}
+    data = os.path.join(out, "DATA")
+    os.makedirs(data, exist_ok=True)
+    # STF: two columns, time ignored by SPECFEM, exactly NSTEP lines, no header (a # line fails)
+    t_col = src.t0 + np.arange(nstep) * dt
+    stf = "".join(f"{t:.9e} {v:.9e}\n" for t, v in zip(t_col, norm))
+    # force = STF * (sin a, -cos a): a = 180 degrees points up (+z); factor = peak F_z / (2 pi):
+    # the AXISYM solver takes a force per radian (see AXISYM_FORCE_PER_RADIAN)
+    source = source_block(0.0, position[2], f0, peak * AXISYM_FORCE_PER_RADIAN, 180.0, "./DATA/stf_Fz.txt")
     tops, z = [], 0.0
     for L in layers:
         tops.append(z)
@@ -121,17 +140,22 @@ def write_specfem2d(run, out, model=None, stations=None, moment="auto", nproc=No
         with open(os.path.join(data, rel), "w") as f:
             f.write(t)
     copy_script("run_specfem2d.sh", out)
+    unit = lambda k: "N" if k.startswith("F") else "N m"  # noqa: E731
     note = ("AXISYM: only the vertical force F_z is a source in this run; left out (peak |value|): "
-            + (", ".join(f"{k} {v:.3e} {'N' if k.startswith('F') else 'N m'}" for k, v in dropped.items())
-               or "nothing (the source is a vertical force only)"))
+            + (", ".join(f"{k} {v:.3e} {unit(k)}" for k, v in dropped.items())
+               or "nothing (the source is a vertical force only)")
+            + (("; zero to rounding (no source, not written): "
+                + ", ".join(f"{k} {v:.3e} {unit(k)}" for k, v in rounding.items())) if rounding else ""))
     summary = {
         "code": "SPECFEM2D 8.1.0 (AXISYM)",
         "model": {"name": name, "layers": layers},
         "mesh": dict(p, nx=nx, xmax_m=xmax, nz_per_layer=nz, nelem_pml=NELEM_PML,
                      box_m={"r": [0.0, xmax], "z": [bottom, 0.0]}),
         "source": dict(src.processing(dt, nstep), peaks={"F_z": peak}, f0_hz=f0, t0_s=t0,
-                       kept="F_z (vertical force), source_type 1, anglesource 180 (up), factor = peak N"),
+                       kept="F_z (vertical force), source_type 1, anglesource 180 (up), factor = peak N / (2 pi), a force per radian"),
         "dropped": dropped,
+        "zero_to_rounding": rounding_record(rounding),
+        "plan": run_plan,
         "axisym_note": note,
         "stations": [{"name": s[0], "network": s[1], "r": r, "z": s[4]} for s, r in zip(sta, ranges)],
         "time_offset_s": t0 + src.t0,
@@ -143,6 +167,7 @@ def write_specfem2d(run, out, model=None, stations=None, moment="auto", nproc=No
                 f"model: {name}; DT = {dt:e} s, NSTEP = {nstep}; r in [0, {xmax:g}] m, "
                 f"{nx} x {sum(nz)} elements ({NELEM_PML} PML elements at the right and bottom).\n"
                 f"{note}\n"
+                f"{format_plan(run_plan)}\n"
                 "run:     bash run_specfem2d.sh\n"
                 f"collect: cosim-py collect {out}/OUTPUT_FILES --out traces.mseed\n"
                 + (f"{src.allowed_invalid}\n" if src.allowed_invalid else ""))

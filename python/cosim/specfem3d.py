@@ -10,7 +10,9 @@ Layout written under ``OUT``::
 
 Each ``DATA/`` has ``Par_file``, ``meshfem3D_files/{Mesh_Par_file, interfaces.dat,
 interface_NN.dat}``, ``STATIONS`` and either ``CMTSOLUTION`` or ``FORCESOLUTION`` with
-its external time-function files ``stf_*.txt``.  A part whose components are all zero
+its external time-function files ``stf_*.txt``.  A component zero to rounding (peak at most
+``specfem_common.ZERO_RELATIVE`` of the largest of its kind) gets no block (recorded under
+``source.zero_to_rounding`` in ``cosim_processing.json``); a part whose components are all zero
 is not written.  SPECFEM takes one kind of source a run; the medium is linear, so
 the two parts' seismograms add (``cosim-py collect OUT``).
 
@@ -35,8 +37,9 @@ import os
 
 import numpy as np
 
-from .specfem_common import (NM_TO_DYNE_CM, RunSource, copy_script, fill, fortran, load_model, plan,
-                             read_station_file, read_template, run_stations, write_json)
+from .specfem_common import (NM_TO_DYNE_CM, SECONDS_PER_ELEMENT_STEP_3D, RunSource, copy_script, fill, format_plan,
+                             fortran, load_model, plan, plan_record, read_station_file, read_template,
+                             rounding_record, rounding_zeros, run_stations, write_json)
 
 #: (name, index into xx yy zz xy xz yz, sign): SPECFEM3D Cartesian r = z, theta = -y, phi = x
 CMT_MAP = [("Mrr", 2, 1.0), ("Mtt", 1, 1.0), ("Mpp", 0, 1.0), ("Mrt", 5, -1.0), ("Mrp", 4, 1.0), ("Mtp", 3, -1.0)]
@@ -51,13 +54,17 @@ def _stf_text(what, unit, peak, dt, nstep, t0, values):
 
 
 def cmt_blocks(src, dt, nstep, position=(0.0, 0.0, 0.0), event="cosim_impact"):
-    """(CMTSOLUTION text, {file name: STF text}, peaks) for the non-zero spherical components."""
+    """(CMTSOLUTION text, {file name: STF text}, peaks, skipped) for the spherical components that are
+    not zero to rounding (``skipped``: {name: peak} of those that are, exact zeros left out)."""
     x, y, z = position
     text, files, peaks = [], {}, {}
+    all_peaks = {name: float(np.max(np.abs(src.moment6[:, idx]))) for name, idx, _ in CMT_MAP}
+    zero = rounding_zeros(all_peaks)
+    skipped = {k: v for k, v in all_peaks.items() if k in zero and v > 0}
     for k, (name, idx, sign) in enumerate(CMT_MAP):
-        peak, norm = src.component(sign * src.moment6[:, idx], dt, nstep)
-        if peak == 0.0:
+        if name in zero:
             continue
+        peak, norm = src.component(sign * src.moment6[:, idx], dt, nstep)
         fname = f"stf_cmt_{name}.txt"
         files[fname] = _stf_text(name, "N m", peak, dt, nstep, src.t0, norm)
         peaks[name] = peak
@@ -72,18 +79,22 @@ def cmt_blocks(src, dt, nstep, position=(0.0, 0.0, 0.0), event="cosim_impact"):
             v = peak * NM_TO_DYNE_CM if j == k else 0.0
             text.append(f"{n2 + ':':<4}{v:>22.6e}")
         text.append(f"DATA/{fname}")
-    return ("\n".join(text) + "\n") if text else "", files, peaks
+    return ("\n".join(text) + "\n") if text else "", files, peaks, skipped
 
 
 def force_blocks(src, dt, nstep, position=(0.0, 0.0, 0.0)):
-    """(FORCESOLUTION text, {file name: STF text}, peaks) for the non-zero force components."""
+    """(FORCESOLUTION text, {file name: STF text}, peaks, skipped) for the force components that are
+    not zero to rounding (``skipped``: {F_label: peak} of those that are, exact zeros left out)."""
     x, y, z = position
     text, files, peaks = [], {}, {}
+    all_peaks = {f"F_{label}": float(np.max(np.abs(src.force[:, c]))) for label, c, _ in FORCE_MAP}
+    zero = rounding_zeros(all_peaks)
+    skipped = {k: v for k, v in all_peaks.items() if k in zero and v > 0}
     n = 0
     for label, c, d in FORCE_MAP:
-        peak, norm = src.component(src.force[:, c], dt, nstep)
-        if peak == 0.0:
+        if f"F_{label}" in zero:
             continue
+        peak, norm = src.component(src.force[:, c], dt, nstep)
         n += 1
         fname = f"stf_force_{label}.txt"
         files[fname] = _stf_text(f"F_{label}", "N", peak, dt, nstep, src.t0, norm)
@@ -100,7 +111,7 @@ def force_blocks(src, dt, nstep, position=(0.0, 0.0, 0.0)):
                  f"component dir vect source N:     {fortran(d[1])}",
                  f"component dir vect source Z_UP:  {fortran(d[2])}",
                  f"DATA/{fname}"]
-    return ("\n".join(text) + "\n") if text else "", files, peaks
+    return ("\n".join(text) + "\n") if text else "", files, peaks, skipped
 
 
 def stations_text(stations):
@@ -108,12 +119,17 @@ def stations_text(stations):
     return "".join(f"{s} {n} {y:.6f} {x:.6f} 0.0 {z:.6f}\n" for s, n, x, y, z in stations)
 
 
+def horizontal_elements(p):
+    """NEX_XI = NEX_ETA of the box of plan ``p``: 2 half_width / element_size, rounded up to a multiple of nproc."""
+    nex = int(np.ceil(2 * p["half_width"] / p["element_size"]))
+    return int(np.ceil(nex / p["nproc"]) * p["nproc"])
+
+
 def mesh_files(layers, p):
     """{relative path: text} of meshfem3D_files/ (Mesh_Par_file, interfaces.dat, interface_NN.dat)."""
     hw, h, depth = p["half_width"], p["element_size"], p["depth"]
     nproc = p["nproc"]
-    nex = int(np.ceil(2 * hw / h))
-    nex = int(np.ceil(nex / nproc) * nproc)
+    nex = horizontal_elements(p)
     # layer tops, top to bottom: 0, -t1, -(t1 + t2), ...
     tops, z = [], 0.0
     for L in layers:
@@ -152,22 +168,33 @@ def mesh_files(layers, p):
 
 
 def write_specfem3d(run, out, model=None, stations=None, moment="auto", nproc=None, position=(0.0, 0.0, 0.0),
-                    allow_invalid=False):
+                    allow_invalid=False, fmax=None, duration=None, plan_only=False, report=None):
     """Write the SPECFEM3D run folders for ``run`` into ``out``; returns a summary dict.
 
     :param model: model TOML (default: the run's medium as a homogeneous half-space).
     :param stations: ``NAME NET x y z`` file (default: the run's sensors).
     :param moment: ``auto``, ``full`` or ``surface`` (as ``cosim export --moment``).
+    :param fmax: highest frequency (Hz) the mesh must carry; wins over the model file's ``[mesh] fmax``.
+    :param duration: record length (s); wins over the model file's ``[mesh] duration``.
+    :param plan_only: plan and return ``{"plan": ..., "mesh": ...}``, writing nothing.
+    :param report: called with the plan's text before anything is written (e.g. ``print``).
     """
     src = RunSource(run, moment, allow_invalid=allow_invalid)
     name, layers, mesh = load_model(model, run)
     sta = read_station_file(stations) if stations else run_stations(run)
     if not sta:
         raise ValueError(f"{run}: no sensors to use as receivers: give --stations FILE (NAME NET x y z)")
-    p = plan(layers, mesh, src, sta, nproc)
+    p = plan(layers, mesh, src, sta, nproc, overrides={"fmax": fmax, "duration": duration}, position=position)
+    nex0 = horizontal_elements(p)
+    run_plan = plan_record(p, "SPECFEM3D", {"nex": nex0, "ney": nex0, "nz": sum(p["nz"]),
+                                            "total": nex0 * nex0 * sum(p["nz"])}, SECONDS_PER_ELEMENT_STEP_3D)
+    if report is not None:
+        report(format_plan(run_plan))
+    if plan_only:
+        return {"plan": run_plan, "mesh": p, "plan_only": True}
     dt, nstep = p["dt"], p["nstep"]
-    cmt, cmt_files, cmt_peaks = cmt_blocks(src, dt, nstep, position)
-    force, force_files, force_peaks = force_blocks(src, dt, nstep, position)
+    cmt, cmt_files, cmt_peaks, cmt_skipped = cmt_blocks(src, dt, nstep, position)
+    force, force_files, force_peaks, force_skipped = force_blocks(src, dt, nstep, position)
     if not cmt and not force:
         raise ValueError(f"{run}: the source is zero (no force, no moment): nothing to run")
     mfiles, nex = mesh_files(layers, p)
@@ -200,7 +227,9 @@ def write_specfem3d(run, out, model=None, stations=None, moment="auto", nproc=No
         "mesh": dict(p, nex_xi=nex, nex_eta=nex, nproc_xi=p["nproc"], nproc_eta=1,
                      box_m={"x": [-p["half_width"], p["half_width"]], "y": [-p["half_width"], p["half_width"]],
                             "z": [-p["depth"], 0.0]}),
+        "plan": run_plan,
         "source": dict(src.processing(dt, nstep), peaks={**cmt_peaks, **force_peaks},
+                       zero_to_rounding=rounding_record({**cmt_skipped, **force_skipped}),
                        cmt_units="dyne cm in CMTSOLUTION (1 N m = 1e7 dyne cm); peaks here in N m",
                        cmt_mapping="Mrr=Mzz Mtt=Myy Mpp=Mxx Mrt=-Myz Mrp=Mxz Mtp=-Mxy"),
         "stations": [{"name": s[0], "network": s[1], "x": s[2], "y": s[3], "z": s[4]} for s in sta],
@@ -217,5 +246,8 @@ def write_specfem3d(run, out, model=None, stations=None, moment="auto", nproc=No
                 "run:     bash run_specfem3d.sh\n"
                 f"collect: cosim-py collect {out} --out traces.mseed\n"
                 "processing: cosim_processing.json; the Par_file keys are commented in place.\n"
+                "components zero to rounding, not written: "
+                + (", ".join(f"{k} {v:.3e}" for k, v in {**cmt_skipped, **force_skipped}.items()) or "none")
+                + "\n" + format_plan(run_plan) + "\n"
                 + (f"{src.allowed_invalid}\n" if src.allowed_invalid else ""))
     return summary

@@ -42,6 +42,24 @@ NM_TO_DYNE_CM = 1e7
 GLL_MIN_FRACTION = (1.0 - math.sqrt(3.0 / 7.0)) / 2.0
 #: Courant number used for DT
 COURANT = 0.3
+#: A component whose peak is at most this fraction of the largest peak of its kind (a force
+#: component against the largest force component, a moment component against the largest moment
+#: component) is zero to rounding: it gets no block and no time-function file, and
+#: ``cosim_processing.json`` names it.  1e-9 is far above f64 round-off of the summed surface
+#: integrals (a component that vanishes by symmetry comes out at ~1e-16 of its kind: peaks ~1e-14
+#: against ~1e2 in the runs) and far below any physical component (1e-9 of the largest radiates
+#: 180 dB below it).  The same value as ``far_field::export::ZERO_RELATIVE`` (Rust).
+ZERO_RELATIVE = 1e-9
+ZERO_RULE = (f"a component whose peak is at most {ZERO_RELATIVE:g} x the largest peak of its kind (forces against "
+             "the largest force component, moments against the largest moment component) is zero to rounding "
+             "and is not written")
+#: Run-time model of the plan: seconds per spectral element per time step on one core.
+#: provisional: to be measured (real SPECFEM on this machine; NGLL = 5, elastic, PML)
+SECONDS_PER_ELEMENT_STEP_3D = 3.0e-6
+#: provisional: to be measured (SPECFEM2D, NGLL = 5, elastic AXISYM, PML)
+SECONDS_PER_ELEMENT_STEP_2D = 3.0e-7
+#: the default record lasts the source duration plus this many S travel times to the farthest receiver
+S_PASS_FACTOR = 1.5
 
 
 class SpecfemSetupError(ValueError):
@@ -362,40 +380,87 @@ class RunSource:
 # ----------------------------------------------------------------------------- mesh plan
 
 
-def plan(layers, mesh, src, stations, nproc=None, pml_elements=0, round_to=1):
+def plan(layers, mesh, src, stations, nproc=None, pml_elements=0, round_to=1, overrides=None,
+         position=(0.0, 0.0, 0.0)):
     """Mesh size, DT and NSTEP for a model, a source and receivers (all overridable by ``mesh``).
+
+    ``mesh`` is the model file's ``[mesh]`` table; ``overrides`` (``fmax``, ``duration``; the
+    command line's ``--fmax``, ``--duration``; None values ignored) win over it, and a given
+    ``fmax`` replaces the file's ``element_size`` (the element size follows from it).
 
     * ``fmax`` (Hz): 2 x the source's corner frequency (or 1 / (20 source dt));
     * ``element_size`` (m): min vs / fmax (5 GLL points per shortest S wavelength);
     * ``half_width`` (m): 1.5 x the farthest receiver range + 2 elements (at least 10 elements);
     * ``depth`` (m): the half-width, and at least the finite layers + 2 elements;
     * ``dt`` (s): 0.3 x the smallest GLL spacing / max vp, rounded down to 2 digits;
-    * ``duration`` (s): the source duration + 1.5 x the farthest receiver distance / min vs.
+    * ``duration`` (s): the source duration + 1.5 x the farthest receiver distance (from
+      ``position``, at least one element) / min vs, so that the S wave has passed every receiver;
+      NSTEP covers it and the source.
+
+    The result also says what set ``fmax`` and ``duration`` (``fmax_set_by``,
+    ``duration_set_by``) and the resolved frequency ``fmax_resolved`` = min(fmax, min vs / element size).
     """
+    overrides = {k: v for k, v in (overrides or {}).items() if v is not None}
+    unknown = set(overrides) - {"fmax", "duration"}
+    if unknown:
+        raise SpecfemSetupError(f"plan overrides {sorted(unknown)}: only fmax and duration")
+    for k, v in overrides.items():
+        if not (math.isfinite(float(v)) and float(v) > 0):
+            raise SpecfemSetupError(f"--{k} {v}: must be positive")
+    notes = []
+    mesh = dict(mesh)
+    if "fmax" in overrides and "element_size" in mesh:
+        notes.append(f"--fmax replaces the model file's [mesh] element_size = {mesh['element_size']} m")
+        del mesh["element_size"]
+    given = {**mesh, **overrides}
+
+    def set_by(key, default):
+        return f"--{key}" if key in overrides else (f"[mesh] {key} in the model file" if key in mesh else default)
+
     vs_min = min(L["vs"] for L in layers)
     vp_max = max(L["vp"] for L in layers)
     fc = src.attrs.get("corner_frequency", float("nan"))
-    fmax = float(mesh.get("fmax", 2.0 * fc if math.isfinite(fc) and fc > 0 else 1.0 / (20.0 * src.dt)))
-    h = float(mesh.get("element_size", vs_min / fmax))
+    if math.isfinite(fc) and fc > 0:
+        fmax_default, fmax_why = 2.0 * fc, f"2 x the source's corner frequency {fc:.4g} Hz"
+    else:
+        fmax_default, fmax_why = 1.0 / (20.0 * src.dt), "1 / (20 source dt)"
+    fmax = float(given.get("fmax", fmax_default))
+    fmax_set_by = set_by("fmax", fmax_why)
+    h = float(given.get("element_size", vs_min / fmax))
     rmax = max([math.hypot(s[2], s[3]) for s in stations] + [0.0])
-    dmax = max([math.sqrt(s[2] ** 2 + s[3] ** 2 + s[4] ** 2) for s in stations] + [0.0])
-    half_width = float(mesh.get("half_width", max(1.5 * rmax + 2 * h, 10 * h)))
+    px, py, pz = position
+    far = max(((math.sqrt((s[2] - px) ** 2 + (s[3] - py) ** 2 + (s[4] - pz) ** 2), s[0]) for s in stations),
+              default=(0.0, None))
+    dmax, far_name = far
+    half_width = float(given.get("half_width", max(1.5 * rmax + 2 * h, 10 * h)))
     finite = sum(L["thickness"] for L in layers if L["thickness"] > 0)
-    depth = float(mesh.get("depth", max(half_width, finite + 2 * h)))
+    depth = float(given.get("depth", max(half_width, finite + 2 * h)))
     if depth <= finite:
         raise SpecfemSetupError(f"mesh depth {depth} m must exceed the finite layers ({finite} m): "
                                 "the bottom layer is the half-space")
     if rmax >= half_width:
         raise SpecfemSetupError(f"a receiver at range {rmax} m lies outside the box (half_width {half_width} m)")
-    dt = mesh.get("dt")
+    dt = given.get("dt")
     if dt is None:
         raw = COURANT * GLL_MIN_FRACTION * h / vp_max
         e = math.floor(math.log10(raw))
         dt = math.floor(raw / 10 ** (e - 1)) * 10 ** (e - 1)
     dt = float(f"{float(dt):.6g}")
-    duration = float(mesh.get("duration", src.duration + 1.5 * max(dmax, h) / vs_min))
+    reach = max(dmax, h)
+    default_duration = src.duration + S_PASS_FACTOR * reach / vs_min
+    if far_name is not None and dmax >= h:
+        why = (f"the S wave past the farthest receiver {far_name} at {dmax:.4g} m (source {src.duration:.4g} s + "
+               f"{S_PASS_FACTOR:g} x {dmax:.4g} m / {vs_min:.4g} m/s)")
+    else:
+        why = (f"the source duration {src.duration:.4g} s + {S_PASS_FACTOR:g} x one element {h:.4g} m / "
+               f"{vs_min:.4g} m/s (no receiver farther than an element)")
+    duration = float(given.get("duration", default_duration))
+    duration_set_by = set_by("duration", why)
+    if duration < src.duration:
+        notes.append(f"the duration {duration:.6g} s is shorter than the source ({src.duration:.6g} s): "
+                     "NSTEP covers the source")
     nstep = max(int(math.ceil(duration / dt)) + 1, int(math.ceil(src.duration / dt)) + 1, 2)
-    n = int(nproc if nproc is not None else mesh.get("nproc", 1))
+    n = int(nproc if nproc is not None else given.get("nproc", 1))
     if n < 1:
         raise SpecfemSetupError(f"nproc = {n}: must be at least 1")
     # vertical elements per layer, top to bottom (the half-space takes the rest of the depth)
@@ -405,7 +470,74 @@ def plan(layers, mesh, src, stations, nproc=None, pml_elements=0, round_to=1):
         nz.append(max(1, int(round(th / h))))
     return {"fmax": fmax, "element_size": h, "half_width": half_width, "depth": depth, "dt": dt,
             "duration": duration, "nstep": nstep, "nproc": n, "nz": nz, "vs_min": vs_min, "vp_max": vp_max,
-            "courant": COURANT, "pml_elements": pml_elements}
+            "courant": COURANT, "pml_elements": pml_elements, "fmax_set_by": fmax_set_by,
+            "duration_set_by": duration_set_by, "fmax_resolved": min(fmax, vs_min / h), "plan_notes": notes}
+
+
+def rounding_zeros(peaks):
+    """The names in ``peaks`` (``{name: peak}``, one kind) that are zero to rounding (:data:`ZERO_RELATIVE`),
+    exact zeros included.
+
+    >>> sorted(rounding_zeros({"a": 2.0, "b": 1e-14, "c": 0.0, "d": 1e-6}))
+    ['b', 'c']
+    """
+    top = max(peaks.values(), default=0.0)
+    return {k for k, v in peaks.items() if v <= ZERO_RELATIVE * top}
+
+
+def rounding_record(skipped):
+    """What ``cosim_processing.json`` records of the components skipped as zero to rounding."""
+    return {"skipped": dict(skipped), "threshold_relative": ZERO_RELATIVE, "rule": ZERO_RULE}
+
+
+def _human_seconds(s):
+    if s < 120:
+        return f"{s:.3g} s"
+    if s < 7200:
+        return f"{s / 60:.3g} min"
+    return f"{s / 3600:.3g} h"
+
+
+def plan_record(p, code, elements, seconds_per_element_step):
+    """The plan of a run as printed and recorded: ``p`` from :func:`plan`, ``elements`` a dict of the
+    element counts with ``total``; estimated run time = seconds_per_element_step x elements x NSTEP / nproc."""
+    total = int(elements["total"])
+    est = seconds_per_element_step * total * p["nstep"] / p["nproc"]
+    return {
+        "code": code,
+        "elements": {k: int(v) for k, v in elements.items()},
+        "element_size_m": p["element_size"],
+        "dt_s": p["dt"],
+        "nstep": int(p["nstep"]),
+        "record_s": (p["nstep"] - 1) * p["dt"],
+        "duration_s": p["duration"],
+        "duration_set_by": p["duration_set_by"],
+        "fmax_hz": p["fmax"],
+        "fmax_set_by": p["fmax_set_by"],
+        "fmax_resolved_hz": p["fmax_resolved"],
+        "nproc": int(p["nproc"]),
+        "seconds_per_element_step": seconds_per_element_step,
+        "seconds_per_element_step_note": "provisional: to be measured (one core)",
+        "estimated_run_s": est,
+        "notes": list(p.get("plan_notes", [])),
+    }
+
+
+def format_plan(r):
+    """The plan (:func:`plan_record`) as a few lines for the user."""
+    e = r["elements"]
+    dims = " x ".join(str(e[k]) for k in e if k != "total")
+    lines = [f"{r['code']} plan: {dims} = {e['total']:,} elements (element {r['element_size_m']:.4g} m), "
+             f"{r['nproc']} process{'es' if r['nproc'] > 1 else ''}",
+             f"  DT = {r['dt_s']:e} s, NSTEP = {r['nstep']:,}, record {r['record_s']:.6g} s "
+             f"(duration {r['duration_s']:.6g} s, set by {r['duration_set_by']})",
+             f"  fmax = {r['fmax_hz']:.6g} Hz (set by {r['fmax_set_by']}); resolved {r['fmax_resolved_hz']:.6g} Hz "
+             "(min of fmax and vs_min / element size)",
+             f"  estimated run time {_human_seconds(r['estimated_run_s'])} "
+             f"({r['seconds_per_element_step']:.1e} s per element-step on one core, provisional: to be measured; "
+             f"/ {r['nproc']} process{'es' if r['nproc'] > 1 else ''})"]
+    lines += [f"  note: {n}" for n in r.get("notes", [])]
+    return "\n".join(lines)
 
 
 def write_json(path, obj):

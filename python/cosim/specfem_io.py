@@ -5,7 +5,12 @@ ASCII seismograms
     ``.semp`` (pressure, Pa): two columns, time (s) and value.  SPECFEM3D and
     SPECFEM2D write them the same way; the time of the first sample is usually
     negative (``-t0``).  obspy has no reader for them, hence
-    :func:`read_specfem_ascii`.
+    :func:`read_specfem_ascii`.  The suffix is the quantity: each trace carries
+    it in ``stats.cosim["quantity"]`` (``disp``, ``vel``, ``acc``,
+    ``pressure``) and ``stats.units``, since the channel code cannot tell
+    (``BXZ`` for all four; its ``X`` is SPECFEM's instrument letter, not
+    displacement).  :func:`collect_output_files` reads one quantity of a run
+    and adds its parts (``cmt/``, ``force/``) per id and quantity.
 SU (Seismic Unix)
     SPECFEM writes ``OUTPUT_FILES/<rank>_d_SU`` (3D, ``dx``/``dy``/``dz``
     variants) or ``U?_file_single.su`` (2D): 240-byte trace headers and float32
@@ -36,6 +41,10 @@ from .history import add_history
 from .runfile import DEFAULT_ORIGIN
 
 UNITS = {"d": "M", "v": "M/S", "a": "M/S**2", "p": "PA"}
+#: file suffix letter (``.sem<k>``) -> quantity, the names of :data:`cosim.codes.QUANTITIES`
+QUANTITY = {"d": "disp", "v": "vel", "a": "acc", "p": "pressure"}
+#: quantity -> file suffix letter
+SUFFIX = {q: k for k, q in QUANTITY.items()}
 _NAME = re.compile(r"^(?P<net>[^.]*)\.(?P<sta>[^.]+)\.(?P<cha>[^.]+)\.sem(?P<kind>[dvap])$")
 
 
@@ -73,8 +82,7 @@ def read_specfem_ascii(path, origin=DEFAULT_ORIGIN):
     tr.stats.sampling_rate = float(f"{1.0 / delta:.9g}")
     tr.stats.starttime = origin + float(t[0])
     tr.stats.units = UNITS[m["kind"]]
-    tr.stats.cosim = {"quantity": {"d": "disp", "v": "vel", "a": "acc", "p": "pressure"}[m["kind"]],
-                      "origin": str(origin)}
+    tr.stats.cosim = {"quantity": QUANTITY[m["kind"]], "origin": str(origin)}
     add_history(tr, "read_specfem_ascii", path=path)
     return Stream([tr])
 
@@ -163,17 +171,15 @@ def _processing_json(folder):
     return None
 
 
-def collect_output_files(paths, kinds="dvap"):
-    """Read SPECFEM ``OUTPUT_FILES`` folders into one Stream, summing parts of one run.
+def _quantities_in(folder):
+    """The quantities of the ``NET.STA.CHA.sem[dvap]`` files in ``folder`` (a sorted list)."""
+    found = {m["kind"] for m in (_NAME.match(os.path.basename(p)) for p in glob.glob(os.path.join(folder, "*.sem?")))
+             if m}
+    return sorted(QUANTITY[k] for k in found)
 
-    ``paths``: ``OUTPUT_FILES`` folders, run folders holding one, or the folder written by
-    ``cosim-py specfem3d`` (its ``cmt/`` and ``force/`` parts are read and added: SPECFEM
-    takes one source kind a run and the medium is linear).  Times are put on cosim's
-    axis (time zero = first contact) with ``time_offset_s`` of ``cosim_processing.json``
-    when found; traces with the same id are summed sample by sample.
-    """
-    if isinstance(paths, str):
-        paths = [paths]
+
+def _output_folders(paths):
+    """The OUTPUT_FILES folders named by ``paths`` (see :func:`collect_output_files`)."""
     folders = []
     for p in paths:
         cands = [os.path.join(p, "OUTPUT_FILES")] + [os.path.join(p, part, "OUTPUT_FILES") for part in ("cmt", "force")]
@@ -181,7 +187,51 @@ def collect_output_files(paths, kinds="dvap"):
         if os.path.basename(os.path.normpath(p)) == "OUTPUT_FILES" or not found:
             found = [p]
         folders += found
-    total = {}
+    return folders
+
+
+def collect_output_files(paths, quantity=None):
+    """Read SPECFEM ``OUTPUT_FILES`` folders into one Stream, summing parts of one run.
+
+    ``paths``: ``OUTPUT_FILES`` folders, run folders holding one, or the folder written by
+    ``cosim-py specfem3d`` (its ``cmt/`` and ``force/`` parts are read and added: SPECFEM
+    takes one source kind a run and the medium is linear).  Times are put on cosim's
+    axis (time zero = first contact) with ``time_offset_s`` of ``cosim_processing.json``
+    when found; traces with the same id and quantity are summed sample by sample, and
+    every part must hold the same seismograms.
+
+    :param quantity: ``"disp"`` (``.semd``), ``"vel"`` (``.semv``), ``"acc"`` (``.sema``)
+        or ``"pressure"`` (``.semp``); or a sequence of them (each folder must then hold
+        at least one); None: the one quantity the folders hold (refused, naming them,
+        when they hold several).  A folder without the quantity asked for is refused
+        (:class:`SpecfemFormatError` naming the folder and what it holds).  Different
+        quantities are never added; each trace carries its quantity in
+        ``stats.cosim["quantity"]``, ``stats.units`` and its processing history.
+    """
+    if isinstance(paths, str):
+        paths = [paths]
+    folders = _output_folders(paths)
+    if quantity is None:
+        held = sorted(set().union(*(_quantities_in(f) for f in folders)))
+        if len(held) > 1:
+            raise SpecfemFormatError(f"{', '.join(folders)}: hold {', '.join(held)} seismograms; choose one "
+                                     f"(--quantity {held[0]}): different quantities are never added")
+        quantity = held or ("vel",)
+    asked = (quantity,) if isinstance(quantity, str) else tuple(quantity)
+    for q in asked:
+        if q not in SUFFIX:
+            raise ValueError(f"unknown quantity {q!r}; valid: disp (.semd), vel (.semv), acc (.sema), "
+                             "pressure (.semp)")
+    kinds = "".join(SUFFIX[q] for q in asked)
+    for folder in folders:
+        there = _quantities_in(folder)
+        if not set(there) & set(asked):
+            has = (", ".join(f"{q} (.sem{SUFFIX[q]})" for q in there) if there
+                   else "no NET.STA.CHA.sem[dvap] files (did SPECFEM run and write ASCII seismograms?)")
+            hint = f"; choose one of those (--quantity {there[0]})" if there else ""
+            raise SpecfemFormatError(f"{folder}: no {' or '.join(asked)} seismograms "
+                                     f"(*.sem{kinds}); it holds {has}{hint}")
+    total, seen = {}, {}
     for folder in folders:
         meta = _processing_json(folder)
         offset = float(meta.get("time_offset_s", 0.0)) if meta else 0.0
@@ -193,16 +243,25 @@ def collect_output_files(paths, kinds="dvap"):
                 coords[s["name"]] = {"x": x, "y": s.get("y", 0.0), "z": s.get("z", 0.0),
                                      "distance": float(np.hypot(x, s.get("y", 0.0)))}
         for tr in st:
+            q = tr.stats.cosim["quantity"]
+            key = (tr.id, q)
+            seen.setdefault(key, []).append(folder)
             if tr.stats.station in coords:
                 tr.stats.coordinates = coords[tr.stats.station]
-            add_history(tr, "collect_output_files", folder=folder, time_offset_s=offset)
-            if tr.id in total:
-                ref = total[tr.id]
+            add_history(tr, "collect_output_files", folder=folder, time_offset_s=offset, quantity=q)
+            if key in total:
+                ref = total[key]
                 if ref.stats.npts != tr.stats.npts or abs(ref.stats.delta - tr.stats.delta) > 1e-9 * ref.stats.delta:
-                    raise SpecfemFormatError(f"{folder}: {tr.id} has another sampling than in an earlier part; "
+                    raise SpecfemFormatError(f"{folder}: {tr.id} ({q}) has another sampling than in an earlier part; "
                                              "parts of one run must share DT and NSTEP")
                 ref.data = ref.data + tr.data
-                add_history(ref, "sum_parts", added=folder)
+                add_history(ref, "sum_parts", added=folder, quantity=q)
             else:
-                total[tr.id] = tr
+                total[key] = tr
+    for (tid, q), where in seen.items():
+        missing = [f for f in folders if f not in where]
+        if missing:
+            raise SpecfemFormatError(f"{tid} ({q}) is in {', '.join(where)} but not in {', '.join(missing)}: "
+                                     "the parts of one run must hold the same seismograms (a sum of some "
+                                     "parts only is not the run's)")
     return Stream(list(total.values())).sort()

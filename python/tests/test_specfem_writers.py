@@ -5,6 +5,7 @@ the solvers read; the run scripts run against fake executables on PATH.
 """
 
 import json
+import math
 import os
 import re
 import shutil
@@ -218,7 +219,9 @@ def test_specfem2d_axisym(tmp_path):
     d = dict(kv)
     assert d["source_type"] == "1" and d["time_function_type"] == "8"
     assert float(d["f0"]) > 0 and float(d["f0"]) == pytest.approx(1.2 / (10 * dt), rel=1e-6)
-    assert float(d["anglesource"]) == 180.0 and float(d["factor"]) == pytest.approx(3.0)
+    # factor: the 3-D point force per radian, peak / (2 pi) (SPECFEM2D's AXISYM system is
+    # integrated over r dr dz; measured against Lamb's problem in specfem/reference/)
+    assert float(d["anglesource"]) == 180.0 and float(d["factor"]) == pytest.approx(3.0 / (2 * math.pi), rel=1e-6)
     assert d["xs"] == "0.000000"
     # STF: two columns at exactly DT, exactly NSTEP lines, no '#' header
     raw = open(os.path.join(data, "stf_Fz.txt")).read().splitlines()

@@ -116,6 +116,277 @@ impl ExportOptions {
     }
 }
 
+/// A component whose peak is at most this fraction of the largest peak of its
+/// kind (a force component against the largest force component, a moment
+/// component against the largest moment component) is zero to rounding: it is
+/// not written (no block, no time-function file) and the export's notes name it.
+///
+/// Why 1e-9: a component that vanishes by symmetry comes out of the summed
+/// surface integrals at f64 round-off, ~1e-16 relative per term, growing at most
+/// with the number of faces summed: the runs' M_xy, M_yz, F_x, F_y peak at
+/// ~1e-14 against ~1e2 for the others, 1e-16 of their kind. A physical
+/// component 1e-9 of the largest radiates 180 dB below it, far below the
+/// source's own accuracy. So 1e-9 is far above round-off and far below anything
+/// physical. The same value is `ZERO_RELATIVE` in python/cosim/specfem_common.py.
+pub const ZERO_RELATIVE: f64 = 1e-9;
+
+/// Whether a component of peak `peak` is zero to rounding among components of
+/// its kind whose largest peak is `largest` ([`ZERO_RELATIVE`]); an exact zero
+/// always is.
+pub fn zero_to_rounding(peak: f64, largest: f64) -> bool {
+    peak <= ZERO_RELATIVE * largest
+}
+
+/// Peak magnitudes of the force (x, y, z; N) and of the carried moment (xx, yy,
+/// zz, xy, xz, yz; N m) over the source samples.
+pub fn component_peaks(stf: &SourceTimeFunction, choice: MomentChoice) -> ([f64; 3], [f64; 6]) {
+    let mut f = [0.0f64; 3];
+    let mut m = [0.0f64; 6];
+    for i in 0..stf.len() {
+        for (c, v) in stf.force[i].iter().enumerate() {
+            f[c] = f[c].max(v.abs());
+        }
+        for (c, v) in moment_components(stf, i, choice).iter().enumerate() {
+            m[c] = m[c].max(v.abs());
+        }
+    }
+    (f, m)
+}
+
+/// The components that are zero to rounding but not exactly zero, as
+/// `"label peak unit"` (labels F_x F_y F_z, M_xx M_yy M_zz M_xy M_xz M_yz); empty
+/// when there are none.
+pub fn rounding_zeros(stf: &SourceTimeFunction, choice: MomentChoice) -> Vec<String> {
+    let (f, m) = component_peaks(stf, choice);
+    let fmax = f.iter().cloned().fold(0.0, f64::max);
+    let mmax = m.iter().cloned().fold(0.0, f64::max);
+    let mut out = Vec::new();
+    for (l, p) in ["F_x", "F_y", "F_z"].iter().zip(f) {
+        if p > 0.0 && zero_to_rounding(p, fmax) {
+            out.push(format!("{l} {p:.3e} N"));
+        }
+    }
+    for (l, p) in ["M_xx", "M_yy", "M_zz", "M_xy", "M_xz", "M_yz"]
+        .iter()
+        .zip(m)
+    {
+        if p > 0.0 && zero_to_rounding(p, mmax) {
+            out.push(format!("{l} {p:.3e} N m"));
+        }
+    }
+    out
+}
+
+/// The note line on components zero to rounding (`list` as from [`rounding_zeros`]
+/// or a writer's own labels).
+pub fn rounding_zeros_note(list: &[String]) -> String {
+    format!(
+        "Components zero to rounding (peak <= {ZERO_RELATIVE:e} x the largest of their kind), not written: {}",
+        if list.is_empty() {
+            "none".to_string()
+        } else {
+            list.join(", ")
+        }
+    )
+}
+
+/// What the caller asks of an export's time axis (`cosim export --dt --nstep
+/// --duration --fmax`); `None` takes the default of [`plan_record`].
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RecordRequest {
+    /// DT, s.
+    pub dt: Option<f64>,
+    /// NSTEP (exclusive with `duration`).
+    pub nstep: Option<usize>,
+    /// Record length, s (exclusive with `nstep`).
+    pub duration: Option<f64>,
+    /// Highest frequency the propagator must carry, Hz.
+    pub fmax: Option<f64>,
+}
+
+/// The time axis of an export and what set it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordPlan {
+    /// DT, s.
+    pub dt: f64,
+    /// NSTEP.
+    pub nstep: usize,
+    /// Record length (NSTEP - 1) DT, s.
+    pub record_s: f64,
+    /// What sets DT.
+    pub dt_set_by: String,
+    /// What sets the record length.
+    pub set_by: String,
+    /// The highest frequency carried: min(fmax, 0.4 / DT) (0.4 / DT: the
+    /// resampler's anti-alias cutoff, 0.8 of the Nyquist frequency), Hz.
+    pub fmax_resolved: f64,
+}
+
+impl RecordPlan {
+    /// One line for the user (`cosim export` prints it on stderr).
+    pub fn line(&self) -> String {
+        format!(
+            "DT = {:e} s ({}), NSTEP = {}, record {} s, set by {}; highest frequency carried {} Hz (min of fmax and 0.4/DT)",
+            self.dt,
+            self.dt_set_by,
+            self.nstep,
+            sig4(self.record_s),
+            self.set_by,
+            sig4(self.fmax_resolved)
+        )
+    }
+}
+
+/// `v` with 4 significant digits, trailing zeros dropped (`0.00727`, `2000`).
+fn sig4(v: f64) -> String {
+    if !v.is_finite() || v == 0.0 {
+        return format!("{v}");
+    }
+    let decimals = (3 - v.abs().log10().floor() as i32).max(0) as usize;
+    let s = format!("{v:.decimals$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+/// The default record lasts the source duration plus this many times the S
+/// travel time to the farthest receiver, so that the S wave has passed it.
+pub const S_PASS_FACTOR: f64 = 1.5;
+
+/// DT for a highest frequency `fmax`: 1 / (10 fmax) rounded down to 2
+/// significant digits (10 steps a period of fmax; the resampler's anti-alias
+/// cutoff, 0.4 / DT, is then 4 fmax).
+pub fn dt_for_fmax(fmax: f64) -> f64 {
+    let raw = 1.0 / (10.0 * fmax);
+    let scale = 10f64.powi(raw.log10().floor() as i32 - 1);
+    let m = (raw / scale * (1.0 + 1e-12)).floor();
+    format!("{:.1e}", m * scale).parse().unwrap_or(raw)
+}
+
+/// DT and NSTEP of an export (`cosim export`'s defaults):
+///
+/// * DT: `req.dt`; else with `req.fmax` [`dt_for_fmax`], but never finer than
+///   the source's own step (finer samples would carry nothing the source has);
+///   else the source's own step.
+/// * Record length: `req.nstep` steps or `req.duration`; else, with stations,
+///   the source duration plus [`S_PASS_FACTOR`] x (the farthest receiver's
+///   distance from `position`) / `s_speed` (needed then: an error without it);
+///   else the source duration.
+/// * NSTEP = the record length / DT rounded up, plus 1 (at least 2).
+pub fn plan_record(
+    stf: &SourceTimeFunction,
+    req: &RecordRequest,
+    position: [f64; 3],
+    stations: &[Station],
+    s_speed: Option<f64>,
+) -> Result<RecordPlan> {
+    if stf.len() < 2 {
+        return Err(FarFieldError::Time(
+            "the source has fewer than 2 samples".into(),
+        ));
+    }
+    if req.nstep.is_some() && req.duration.is_some() {
+        return Err(FarFieldError::Parameter(
+            "--duration and --nstep both given: give one of them (NSTEP = duration / DT + 1)"
+                .into(),
+        ));
+    }
+    let positive = |what: &str, v: Option<f64>| -> Result<()> {
+        match v {
+            Some(x) if !(x.is_finite() && x > 0.0) => Err(FarFieldError::Parameter(format!(
+                "{what} = {x}: must be positive"
+            ))),
+            _ => Ok(()),
+        }
+    };
+    positive("--dt", req.dt)?;
+    positive("--duration", req.duration)?;
+    positive("--fmax", req.fmax)?;
+    let src_dt = stf.dt();
+    let src_duration = stf.time[stf.len() - 1] - stf.time[0];
+    let (dt, dt_set_by) = match (req.dt, req.fmax) {
+        (Some(dt), _) => (dt, "--dt".to_string()),
+        (None, Some(f)) => {
+            let d = dt_for_fmax(f);
+            if d > src_dt {
+                (d, format!("1/(10 fmax) for --fmax {f} Hz, 2 digits"))
+            } else {
+                (
+                    src_dt,
+                    format!(
+                        "the source's own step: 1/(10 fmax) = {d:e} s for --fmax {f} Hz is finer (give --dt for a finer step)"
+                    ),
+                )
+            }
+        }
+        (None, None) => (src_dt, "the source's own step".to_string()),
+    };
+    let steps = |len: f64| ((len / dt - 1e-9).ceil().max(0.0) as usize + 1).max(2);
+    let cut = |len: f64| {
+        if len < src_duration * (1.0 - 1e-9) {
+            format!(
+                " (shorter than the source's {} s: the source is cut)",
+                sig4(src_duration)
+            )
+        } else {
+            String::new()
+        }
+    };
+    let (nstep, set_by) = if let Some(n) = req.nstep {
+        let n = n.max(2);
+        (n, format!("--nstep{}", cut((n - 1) as f64 * dt)))
+    } else if let Some(d) = req.duration {
+        (steps(d), format!("--duration {d} s{}", cut(d)))
+    } else if let Some((far, dist)) = stations
+        .iter()
+        .map(|s| {
+            let d: f64 = (0..3)
+                .map(|k| (s.position[k] - position[k]).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            (s, d)
+        })
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+    {
+        let vs = match s_speed {
+            Some(v) if v.is_finite() && v > 0.0 => v,
+            _ => {
+                return Err(FarFieldError::Parameter(
+                    "the default record length with stations needs the S speed of the medium: give --duration or --nstep".into(),
+                ))
+            }
+        };
+        let len = src_duration + S_PASS_FACTOR * dist / vs;
+        (
+            steps(len),
+            format!(
+                "the S wave past the farthest receiver {} at {} m (source duration {} s + {S_PASS_FACTOR} x {} m / {} m/s)",
+                far.name,
+                sig4(dist),
+                sig4(src_duration),
+                sig4(dist),
+                sig4(vs)
+            ),
+        )
+    } else {
+        (
+            steps(src_duration),
+            "the source duration (no receivers given)".to_string(),
+        )
+    };
+    let fmax_resolved = req.fmax.unwrap_or(f64::INFINITY).min(0.4 / dt);
+    Ok(RecordPlan {
+        dt,
+        nstep,
+        record_s: (nstep - 1) as f64 * dt,
+        dt_set_by,
+        set_by,
+        fmax_resolved,
+    })
+}
+
 /// The moment of sample i as carried by the export, N m, order xx, yy, zz, xy, xz, yz.
 pub fn moment_components(stf: &SourceTimeFunction, i: usize, choice: MomentChoice) -> [f64; 6] {
     let m = stf.moment6(i);

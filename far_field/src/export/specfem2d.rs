@@ -12,11 +12,16 @@
 //! vertical through the impact point), and the SOURCE carries the vertical
 //! force F_z alone, on the axis. A vertical point force on the axis of an
 //! axisymmetric model is physically the 3-D point force, so its traces are
-//! the 3-D ones at every range. How SPECFEM2D's axisymmetric solver scales
-//! a source on the axis (its mass matrix is weighted by the radius without
-//! a factor 2 pi, and the force is added as it is) is not confirmed: the
-//! amplitude wants one comparison with the SPECFEM3D force run
-//! (docs/specfem.md). What is not exported, and why:
+//! the 3-D ones at every range. SPECFEM2D's axisymmetric solver takes a
+//! force per radian: its mass and stiffness are integrated over `r dr dz`
+//! without the factor 2 pi of the revolution (the GLJ weights of the axis
+//! elements carry `r`), and the source is added to that system as given. A
+//! 3-D point force F is therefore written as `factor` = F / (2 pi)
+//! ([`AXISYM_FORCE_PER_RADIAN`]). Measured with SPECFEM2D 8.1.0 on the quick
+//! example's force: with `factor` = F the traces came out 6.1-6.4 times the
+//! 3-D ones; with F / (2 pi) the vertical displacement matches Lamb's
+//! problem for the same force (specfem/reference/README.md). What is not
+//! exported, and why:
 //! - The plane-strain (P-SV) alternative is a line source, per unit length
 //!   along y. A 3-D point source has no line-source equivalent: the 2-D
 //!   field spreads as `1 / sqrt(r)` with a `sqrt(omega)`-dependent phase,
@@ -27,16 +32,25 @@
 //!   (`--to specfem3d`) for the moment tensor.
 //! - SPECFEM2D 8.1.0 accepts only force sources in an AXISYM run, so the
 //!   moment tensor (and a horizontal force, which is not axisymmetric) is
-//!   left out; `PAR_FILE_KEYS.txt` lists what was dropped with its peak.
+//!   left out; `PAR_FILE_KEYS.txt` lists what was dropped with its peak,
+//!   and apart from it the components zero to rounding (peak at most
+//!   [`super::ZERO_RELATIVE`] of the largest of their kind), which are no source.
 //!
-//! The external file holds F_z / peak (`factor` = peak, anglesource 180: up).
+//! The external file holds F_z / peak (`factor` = peak / (2 pi), anglesource 180: up).
 //! f0 = 1.2 / (10 DT) makes t0 = 10 DT.
 
-use super::{component, create_dir, export_t0, moment_components, write_file, ExportOptions};
+use super::{
+    component, component_peaks, create_dir, export_t0, rounding_zeros_note, write_file,
+    zero_to_rounding, ExportOptions,
+};
 use crate::accumulator::SourceTimeFunction;
 use crate::error::{FarFieldError, Result};
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
+
+/// `factor` per newton of 3-D point force: SPECFEM2D's AXISYM solver takes a
+/// force per radian of the revolution (module docs), so F / (2 pi).
+pub const AXISYM_FORCE_PER_RADIAN: f64 = 1.0 / (2.0 * std::f64::consts::PI);
 
 /// Write SOURCE, its time-function files, STATIONS (when receivers are given) and
 /// PAR_FILE_KEYS.txt into `dir`; returns the files written.
@@ -54,7 +68,13 @@ pub fn write(stf: &SourceTimeFunction, o: &ExportOptions, dir: &Path) -> Result<
     let mut files = Vec::new();
     let fz: Vec<f64> = stf.force.iter().map(|f| f[2]).collect();
     let (peak, norm) = component(stf, fz, o);
+    // What an AXISYM run leaves out, and (apart) what is zero to rounding and
+    // so no source at all (super::ZERO_RELATIVE; exact zeros are not listed).
+    let (fpeaks, mpeaks) = component_peaks(stf, o.moment);
+    let flargest = fpeaks.iter().cloned().fold(0.0, f64::max);
+    let mlargest = mpeaks.iter().cloned().fold(0.0, f64::max);
     let mut dropped = Vec::new();
+    let mut rounding = Vec::new();
     for (label, idx) in [
         ("Mxx", 0usize),
         ("Myy", 1),
@@ -63,22 +83,26 @@ pub fn write(stf: &SourceTimeFunction, o: &ExportOptions, dir: &Path) -> Result<
         ("Mxz", 4),
         ("Myz", 5),
     ] {
-        let p = (0..stf.len())
-            .map(|i| moment_components(stf, i, o.moment)[idx].abs())
-            .fold(0.0, f64::max);
-        if p > 0.0 {
+        let p = mpeaks[idx];
+        if !zero_to_rounding(p, mlargest) {
             dropped.push(format!("{label} {p:.3e} N m"));
+        } else if p > 0.0 {
+            rounding.push(format!("{label} {p:.3e} N m"));
         }
     }
-    for (label, c) in [("Fx", 0usize), ("Fy", 1)] {
-        let p = stf.force.iter().map(|f| f[c].abs()).fold(0.0, f64::max);
-        if p > 0.0 {
-            dropped.push(format!("{label} {p:.3e} N"));
+    for (label, c) in [("Fx", 0usize), ("Fy", 1), ("Fz", 2)] {
+        let p = fpeaks[c];
+        if !zero_to_rounding(p, flargest) {
+            if c != 2 {
+                dropped.push(format!("{label} {p:.3e} N"));
+            }
+        } else if p > 0.0 {
+            rounding.push(format!("{label} {p:.3e} N"));
         }
     }
-    if peak == 0.0 {
+    if zero_to_rounding(peak, flargest) {
         return Err(FarFieldError::Parameter(
-            "SPECFEM2D export: the source has no vertical force, the only source an axisymmetric SPECFEM2D run takes; use --to specfem3d for its moment tensor".into(),
+            "SPECFEM2D export: the source has no vertical force (zero, or zero to rounding), the only source an axisymmetric SPECFEM2D run takes; use --to specfem3d for its moment tensor".into(),
         ));
     }
     let file = "stf_Fz.txt";
@@ -102,7 +126,11 @@ pub fn write(stf: &SourceTimeFunction, o: &ExportOptions, dir: &Path) -> Result<
     let _ = writeln!(src, "Mxx                             = 0.000000e0");
     let _ = writeln!(src, "Mzz                             = 0.000000e0");
     let _ = writeln!(src, "Mxz                             = 0.000000e0");
-    let _ = writeln!(src, "factor                          = {peak:.6e}");
+    let _ = writeln!(
+        src,
+        "factor                          = {:.6e}",
+        peak * AXISYM_FORCE_PER_RADIAN
+    );
     let _ = writeln!(src, "vx                              = 0.0");
     let _ = writeln!(src, "vz                              = 0.0");
     files.push(write_file(&dir.join("SOURCE"), &src)?);
@@ -138,10 +166,9 @@ pub fn write(stf: &SourceTimeFunction, o: &ExportOptions, dir: &Path) -> Result<
          Absorbing boundaries at the far radius and the bottom: PML (PML_BOUNDARY_CONDITIONS\n\
          = .true.) with STACEY_ABSORBING_CONDITIONS = .false., as specfem/specfem2d/Par_file.template.\n\
          Sample i acts at (i-1)*DT - t0 with t0 = 1.2/f0 = {t0s:e} s (plus the source's tshift,\n\
-         0 here); sample 1 is cosim time {t0:e} s. The file holds F_z (N) divided by `factor`.\n\
-         The vertical force on the axis stands for the 3-D point force; whether the AXISYM\n\
-         solver takes `factor` as that force or as 2 pi times it is not confirmed: compare\n\
-         one trace with the SPECFEM3D force run before using 2-D amplitudes. Left out (an AXISYM\n\
+         0 here); sample 1 is cosim time {t0:e} s. The file holds F_z / its peak (N); `factor` is the\n\
+         peak / (2 pi): the AXISYM solver takes a force per radian (its system is integrated\n\
+         over r dr dz without 2 pi), so this stands for the 3-D point force F_z. Left out (an AXISYM\n\
          run takes force sources only; a plane-strain line source is no equivalent of a 3-D\n\
          point source): {dropped}. Use SPECFEM3D for them.\n\
          SPECFEM may exit 0 after input errors: check OUTPUT_FILES/error_message000000.txt and\n\
@@ -155,6 +182,8 @@ pub fn write(stf: &SourceTimeFunction, o: &ExportOptions, dir: &Path) -> Result<
             dropped.join(", ")
         },
     );
+    note.push_str(&rounding_zeros_note(&rounding));
+    note.push('\n');
     for n in &o.notes {
         note.push_str(n);
         note.push('\n');

@@ -15,7 +15,10 @@
 //!
 //! Choices: SPECFEM gives each block a single time function, and the components of
 //! an impact source do not share one, so each non-zero component is its own block
-//! with its own STF file (values / peak; the peak goes into the block). The CMT
+//! with its own STF file (values / peak; the peak goes into the block). A
+//! component zero to rounding (peak at most [`super::ZERO_RELATIVE`] of the
+//! largest of its kind: forces against forces, moments against moments) gets no
+//! block; PAR_FILE_KEYS.txt names it. The CMT
 //! values are the moment function itself (step-like), as SPECFEM expects with an
 //! external file. A run takes either CMTSOLUTION or FORCESOLUTION
 //! (USE_FORCE_POINT_SOURCE); the two runs' seismograms add (the medium is linear).
@@ -23,8 +26,8 @@
 //! phi = east, so Mrr = Mzz, Mtt = Myy, Mpp = Mxx, Mrt = -Myz, Mrp = Mxz, Mtp = -Mxy.
 
 use super::{
-    component, create_dir, export_t0, fortran, moment_components, write_file, ExportOptions,
-    MomentChoice,
+    component, component_peaks, create_dir, export_t0, fortran, moment_components,
+    rounding_zeros_note, write_file, zero_to_rounding, ExportOptions, MomentChoice,
 };
 use crate::accumulator::SourceTimeFunction;
 use crate::error::Result;
@@ -73,15 +76,23 @@ pub fn write(stf: &SourceTimeFunction, o: &ExportOptions, dir: &Path) -> Result<
         (4, 1.0),
         (3, -1.0),
     ];
+    let (fpeaks, mpeaks) = component_peaks(stf, o.moment);
+    let mlargest = mpeaks.iter().cloned().fold(0.0, f64::max);
+    let flargest = fpeaks.iter().cloned().fold(0.0, f64::max);
+    // Components zero to rounding, not written (exact zeros are not listed).
+    let mut skipped = Vec::new();
     let mut cmt = String::new();
     for (k, &(idx, sign)) in map.iter().enumerate() {
+        if zero_to_rounding(mpeaks[idx], mlargest) {
+            if mpeaks[idx] > 0.0 {
+                skipped.push(format!("{} {:.3e} N m", names[k], mpeaks[idx]));
+            }
+            continue;
+        }
         let vals: Vec<f64> = (0..stf.len())
             .map(|i| sign * moment_components(stf, i, o.moment)[idx])
             .collect();
         let (peak, norm) = component(stf, vals, o);
-        if peak == 0.0 {
-            continue;
-        }
         let file = format!("stf_cmt_{}.txt", names[k]);
         files.push(write_file(
             &dir.join(&file),
@@ -118,11 +129,14 @@ pub fn write(stf: &SourceTimeFunction, o: &ExportOptions, dir: &Path) -> Result<
     let mut fs = String::new();
     let mut nforce = 0;
     for (c, (label, dirv)) in comps.iter().enumerate() {
-        let vals: Vec<f64> = stf.force.iter().map(|f| f[c]).collect();
-        let (peak, norm) = component(stf, vals, o);
-        if peak == 0.0 {
+        if zero_to_rounding(fpeaks[c], flargest) {
+            if fpeaks[c] > 0.0 {
+                skipped.push(format!("F_{label} {:.3e} N", fpeaks[c]));
+            }
             continue;
         }
+        let vals: Vec<f64> = stf.force.iter().map(|f| f[c]).collect();
+        let (peak, norm) = component(stf, vals, o);
         nforce += 1;
         let file = format!("stf_force_{label}.txt");
         files.push(write_file(
@@ -165,7 +179,7 @@ pub fn write(stf: &SourceTimeFunction, o: &ExportOptions, dir: &Path) -> Result<
             "the effective surface source (M_xx - k M_zz, M_yy - k M_zz, M_xy)"
         }
     };
-    let note = format!(
+    let mut note = format!(
         "Par_file keys for these sources (SPECFEM3D_Cartesian 4.1.1):\n\
          USE_EXTERNAL_SOURCE_FILE        = .true.\n\
          USE_SOURCES_RECEIVERS_Z         = .true.   # depth: lines are z in m\n\
@@ -182,6 +196,8 @@ pub fn write(stf: &SourceTimeFunction, o: &ExportOptions, dir: &Path) -> Result<
         dt = o.dt,
         nstep = o.nstep,
     );
+    note.push_str(&rounding_zeros_note(&skipped));
+    note.push('\n');
     files.push(write_file(&dir.join("PAR_FILE_KEYS.txt"), &note)?);
     Ok(files)
 }
