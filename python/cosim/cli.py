@@ -59,6 +59,17 @@ def compare_main(argv=None):
     return 0
 
 
+def _position(text):
+    """``"x,y,z"`` (m) as a tuple of three floats; ValueError naming the option otherwise."""
+    try:
+        v = tuple(float(x) for x in text.split(","))
+    except ValueError:
+        v = ()
+    if len(v) != 3:
+        raise ValueError(f"--position {text!r}: expected three numbers x,y,z in m")
+    return v
+
+
 def main(argv=None):
     """``cosim-py specfem3d|specfem2d|collect|pointcheck|mars ...``."""
     p = argparse.ArgumentParser(prog="cosim-py", description="cosim's Python tools")
@@ -82,6 +93,9 @@ def main(argv=None):
                         "over the model file)")
         sp.add_argument("--duration", type=float, help="record length, s (default: [mesh] duration, else the "
                         "source duration + 1.5 x the farthest receiver distance / min vs; wins over the model file)")
+        sp.add_argument("--position", default="0,0,0",
+                        help="source position x,y,z in m (x east, y north, z up; default 0,0,0, the impact "
+                             "point on the surface; SPECFEM2D: on the axis, x = y = 0)")
         sp.add_argument("--plan-only", action="store_true",
                         help="print the plan (elements, DT, NSTEP, record, estimated run time) and write nothing")
     co = sub.add_parser("collect", help="SPECFEM OUTPUT_FILES (parts summed) to MiniSEED, one quantity a call")
@@ -111,7 +125,7 @@ def main(argv=None):
         if args.cmd == "specfem3d":
             from .specfem3d import write_specfem3d
             s = write_specfem3d(args.run, args.out, model=args.model, stations=args.stations,
-                                moment=args.moment, nproc=args.nproc,
+                                moment=args.moment, nproc=args.nproc, position=_position(args.position),
                                 allow_invalid=args.allow_invalid_source, fmax=args.fmax,
                                 duration=args.duration, plan_only=args.plan_only, report=print)
             if args.plan_only:
@@ -125,7 +139,7 @@ def main(argv=None):
         elif args.cmd == "specfem2d":
             from .specfem2d import write_specfem2d
             s = write_specfem2d(args.run, args.out, model=args.model, stations=args.stations,
-                                moment=args.moment, nproc=args.nproc,
+                                moment=args.moment, nproc=args.nproc, position=_position(args.position),
                                 allow_invalid=args.allow_invalid_source, fmax=args.fmax,
                                 duration=args.duration, plan_only=args.plan_only, report=print)
             if args.plan_only:

@@ -54,10 +54,13 @@ ZERO_RULE = (f"a component whose peak is at most {ZERO_RELATIVE:g} x the largest
              "the largest force component, moments against the largest moment component) is zero to rounding "
              "and is not written")
 #: Run-time model of the plan: seconds per spectral element per time step on one core.
-#: provisional: to be measured (real SPECFEM on this machine; NGLL = 5, elastic, PML)
-SECONDS_PER_ELEMENT_STEP_3D = 3.0e-6
-#: provisional: to be measured (SPECFEM2D, NGLL = 5, elastic AXISYM, PML)
-SECONDS_PER_ELEMENT_STEP_2D = 3.0e-7
+#: Measured with a serial gfortran -O3 build of SPECFEM3D_Cartesian 4.1.1 on the
+#: project's 2-core development machine (NGLL = 5, elastic, Stacey): 115.5 s of solver for
+#: 28,899 elements x 660 steps (the quick example's reference, specfem/reference/).
+SECONDS_PER_ELEMENT_STEP_3D = 6.0e-6
+#: The same for SPECFEM2D 8.1.0 (elastic AXISYM, PML): 12.6 s for 5,625 elements x 2,546
+#: steps.  Small meshes cost more per element (a fixed cost per step).
+SECONDS_PER_ELEMENT_STEP_2D = 9.0e-7
 #: the default record lasts the source duration plus this many S travel times to the farthest receiver
 S_PASS_FACTOR = 1.5
 
@@ -517,7 +520,7 @@ def plan_record(p, code, elements, seconds_per_element_step):
         "fmax_resolved_hz": p["fmax_resolved"],
         "nproc": int(p["nproc"]),
         "seconds_per_element_step": seconds_per_element_step,
-        "seconds_per_element_step_note": "provisional: to be measured (one core)",
+        "seconds_per_element_step_note": "measured with serial SPECFEM builds on a 2-core development machine (one core); scale for yours",
         "estimated_run_s": est,
         "notes": list(p.get("plan_notes", [])),
     }
@@ -534,7 +537,7 @@ def format_plan(r):
              f"  fmax = {r['fmax_hz']:.6g} Hz (set by {r['fmax_set_by']}); resolved {r['fmax_resolved_hz']:.6g} Hz "
              "(min of fmax and vs_min / element size)",
              f"  estimated run time {_human_seconds(r['estimated_run_s'])} "
-             f"({r['seconds_per_element_step']:.1e} s per element-step on one core, provisional: to be measured; "
+             f"({r['seconds_per_element_step']:.1e} s per element-step on one core, as measured on a 2-core development machine; "
              f"/ {r['nproc']} process{'es' if r['nproc'] > 1 else ''})"]
     lines += [f"  note: {n}" for n in r.get("notes", [])]
     return "\n".join(lines)
