@@ -404,3 +404,37 @@ def test_templates_present():
                 "run_specfem3d.sh", "run_specfem2d.sh", "README.md", "models/halfspace.toml",
                 "models/layered.toml"):
         assert os.path.isfile(os.path.join(d, rel)), rel
+
+
+def test_run_script_runs_a_serial_build_without_mpirun(tmp_path):
+    """A serial build (no MPI library linked: ldd lists no libmpi) is run directly, with no
+    mpirun on PATH (it used to stop with exit 2, "mpirun not found"); with NPROC > 1 it is
+    refused by name, since a serial build runs one process."""
+    run = _run(tmp_path)
+    out = str(tmp_path / "s2")
+    write_specfem2d(run, out)
+    script = os.path.join(out, "run_specfem2d.sh")
+    fb = str(tmp_path / "bin")
+    _fake_bin(fb, ["xmeshfem2D"])
+    _fake_bin(fb, ["xspecfem2D"], body='mkdir -p OUTPUT_FILES; echo "0 0" > OUTPUT_FILES/XX.R005.BXZ.semd')
+    r = subprocess.run(["bash", script], env=_script_env(fb), capture_output=True, text=True, timeout=30)
+    assert r.returncode == 0, r.stderr
+    assert os.path.isfile(os.path.join(out, "OUTPUT_FILES", "XX.R005.BXZ.semd"))
+    par = os.path.join(out, "DATA", "Par_file")
+    text = open(par).read()
+    open(par, "w").write(re.sub(r"(?m)^NPROC(\s*)=\s*1", r"NPROC\1= 2", text))
+    r = subprocess.run(["bash", script], env=_script_env(fb), capture_output=True, text=True, timeout=30)
+    assert r.returncode == 2 and "serial build" in r.stderr, r.stderr
+
+
+def test_specfem2d_interfaces_file_is_found_where_the_mesher_looks(tmp_path):
+    """xmeshfem2D opens './DATA/' // interfacesfile (SPECFEM2D 8.1.0,
+    shared/read_interfaces_file.f90): the Par_file's value joined that way must name the
+    file written (the template's './DATA/interfaces.dat' made it look for
+    './DATA/./DATA/interfaces.dat' and stop)."""
+    run = _run(tmp_path)
+    out = str(tmp_path / "s2")
+    write_specfem2d(run, out)
+    name = _par(os.path.join(out, "DATA", "Par_file"))["interfacesfile"]
+    assert os.path.isfile(os.path.join(out, "DATA", name)), name
+    assert not name.startswith("./DATA") and not name.startswith("DATA/")
