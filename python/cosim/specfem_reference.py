@@ -64,6 +64,18 @@ RECORDINGS = {
 }
 
 
+def settings(ref):
+    """The comparison settings of a reference folder (``ref/reference.json``): ``band_hz``,
+    ``fk_dt_s``, ``fk_npt``, ``fk_depth_m``; the module's values where absent."""
+    p = os.path.join(ref, "reference.json")
+    s = {}
+    if os.path.isfile(p):
+        with open(p) as f:
+            s = json.load(f)
+    return {"band_hz": tuple(s.get("band_hz", BAND)), "fk_dt_s": float(s.get("fk_dt_s", FK_DT)),
+            "fk_npt": int(s.get("fk_npt", FK_NPT)), "fk_depth_m": float(s.get("fk_depth_m", FK_DEPTH))}
+
+
 def load_source(ref):
     """(time, force (T, 3), moment (T, 3, 3), medium dict) of ``ref/source.json``."""
     with open(os.path.join(ref, "source.json")) as f:
@@ -92,15 +104,17 @@ def _times(tr, ref_time):
     return tr.times() + (tr.stats.starttime - ref_time)
 
 
-def _fk(t, force, moment, medium, stations, depth):
+def _fk(t, force, moment, medium, stations, depth, cfg=None):
     """pyfk displacement {(station, "E"|"N"|"Z"): (t, u)} for a source at ``depth`` (m)."""
     from . import fk
+
+    cfg = cfg or {"fk_dt_s": FK_DT, "fk_npt": FK_NPT}
 
     names = [s[0] for s in stations]
     r = [float(np.hypot(s[1], s[2])) for s in stations]
     az = [float(np.degrees(np.arctan2(s[1], s[2]))) for s in stations]
     st = fk.synthetics(fk.half_space(medium["vp"], medium["vs"], medium["rho"]), t, force, moment, r, az,
-                       FK_DT, FK_NPT, depth, scale=1000.0, station_names=names)
+                       cfg["fk_dt_s"], cfg["fk_npt"], depth, scale=1000.0, station_names=names)
     out = {}
     for tr in st:
         if tr.stats.cosim["quantity"] == "disp":
@@ -108,19 +122,22 @@ def _fk(t, force, moment, medium, stations, depth):
     return out
 
 
-def _extrapolated(t, force, moment, medium, stations):
-    """pyfk at depth 0 by first-order Richardson extrapolation from FK_DEPTH and 2 FK_DEPTH."""
-    a = _fk(t, force, moment, medium, stations, FK_DEPTH)
-    b = _fk(t, force, moment, medium, stations, 2 * FK_DEPTH)
+def _extrapolated(t, force, moment, medium, stations, cfg=None):
+    """pyfk at depth 0 by first-order Richardson extrapolation from d and 2 d (d = FK_DEPTH
+    or the folder's ``fk_depth_m``)."""
+    d = (cfg or {}).get("fk_depth_m", FK_DEPTH)
+    a = _fk(t, force, moment, medium, stations, d, cfg)
+    b = _fk(t, force, moment, medium, stations, 2 * d, cfg)
     return {k: (a[k][0], 2 * a[k][1] - np.interp(a[k][0], b[k][0], b[k][1])) for k in a}
 
 
-def _lamb(t, force, medium, stations):
+def _lamb(t, force, medium, stations, cfg=None):
     """Lamb's problem: vertical displacement of the vertical force at each receiver."""
     from . import lamb
 
+    cfg = cfg or {"fk_dt_s": FK_DT, "fk_npt": FK_NPT}
     mu = medium["rho"] * medium["vs"] ** 2
-    tt = np.arange(int(0.02 / FK_DT)) * FK_DT + t[0]
+    tt = np.arange(cfg["fk_npt"]) * cfg["fk_dt_s"] + t[0]
     fz = np.interp(tt, t, force[:, 2], left=0.0, right=force[-1, 2])
     return {(s[0], "Z"): (tt, lamb.smooth_response(tt - tt[0], float(np.hypot(s[1], s[2])), medium["vp"],
                                                    medium["vs"], mu, fz, n=600)) for s in stations}
@@ -152,23 +169,24 @@ def misfit(t, recorded, t_pred, predicted, band=BAND):
 
 def compare(ref):
     """Rows of misfits for every recording in ``ref`` against its prediction (module docs)."""
+    cfg = settings(ref)
     t, force, moment, medium = load_source(ref)
     stations = load_stations(ref)
     ranges = {s[0]: float(np.hypot(s[1], s[2])) for s in stations}
-    surface_force = _extrapolated(t, force, None, medium, stations)
     preds = {
-        "specfem3d_force": surface_force,
-        "specfem3d_cmt": _extrapolated(t, None, moment, medium, stations),
-        "specfem3d_cmt_deep": _fk(t, None, moment, medium, stations, medium["deep_source_m"]),
+        "specfem3d_force": _extrapolated(t, force, None, medium, stations, cfg),
+        "specfem3d_cmt": _extrapolated(t, None, moment, medium, stations, cfg),
     }
+    if os.path.isfile(os.path.join(ref, "specfem3d_cmt_deep.mseed")):
+        preds["specfem3d_cmt_deep"] = _fk(t, None, moment, medium, stations, medium["deep_source_m"], cfg)
     # the 2-D run: the vertical force alone, radial (SPECFEM2D's X, along +r) and vertical
     # from pyfk on the +x azimuth of each range; the vertical also from Lamb's problem
     fz = force.copy()
     fz[:, :2] = 0.0
     on_axis = [(s[0], ranges[s[0]], 0.0, 0.0) for s in stations]
-    axis = _extrapolated(t, fz, None, medium, on_axis)
+    axis = _extrapolated(t, fz, None, medium, on_axis, cfg)
     preds["specfem2d"] = {(k[0], "X" if k[1] == "E" else k[1]): v for k, v in axis.items() if k[1] in "EZ"}
-    preds["specfem2d_lamb"] = _lamb(t, force, medium, stations)
+    preds["specfem2d_lamb"] = _lamb(t, force, medium, stations, cfg)
     rows = []
     for name, pred in preds.items():
         st = read(os.path.join(ref, f"{name.replace('_lamb', '')}.mseed"))
@@ -182,9 +200,10 @@ def compare(ref):
             # components that vanish by symmetry (1e-12 of the others in SPECFEM, 1e-21 in pyfk)
             if np.max(np.abs(up)) < 1e-6 * max(np.max(np.abs(v[1])) for v in pred.values()):
                 continue
-            m = misfit(_times(tr, DEFAULT_ORIGIN), rec, tp, up)
+            m = misfit(_times(tr, DEFAULT_ORIGIN), rec, tp, up, cfg["band_hz"])
             rows.append(dict(m, recording=name, station=tr.stats.station, range_m=ranges[tr.stats.station],
-                             component=comp, predicted_by=RECORDINGS[name], band_hz=list(BAND)))
+                             component=comp, predicted_by=RECORDINGS[name], band_hz=list(cfg["band_hz"]),
+                             dt_s=float(tr.stats.delta)))
     return rows
 
 
@@ -210,11 +229,11 @@ def _version(src):
         return None
 
 
-def record(run, ref, wall, bins, srcs):
+def record(run, ref, wall, bins, srcs, case="quick"):
     """Write ``ref/source.json`` (the source the SPECFEM runs got) and ``ref/provenance.json``."""
     from .specfem_common import RunSource
 
-    src = RunSource(run, "auto", allow_invalid=True)
+    src = RunSource(run, "auto", allow_invalid=(case == "quick"))
     with open(os.path.join(ref, "inputs", "s3d", "cosim_processing.json")) as f:
         p3 = json.load(f)
     layer = p3["model"]["layers"][0]
@@ -224,7 +243,7 @@ def record(run, ref, wall, bins, srcs):
                            "x east, y north, z up",
                    "time": src.time.tolist(), "force": src.force.tolist(), "moment6": src.moment6.tolist(),
                    "medium": {"vp": layer["vp"], "vs": layer["vs"], "rho": layer["rho"],
-                              "deep_source_m": 0.04744}}, f)
+                              "deep_source_m": 0.04744 if case == "quick" else None}}, f)
         f.write("\n")
     try:
         gfortran = subprocess.run(["gfortran", "--version"], capture_output=True, text=True).stdout.splitlines()[0]
@@ -232,6 +251,8 @@ def record(run, ref, wall, bins, srcs):
         gfortran = None
     runs = {}
     for d in ("s3d", "s3d_deep", "s2d"):
+        if not os.path.isfile(os.path.join(ref, "inputs", d, "cosim_processing.json")):
+            continue
         with open(os.path.join(ref, "inputs", d, "cosim_processing.json")) as f:
             p = json.load(f)
         runs[d] = {"dt_s": p["mesh"]["dt"], "nstep": p["mesh"]["nstep"], "element_size_m": p["mesh"]["element_size"],
@@ -240,7 +261,9 @@ def record(run, ref, wall, bins, srcs):
                                   cwd=os.path.dirname(os.path.abspath(__file__))).stdout.strip()
     prov = {
         "made_by": "specfem/reference/make_reference.sh",
-        "source_run": "examples/avgr_pumice/quick.toml (cosim run), its /source taken with --allow-invalid-source",
+        "source_run": ("examples/avgr_pumice/quick.toml (cosim run), its /source taken with --allow-invalid-source"
+                       if case == "quick" else "the main job (scripts/run_default.sh, examples/source/cosim.toml); "
+                       "its /source is valid by its own checks"),
         "cosim_commit": cosim_commit,
         "specfem3d": {"version": "SPECFEM3D_Cartesian 4.1.1", "git_describe": _version(srcs.get("3d")),
                       "bin": bins.get("3d"),
@@ -269,6 +292,7 @@ def main(argv=None):
     r.add_argument("run")
     r.add_argument("ref")
     r.add_argument("--wall", action="append", default=[], help="RUN=SECONDS")
+    r.add_argument("--case", default="quick", choices=["quick", "default"])
     for k in ("specfem3d-bin", "specfem2d-bin", "specfem3d-src", "specfem2d-src"):
         r.add_argument(f"--{k}")
     c = sub.add_parser("compare")
@@ -278,7 +302,7 @@ def main(argv=None):
     if a.cmd == "record":
         wall = {w.split("=")[0]: float(w.split("=")[1]) for w in a.wall}
         record(a.run, a.ref, wall, {"3d": a.specfem3d_bin, "2d": a.specfem2d_bin},
-               {"3d": a.specfem3d_src, "2d": a.specfem2d_src})
+               {"3d": a.specfem3d_src, "2d": a.specfem2d_src}, a.case)
         return 0
     rows = compare(a.ref)
     table = format_rows(rows)
@@ -286,7 +310,8 @@ def main(argv=None):
     if a.out:
         with open(a.out, "w") as f:
             f.write("# Recorded SPECFEM seismograms against the project's prediction\n\n"
-                    f"Written by `python -m cosim.specfem_reference compare`; band {BAND[0]:g}-{BAND[1]:g} Hz, "
+                    f"Written by `python -m cosim.specfem_reference compare`; band "
+                    f"{settings(a.ref)['band_hz'][0]:g}-{settings(a.ref)['band_hz'][1]:g} Hz, "
                     "displacement; ratios are SPECFEM / prediction; a positive shift is SPECFEM later.\n"
                     "What predicts each recording: "
                     + "; ".join(f"`{k}`: {v}" for k, v in RECORDINGS.items()) + ".\n\n" + table + "\n")

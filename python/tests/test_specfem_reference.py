@@ -17,14 +17,20 @@ from obspy import read
 from cosim import fk
 from cosim.specfem_reference import compare
 
-REF = os.path.join(os.path.dirname(__file__), "..", "..", "specfem", "reference", "quick")
+REFS = os.path.join(os.path.dirname(__file__), "..", "..", "specfem", "reference")
+#: the recorded cases that are held to the issue's target: the quick example (an
+#: invalid source, taken for the round trip only; 200 Hz - 1 kHz).  The default
+#: example's round trip (``specfem/reference/default/``, 10-50 Hz) is recorded too but
+#: its 3-D runs do not agree with the prediction yet (cc 0.35-0.99,
+#: specfem/reference/README.md), so it is not asserted here.
+CASES = ["quick"]
 
 pytestmark = pytest.mark.skipif(not fk.HAVE_PYFK, reason=str(fk.PYFK_ERROR))
 
 
-@pytest.fixture(scope="module")
-def rows():
-    return compare(REF)
+@pytest.fixture(scope="module", params=CASES)
+def rows(request):
+    return compare(os.path.join(REFS, request.param))
 
 
 def _select(rows, recording):
@@ -35,16 +41,18 @@ def _select(rows, recording):
 
 def test_every_receiver_and_component_is_compared(rows):
     """Each recording gives a row for every receiver and each of its non-null components
-    (R025 and R055 on the x axis have no Y motion, R035 on the y axis no X motion)."""
-    for rec, n in (("specfem3d_force", 9), ("specfem3d_cmt", 9), ("specfem3d_cmt_deep", 9), ("specfem2d", 8),
-                   ("specfem2d_lamb", 4)):
-        assert len(_select(rows, rec)) == n, rec
+    (the receivers on the x axis have no Y motion, the one on the y axis no X motion; only
+    the quick case has the deep moment run)."""
+    deep = any(r["recording"] == "specfem3d_cmt_deep" for r in rows)
+    for rec, n in (("specfem3d_force", 9), ("specfem3d_cmt", 9), ("specfem3d_cmt_deep", 9 if deep else 0),
+                   ("specfem2d", 8), ("specfem2d_lamb", 4)):
+        assert len([r for r in rows if r["recording"] == rec]) == n, rec
 
 
 @pytest.mark.parametrize("recording", ["specfem3d_force", "specfem3d_cmt", "specfem3d_cmt_deep", "specfem2d"])
 def test_specfem_matches_the_prediction(rows, recording):
     """The issue's target for every receiver and component: cc >= 0.995 and peak and RMS
-    amplitude within 5 %, no time shift beyond one SPECFEM step (17 us).  Measured
+    amplitude within 5 %, no time shift beyond one SPECFEM step (17 us quick, 350 us default).  Measured
     (comparison.md): cc 0.9988-0.9998, amplitudes within 2.4 %.
 
     * ``specfem3d_cmt``: the moment on the free surface.  Against pyfk at 2 mm depth
@@ -56,10 +64,14 @@ def test_specfem_matches_the_prediction(rows, recording):
     * ``specfem2d``: the AXISYM vertical force with ``factor`` = F / (2 pi) (a force per
       radian); with ``factor`` = F, as the writer had it, the ratio was 6.1-6.4.
     """
-    for r in _select(rows, recording):
+    sel = [r for r in rows if r["recording"] == recording]
+    if recording == "specfem3d_cmt_deep" and not sel:
+        pytest.skip("this case has no deep run")
+    assert sel
+    for r in sel:
         assert r["cc"] >= 0.995, r
         assert abs(r["peak_ratio"] - 1) <= 0.05 and abs(r["rms_ratio"] - 1) <= 0.05, r
-        assert abs(r["shift_s"]) <= 1.8e-5, r
+        assert abs(r["shift_s"]) <= 1.01 * r["dt_s"], r
 
 
 def test_axisymmetric_vertical_against_lamb(rows):
@@ -72,12 +84,13 @@ def test_axisymmetric_vertical_against_lamb(rows):
         assert r["cc"] >= 0.99, r
 
 
-def test_2d_and_3d_spectral_element_runs_agree():
+@pytest.mark.parametrize("case", CASES)
+def test_2d_and_3d_spectral_element_runs_agree(case):
     """The two SPECFEM runs of the vertical force against each other (no prediction in
     between): the 2-D vertical displacement over the 3-D force run's, at each range,
     within 5 % in RMS: a wrong axisymmetric scaling would show as 2 pi."""
-    two = read(os.path.join(REF, "specfem2d.mseed"))
-    three = read(os.path.join(REF, "specfem3d_force.mseed"))
+    two = read(os.path.join(REFS, case, "specfem2d.mseed"))
+    three = read(os.path.join(REFS, case, "specfem3d_force.mseed"))
     for tr in two.select(channel="*Z"):
         t3 = three.select(station=tr.stats.station, channel="*Z")[0]
         n = min(tr.stats.npts, t3.stats.npts)
