@@ -335,8 +335,11 @@ def test_run_script_2d_error_message_file(tmp_path):
 
 
 def _cosim_binary():
-    """The cosim binary whose `export` takes --to (COSIM_BIN, target/release, PATH), or None."""
-    for p in (os.environ.get("COSIM_BIN"), os.path.join(REPO, "target", "release", "cosim"), shutil.which("cosim")):
+    """The cosim binary whose `export` takes --to (COSIM_BIN, target/release, target/debug, PATH), or None.
+
+    target/debug is where the test command's `cargo test` leaves it, so that CI runs these."""
+    for p in (os.environ.get("COSIM_BIN"), os.path.join(REPO, "target", "release", "cosim"),
+              os.path.join(REPO, "target", "debug", "cosim"), shutil.which("cosim")):
         if p and os.access(p, os.X_OK):
             try:
                 h = subprocess.run([p, "export", "--help"], capture_output=True, text=True, timeout=20).stdout
