@@ -122,34 +122,28 @@ def main(argv=None):
     ma.add_argument("--out", default="mars")
     args = p.parse_args(argv)
     try:
-        if args.cmd == "specfem3d":
-            from .specfem3d import write_specfem3d
-            s = write_specfem3d(args.run, args.out, model=args.model, stations=args.stations,
-                                moment=args.moment, nproc=args.nproc, position=_position(args.position),
-                                allow_invalid=args.allow_invalid_source, fmax=args.fmax,
-                                duration=args.duration, plan_only=args.plan_only, report=print)
+        if args.cmd in ("specfem3d", "specfem2d"):
+            if args.cmd == "specfem3d":
+                from .specfem3d import write_specfem3d as write
+            else:
+                from .specfem2d import write_specfem2d as write
+            s = write(args.run, args.out, model=args.model, stations=args.stations,
+                      moment=args.moment, nproc=args.nproc, position=_position(args.position),
+                      allow_invalid=args.allow_invalid_source, fmax=args.fmax,
+                      duration=args.duration, plan_only=args.plan_only, report=print)
             if args.plan_only:
                 print("(--plan-only: nothing written)")
                 return 0
             m = s["mesh"]
-            print(f"SPECFEM3D run folders in {args.out}/: parts {', '.join(s['parts'])}; DT = {m['dt']:e} s, "
-                  f"NSTEP = {m['nstep']}, {m['nex_xi']} x {m['nex_eta']} x {sum(m['nz'])} elements; "
-                  f"moment: {s['source']['moment_choice']}")
-            print(f"run: bash {args.out}/run_specfem3d.sh; then: cosim-py collect {args.out}")
-        elif args.cmd == "specfem2d":
-            from .specfem2d import write_specfem2d
-            s = write_specfem2d(args.run, args.out, model=args.model, stations=args.stations,
-                                moment=args.moment, nproc=args.nproc, position=_position(args.position),
-                                allow_invalid=args.allow_invalid_source, fmax=args.fmax,
-                                duration=args.duration, plan_only=args.plan_only, report=print)
-            if args.plan_only:
-                print("(--plan-only: nothing written)")
-                return 0
-            m = s["mesh"]
-            print(f"SPECFEM2D AXISYM run folder in {args.out}/: DT = {m['dt']:e} s, NSTEP = {m['nstep']}, "
-                  f"{m['nx']} x {sum(m['nz_per_layer'])} elements")
-            print(s["axisym_note"])
-            print(f"run: bash {args.out}/run_specfem2d.sh; then: cosim-py collect {args.out}")
+            if args.cmd == "specfem3d":
+                print(f"SPECFEM3D run folders in {args.out}/: parts {', '.join(s['parts'])}; DT = {m['dt']:e} s, "
+                      f"NSTEP = {m['nstep']}, {m['nex_xi']} x {m['nex_eta']} x {sum(m['nz'])} elements; "
+                      f"moment: {s['source']['moment_choice']}")
+            else:
+                print(f"SPECFEM2D AXISYM run folder in {args.out}/: DT = {m['dt']:e} s, NSTEP = {m['nstep']}, "
+                      f"{m['nx']} x {sum(m['nz_per_layer'])} elements")
+                print(s["axisym_note"])
+            print(f"run: bash {args.out}/run_{args.cmd}.sh; then: cosim-py collect {args.out}")
         elif args.cmd == "collect":
             from .specfem_io import collect_output_files
             from .writers import write_mseed

@@ -93,3 +93,23 @@ def write_synthetic_run(path, n=400, dt=1e-5, ranges=(0.05, 0.10, 0.20), force_z
         cg.attrs["mu"] = RHO * VS**2
         cg.attrs["lambda"] = RHO * VP**2 - 2 * RHO * VS**2
         cg.attrs["rho"] = RHO
+
+
+def cosim_binary(repo):
+    """The cosim binary whose ``export`` takes ``--to``, or None: ``$COSIM_BIN``, then
+    ``repo/target/release/cosim``, ``repo/target/debug/cosim`` (where the test command's
+    ``cargo test`` leaves it, so that CI runs the tests that need it) and PATH."""
+    import os
+    import shutil
+    import subprocess
+
+    for p in (os.environ.get("COSIM_BIN"), os.path.join(repo, "target", "release", "cosim"),
+              os.path.join(repo, "target", "debug", "cosim"), shutil.which("cosim")):
+        if p and os.access(p, os.X_OK):
+            try:
+                h = subprocess.run([p, "export", "--help"], capture_output=True, text=True, timeout=20).stdout
+            except (OSError, subprocess.SubprocessError):
+                continue
+            if "--to" in h:
+                return p
+    return None

@@ -9,7 +9,6 @@ import json
 import math
 import os
 import re
-import shutil
 import subprocess
 
 import h5py
@@ -19,7 +18,7 @@ import pytest
 from cosim import specfem_common
 from cosim.specfem2d import write_specfem2d
 from cosim.specfem3d import write_specfem3d
-from cosim.testing import RHO, VP, VS, write_synthetic_run
+from cosim.testing import RHO, VP, VS, cosim_binary, write_synthetic_run
 
 REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 
@@ -185,27 +184,11 @@ def test_plan_specfem2d(tmp_path, capsys):
 # ----------------------------------------------------------------------------- cosim export
 
 
-def _cosim_binary():
-    """The cosim binary whose `export` takes --to (COSIM_BIN, target/release, target/debug, PATH), or None.
-
-    target/debug is where the test command's `cargo test` leaves it, so that CI runs these."""
-    for p in (os.environ.get("COSIM_BIN"), os.path.join(REPO, "target", "release", "cosim"),
-              os.path.join(REPO, "target", "debug", "cosim"), shutil.which("cosim")):
-        if p and os.access(p, os.X_OK):
-            try:
-                h = subprocess.run([p, "export", "--help"], capture_output=True, text=True, timeout=20).stdout
-            except (OSError, subprocess.SubprocessError):
-                continue
-            if "--to" in h:
-                return p
-    return None
-
-
-needs_cosim = pytest.mark.skipif(_cosim_binary() is None, reason="the cosim binary is not built")
+needs_cosim = pytest.mark.skipif(cosim_binary(REPO) is None, reason="the cosim binary is not built")
 
 
 def _export(*args):
-    return subprocess.run([_cosim_binary(), "export", *args], capture_output=True, text=True, timeout=60)
+    return subprocess.run([cosim_binary(REPO), "export", *args], capture_output=True, text=True, timeout=60)
 
 
 def _keys(path):

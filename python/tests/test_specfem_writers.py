@@ -8,7 +8,6 @@ import json
 import math
 import os
 import re
-import shutil
 import subprocess
 
 import h5py
@@ -19,7 +18,7 @@ from cosim.specfem2d import SOURCE_KEYS, write_specfem2d
 from cosim.specfem3d import write_specfem3d
 from cosim.specfem_common import load_model, resample, template_dir
 from cosim.specfem_io import collect_output_files
-from cosim.testing import RHO, VP, VS, write_synthetic_run
+from cosim.testing import RHO, VP, VS, cosim_binary, write_synthetic_run
 
 REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 MODELS = os.path.join(REPO, "specfem", "models")
@@ -334,30 +333,14 @@ def test_run_script_2d_error_message_file(tmp_path):
     assert r.returncode == 1 and "error_message000000.txt" in r.stderr
 
 
-def _cosim_binary():
-    """The cosim binary whose `export` takes --to (COSIM_BIN, target/release, target/debug, PATH), or None.
-
-    target/debug is where the test command's `cargo test` leaves it, so that CI runs these."""
-    for p in (os.environ.get("COSIM_BIN"), os.path.join(REPO, "target", "release", "cosim"),
-              os.path.join(REPO, "target", "debug", "cosim"), shutil.which("cosim")):
-        if p and os.access(p, os.X_OK):
-            try:
-                h = subprocess.run([p, "export", "--help"], capture_output=True, text=True, timeout=20).stdout
-            except (OSError, subprocess.SubprocessError):
-                continue
-            if "--to" in h:
-                return p
-    return None
-
-
-@pytest.mark.skipif(_cosim_binary() is None, reason="the cosim binary is not built")
+@pytest.mark.skipif(cosim_binary(REPO) is None, reason="the cosim binary is not built")
 def test_same_sources_as_rust_exporter(tmp_path):
     """Python and `cosim export --to specfem3d|specfem2d` write the same source values."""
     run = _run(tmp_path, moment_iso=2.0, force_z=3.0)
     s = write_specfem3d(run, str(tmp_path / "py"))
     dt, nstep = s["mesh"]["dt"], s["mesh"]["nstep"]
     rust = str(tmp_path / "rs")
-    r = subprocess.run([_cosim_binary(), "export", run, "--to", "specfem3d", "--out", rust, "--dt", repr(dt),
+    r = subprocess.run([cosim_binary(REPO), "export", run, "--to", "specfem3d", "--out", rust, "--dt", repr(dt),
                         "--nstep", str(nstep)], capture_output=True, text=True, timeout=60)
     assert r.returncode == 0, r.stderr
     py_cmt = _blocks(str(tmp_path / "py" / "cmt" / "DATA" / "CMTSOLUTION"), "PDE")
@@ -385,14 +368,14 @@ def test_same_sources_as_rust_exporter(tmp_path):
     # downsampling (anti-alias filter) agrees too
     from cosim.specfem_common import RunSource
     rd = str(tmp_path / "rsd")
-    r = subprocess.run([_cosim_binary(), "export", run, "--to", "specfem3d", "--out", rd, "--dt", "4e-05",
+    r = subprocess.run([cosim_binary(REPO), "export", run, "--to", "specfem3d", "--out", rd, "--dt", "4e-05",
                         "--nstep", "60"], capture_output=True, text=True, timeout=60)
     assert r.returncode == 0, r.stderr
     _, mine = RunSource(run).component(RunSource(run).force[:, 2], 4e-5, 60)
     theirs = np.array([float(x[0]) for x in _values(os.path.join(rd, "stf_force_Z_UP.txt"))])
     assert np.allclose(mine, theirs, atol=1e-6)
     r2 = str(tmp_path / "rs2")
-    r = subprocess.run([_cosim_binary(), "export", run, "--to", "specfem2d", "--out", r2, "--dt", repr(dt),
+    r = subprocess.run([cosim_binary(REPO), "export", run, "--to", "specfem2d", "--out", r2, "--dt", repr(dt),
                         "--nstep", str(nstep)], capture_output=True, text=True, timeout=60)
     assert r.returncode == 0, r.stderr
     write_specfem2d(run, str(tmp_path / "py2"))
