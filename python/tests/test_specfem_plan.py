@@ -19,6 +19,7 @@ from cosim import specfem_common
 from cosim.specfem2d import write_specfem2d
 from cosim.specfem3d import write_specfem3d
 from cosim.testing import RHO, VP, VS, cosim_binary, write_synthetic_run
+from test_specfem_writers import _blocks  # the source-block splitter of the writer tests
 
 REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 
@@ -54,17 +55,6 @@ def _stations(tmp_path, rows):
     p = tmp_path / "stations.txt"
     p.write_text("".join(f"{n} XX {x} {y} {z}\n" for n, x, y, z in rows))
     return str(p)
-
-
-def _blocks(path, first):
-    blocks, cur = [], None
-    for line in open(path):
-        if line.startswith(first):
-            cur = [line.rstrip("\n")]
-            blocks.append(cur)
-        elif cur is not None and line.strip():
-            cur.append(line.rstrip("\n"))
-    return blocks
 
 
 # ----------------------------------------------------------------------------- zero to rounding
