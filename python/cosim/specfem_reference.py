@@ -173,19 +173,25 @@ def compare(ref):
     t, force, moment, medium = load_source(ref)
     stations = load_stations(ref)
     ranges = {s[0]: float(np.hypot(s[1], s[2])) for s in stations}
+    # The horizontal force is zero to rounding (1e-16 of F_z) and the writers leave it
+    # out, so both SPECFEM runs got F_z alone: one prediction of it serves both.
+    fz = force.copy()
+    fz[:, :2] = 0.0
+    surface_fz = _extrapolated(t, fz, None, medium, stations, cfg)
     preds = {
-        "specfem3d_force": _extrapolated(t, force, None, medium, stations, cfg),
+        "specfem3d_force": surface_fz,
         "specfem3d_cmt": _extrapolated(t, None, moment, medium, stations, cfg),
     }
     if os.path.isfile(os.path.join(ref, "specfem3d_cmt_deep.mseed")):
         preds["specfem3d_cmt_deep"] = _fk(t, None, moment, medium, stations, medium["deep_source_m"], cfg)
-    # the 2-D run: the vertical force alone, radial (SPECFEM2D's X, along +r) and vertical
-    # from pyfk on the +x azimuth of each range; the vertical also from Lamb's problem
-    fz = force.copy()
-    fz[:, :2] = 0.0
-    on_axis = [(s[0], ranges[s[0]], 0.0, 0.0) for s in stations]
-    axis = _extrapolated(t, fz, None, medium, on_axis, cfg)
-    preds["specfem2d"] = {(k[0], "X" if k[1] == "E" else k[1]): v for k, v in axis.items() if k[1] in "EZ"}
+    # the 2-D run: radial (SPECFEM2D's X, along +r) from the east and north motion of the
+    # same prediction, E sin(az) + N cos(az); the vertical also from Lamb's problem
+    preds["specfem2d"] = {}
+    for name, x, y, _ in stations:
+        az = np.arctan2(x, y)
+        (te, ue), (tn, un) = surface_fz[(name, "E")], surface_fz[(name, "N")]
+        preds["specfem2d"][(name, "X")] = (te, ue * np.sin(az) + np.interp(te, tn, un) * np.cos(az))
+        preds["specfem2d"][(name, "Z")] = surface_fz[(name, "Z")]
     preds["specfem2d_lamb"] = _lamb(t, force, medium, stations, cfg)
     rows = []
     for name, pred in preds.items():

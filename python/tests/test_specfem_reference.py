@@ -76,7 +76,7 @@ def test_specfem_matches_the_prediction(rows, recording):
 
 def test_axisymmetric_vertical_against_lamb(rows):
     """SPECFEM2D's vertical displacement against Lamb's problem (cosim.lamb) has the same
-    shape (cc >= 0.99; measured 0.995-0.997).  Its amplitude is 7.5-9 % below Lamb's with
+    shape (cc >= 0.99; measured 0.993-0.997).  Its amplitude is 7-10 % below Lamb's with
     a 34 us lead, where it agrees with pyfk to 1.4 % and SPECFEM3D: the difference sits
     in the Lamb evaluation for this low-Poisson medium (nu = 0.07), which is not
     resolved here; the amplitude is asserted against pyfk above, not Lamb."""
