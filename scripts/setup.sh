@@ -28,10 +28,23 @@ if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
   if [ -f python/pyproject.toml ]; then
     .venv/bin/pip install -q "cython<3" cysignals setuptools wheel numpy scipy
     # pyfk (layered half-space synthetics) needs the build tools above and no isolation.
-    .venv/bin/pip install -q --no-build-isolation pyfk==0.2.0 || echo "setup: warning: pyfk did not install; its tests will be skipped"
+    # It is required: the propagator tests need it and fail without it.
+    if ! .venv/bin/pip install -q --no-build-isolation pyfk==0.2.0; then
+      echo "setup: error: pyfk 0.2.0 did not install (pip's message above says why); it is required" \
+           "(cosim.fk and its tests fail without it). It builds against the cython<3, cysignals and" \
+           "numpy installed just before, without build isolation." >&2
+      exit 1
+    fi
     .venv/bin/pip install -q -e "python[test]"
   else
     .venv/bin/pip install -q h5py numpy
   fi
   echo "$want" > "$stamp"
+fi
+# pyfk is part of the set-up, also in a .venv set up earlier (the stamp says
+# nothing of what was removed since).
+if [ -f python/pyproject.toml ] && ! .venv/bin/python -c "import pyfk" 2>/dev/null; then
+  echo "setup: error: pyfk is not importable in .venv ($(.venv/bin/python -c 'import pyfk' 2>&1 | tail -1));" \
+       "remove $stamp and run scripts/setup.sh again to reinstall it" >&2
+  exit 1
 fi

@@ -27,13 +27,13 @@ from obspy import Stream, Trace
 
 from .history import add_history
 
-try:  # pyfk is optional at import time: its tests skip when it is missing
+try:  # importable without pyfk (the readers and writers do not need it); its tests fail without it
     from pyfk import Config, SeisModel, SourceModel, calculate_gf, calculate_sync
     HAVE_PYFK = True
     PYFK_ERROR = None
 except Exception as err:  # pragma: no cover - depends on the environment
     HAVE_PYFK = False
-    PYFK_ERROR = f"pyfk is not importable ({err}); install it with the recipe in scripts/setup.sh"
+    PYFK_ERROR = f"pyfk is not importable ({err}); run scripts/setup.sh, which installs it"
 
 
 class Layer:

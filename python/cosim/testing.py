@@ -95,16 +95,23 @@ def write_synthetic_run(path, n=400, dt=1e-5, ranges=(0.05, 0.10, 0.20), force_z
         cg.attrs["rho"] = RHO
 
 
-def cosim_binary(repo):
+def cosim_binary(repo, debug_first=False):
     """The cosim binary whose ``export`` takes ``--to``, or None: ``$COSIM_BIN``, then
     ``repo/target/release/cosim``, ``repo/target/debug/cosim`` (where the test command's
-    ``cargo test`` leaves it, so that CI runs the tests that need it) and PATH."""
+    ``cargo test`` leaves it, so that CI runs the tests that need it) and PATH.
+
+    :param debug_first: look at ``target/debug`` before ``target/release``: the debug
+        binary is the one the test command has just built from the working tree, a
+        release binary may be older.
+    """
     import os
     import shutil
     import subprocess
 
-    for p in (os.environ.get("COSIM_BIN"), os.path.join(repo, "target", "release", "cosim"),
-              os.path.join(repo, "target", "debug", "cosim"), shutil.which("cosim")):
+    builds = [os.path.join(repo, "target", b, "cosim") for b in ("release", "debug")]
+    if debug_first:
+        builds.reverse()
+    for p in (os.environ.get("COSIM_BIN"), *builds, shutil.which("cosim")):
         if p and os.access(p, os.X_OK):
             try:
                 h = subprocess.run([p, "export", "--help"], capture_output=True, text=True, timeout=20).stdout

@@ -13,8 +13,6 @@ import pytest
 from cosim import fk, lamb
 from cosim.testing import smooth_step
 
-pytestmark = pytest.mark.skipif(not fk.HAVE_PYFK, reason=str(fk.PYFK_ERROR))
-
 
 def test_reference_matches_pekeris_closed_form():
     vp, vs = np.sqrt(3.0), 1.0
@@ -26,6 +24,8 @@ def test_reference_matches_pekeris_closed_form():
     assert np.allclose(u, pekeris, rtol=1e-6)
 
 
+# pyfk is part of the set-up: without it this test fails (conftest.py), it does not skip
+@pytest.mark.usefixtures("require_pyfk")
 def test_pyfk_vertical_force_matches_lamb():
     vp, vs, rho = 1732.05, 1000.0, 2000.0
     mu = rho * vs**2

@@ -14,7 +14,6 @@ import numpy as np
 import pytest
 from obspy import read
 
-from cosim import fk
 from cosim.specfem_reference import compare
 
 REFS = os.path.join(os.path.dirname(__file__), "..", "..", "specfem", "reference")
@@ -25,7 +24,8 @@ REFS = os.path.join(os.path.dirname(__file__), "..", "..", "specfem", "reference
 #: specfem/reference/README.md), so it is not asserted here.
 CASES = ["quick"]
 
-pytestmark = pytest.mark.skipif(not fk.HAVE_PYFK, reason=str(fk.PYFK_ERROR))
+# pyfk is part of the set-up: without it these tests fail (conftest.py), they do not skip
+pytestmark = pytest.mark.usefixtures("require_pyfk")
 
 
 @pytest.fixture(scope="module", params=CASES)

@@ -3,10 +3,11 @@
 import numpy as np
 import pytest
 
-from cosim import fk, lamb
+from cosim import lamb
 from cosim.testing import RHO, VP, VS, smooth_step, write_synthetic_run
 
-pytestmark = pytest.mark.skipif(not fk.HAVE_PYFK, reason=str(fk.PYFK_ERROR))
+# pyfk is part of the set-up: without it these tests fail (conftest.py), they do not skip
+pytestmark = pytest.mark.usefixtures("require_pyfk")
 
 
 def test_point_check_on_lamb_sensors(tmp_path):
