@@ -136,11 +136,12 @@ fn local_against_global(far: Option<f64>) {
     cfg.output.snapshots.clear();
     // The static contact penalty: this compares the two time-stepping
     // schemes on the penalty whose energy behaviour is verified
-    // (`verify_energy.rs`), whatever a config sets. The experimental
-    // dynamic bead penalty (`contact.dynamic_overlap`, off in the examples)
-    // is not energy-conserving to 1e-2 under either scheme (2.7e-2 with the
-    // global step on this case in one of its forms), so the 1e-2 bound below
-    // would test it, not the stepping.
+    // (`verify_energy.rs`), whatever a config sets. The dynamic bead penalty
+    // the default uses (`contact.dynamic_overlap` 0.1, with the incremental
+    // law) does not hold the bead on this coarse mesh: it bounces out at
+    // 274 m/s with the global step, whose energy error is then 4.6e-2
+    // (`multi_rate` module docs), so the 1e-2 bound below would test it,
+    // not the stepping.
     cfg.contact.dynamic_overlap = 0.0;
     let meshes = build_meshes(&cfg, std::path::Path::new(".")).expect("meshes");
     let mut outs = Vec::new();

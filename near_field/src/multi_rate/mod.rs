@@ -46,50 +46,15 @@
 //! impulses in the end, and `sum m v + MultiRate::momentum_offset` is
 //! conserved to round-off (`tests/verify_local_stepping.rs`).
 //!
-//! What it replaced, and why (measured in `tests/verify_prestress_stepping.rs`:
-//! the gravity study's base on a 20 cm sector, preloaded, 8 and 14 levels,
-//! |a - a(0)| before range / 1000 m/s, when no wave can have arrived):
-//! - The forward half of a pair's impulse was the pair's half step on both
-//!   sides. On a node slower than the pair it covered `(dt_pair - dt_L)/2`
-//!   less than the node's element force, so a node under a contact force
-//!   `F` took a spurious velocity `F (dt_L - dt_pair) / (2 m)` whenever a
-//!   level interface formed or moved past it: with the bead at rest, 9.9
-//!   m/s^2 at 10 cm and 17 at 15 cm (the global step: 1.5e-3 and 3.5e-4).
-//! - A slower node was also moved, between its kicks and at them, by its
-//!   response to each impulse from the time it was given (a position
-//!   correction `sum J_i (t - t_i) / m`, as an asynchronous variational
-//!   integrator would), while its element's force acted at its kicks only.
-//!   Under a prestress the two are balanced in total but not in timing, so
-//!   the node drifted by `F dt_pair^2 / (4 m)` per interval, and the element
-//!   stage saw positions one correction behind the contact's (a force bias
-//!   of order `(omega dt)^2 / 4` of the prestress). With the correction and
-//!   the old forward halves: 8.8 m/s^2 at 15 cm; with the new halves and
-//!   the correction: 16; with neither, as now, 4.5e-4 (global 3.5e-4), and
-//!   the same with 14 levels; with the bead launched, 1.1e-3 at 15 cm
-//!   (global 6.5e-4) where the record's peak is 250 m/s^2.
-//!
-//! Without the correction the quick example (no gravity) stays as close
-//! to the global step as with it: V15 0.39 %, V21 0.32 %, V30 0.11 %
-//! relative L2 (0.2-0.8 % before), H10 3.5 % (4.0 % before).
-//!
-//! Where it falls short: at the level interfaces a slower node answers a
-//! faster partner's push only at its own kick. On the 20 cm preloaded
-//! sector of `tests/verify_prestress_stepping.rs` with the bead launched,
-//! the peak |a| at 15 cm is 246 m/s^2 against the global step's 125 (the
-//! velocities of the quick example agree to 0.4 % there, above). Tried and
-//! not kept, each measured on that test and on the quick example against
-//! the global step: (a) nodes kicking at their fastest live pair's rate with
-//! their element's force held, and pairs at the finest level of their nodes
-//! (static-exact, but unstable next to the bead at rest: 7e4 m/s^2 at 5 cm
-//! after 0.2 ms); (b) the correction above applied to the faster partners'
-//! impulses less their mean over the node's previous interval (V15 0.28 %
-//! against the global step on the quick example, but that mean is wrong
-//! for the first interval of every pair that turns faster, and the heap at
-//! rest records 7.8 m/s^2 at 15 cm); (c) the same less the faster pairs'
-//! force at the node's kick (a sample of a stiff contact's oscillation,
-//! which aliases: V15 12 %). A scheme both exact at rest and answering at
-//! once needs the node's own forces to act on the same sub-steps as the
-//! faster impulses; (a) is that, and its instability is not understood.
+//! Known limits (measured in `docs/local_stepping.md`, with what earlier
+//! versions did and why they were replaced): at a level interface a slower
+//! node answers a faster pair's impulse only at its own kick. On the quick
+//! example that leaves the shallow sensor H10 3.3 % (relative L2) from the
+//! converged trace where the global step is 0.6 % from it, an error that
+//! halving the step barely shrinks and that comes with the level changes
+//! (it goes away when levels never climb, at 26-70 % more element
+//! updates). The axis sensors from 15 cm are as close as the global step's
+//! own step error there.
 //!
 //! Levels are graded: across every candidate contact pair and every pair of
 //! elements sharing a vertex in the initial heap, levels differ by one at
@@ -134,30 +99,6 @@
 //! shared between elements of different levels and an element slower than
 //! its nodes would need its force spread over their several kicks; the
 //! config refuses the combination.
-//!
-//! Measured on the quick example (2.5 ms, 5,086 elements, no gravity):
-//! 1.1e6 element updates against 2.4e7 for the global step; vertical
-//! velocity within 0.2-0.8 % relative L2 of the global step from 15 cm out,
-//! 3.6 % at 10 cm and 11 % at 5 cm (inside the crushed zone, where a 10 %
-//! smaller global step changes the trace by 6 %); max energy error 5.2e-3
-//! against 4.5e-3. On the default (gravity on, 5 ms): 1-2 % in the main
-//! pulse, 3-10 % over the late coda, which the global step does not
-//! reproduce at 1 % either (safety 0.45 against 0.5: 2-10 %).
-//!
-//! Where it falls short (measured later on the quick example over 1.6 ms,
-//! no erosion in that window): at H10 (10 cm out, 3 cm deep) local differs
-//! from global by 4.0 % where halving the global step moves the trace by
-//! 0.6 %. The difference is ripples of about 20 kHz and a few per cent of
-//! the signal from 1.3 ms on, which the global step does not show, and it
-//! grows with the number of levels: 0.47 % with `max_level` = 1, 1.95 % with
-//! 2, 3.7 % with 4, 4.0 % with 8. So it comes from the level interfaces,
-//! and it shrinks with the step: at safety 0.25 local differs from global
-//! (also at 0.25) by 2.4 % at H10, against 4.0 % at 0.5. Not mended. One
-//! candidate was ruled out: a slower element read between its evaluations
-//! keeps its stored shape while its nodes are read along their paths;
-//! taking its shape from the nodes as read left H10 at 4.0 %. At V05 and
-//! V10, inside the crushed zone, local against global (10.9 %, 2.4 %) is of
-//! the size the step itself makes (8.7 %, 5.8 %).
 
 mod cycle;
 mod lagged_nodes;
