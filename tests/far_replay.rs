@@ -11,8 +11,8 @@
 
 use far_field::analytic::boussinesq::Boussinesq;
 use far_field::analytic::mesh::spherical_wedge;
+use far_field::analytic::sample_surface;
 use far_field::analytic::timefn::TimeFn;
-use far_field::analytic::{sample_surface, ElasticField};
 use far_field::Medium;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -130,7 +130,6 @@ fn write_run(path: &Path, nan_tail: usize, nan_inside: bool, impactor: bool) {
                 .write_raw(v)
                 .unwrap();
         }
-        let _ = unit.displacement([0.0, 0.0, -r], 0.0);
     }
     drop(cg);
     f.close().unwrap();
@@ -161,6 +160,45 @@ fn s(p: &Path) -> &str {
 
 fn attr(g: &hdf5::Group, n: &str) -> f64 {
     g.attr(n).unwrap().read_scalar::<f64>().unwrap()
+}
+
+/// The recorded lab impactor (`write_run`): 0.29 g at 980 m/s.
+const LAB_MASS: f64 = 0.29e-3;
+const LAB_SPEED: f64 = 980.0;
+
+/// Sum over the faces of the recorded surface of radius `r` of A T . u for
+/// the unit load (J per N^2), the faces and field `write_run` records.
+fn unit_work_sum(r: f64) -> f64 {
+    let w = spherical_wedge(r, 30.0, 90.0, 180.0, 12, 3, [0.0; 3]);
+    let unit = Boussinesq {
+        load: 1.0,
+        medium: medium(),
+    };
+    let (tr1, u1) = sample_surface(&unit, &w.centroids, &w.normals, 0.0);
+    (0..w.len())
+        .map(|j| w.areas[j] * (0..3).map(|c| tr1[j][c] * u1[j][c]).sum::<f64>())
+        .sum()
+}
+
+/// Rim-to-rim crater diameter, m, by the gravity-regime pi scaling
+/// (Holsapple 1993, Annu. Rev. Earth Planet. Sci. 21, 333-373): impactor
+/// radius a = (3 m / (4 pi delta))^(1/3), pi_2 = g a / U^2,
+/// pi_V = K1 [pi_2 (rho / delta)^((6 nu - 2 - mu) / (3 mu))]^(-3 mu / (2 + mu)),
+/// V = pi_V m / rho, D = 2 Kr V^(1/3), with the dry-sand constants K1 = 0.24,
+/// Kr = 1.1, mu = 0.41, nu = 0.4 (docs/physics.md section 6), written out
+/// here by hand.
+fn crater_by_hand(m: f64, u: f64, delta: f64, rho: f64, g: f64) -> f64 {
+    let (k1, kr, mu, nu) = (0.24, 1.1, 0.41, 0.4);
+    let a = (3.0 * m / (4.0 * std::f64::consts::PI * delta)).cbrt();
+    let pi2 = g * a / (u * u);
+    let pi_v = k1
+        * (pi2 * (rho / delta).powf((6.0 * nu - 2.0 - mu) / (3.0 * mu)))
+            .powf(-3.0 * mu / (2.0 + mu));
+    2.0 * kr * (pi_v * m / rho).cbrt()
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
 }
 
 #[test]
@@ -219,7 +257,7 @@ fn replay_export_scale() {
         // Impulse is momentum delivered: -int F_z dt over the impactor's m v.
         let ratio = attr(&g, "momentum_ratio");
         assert!(ratio > 0.0 && ratio.is_finite());
-        assert!(attr(&g, "seismic_efficiency").is_finite());
+        energy_checks(&g, &t, &force);
         assert_eq!(
             f.group("source/surfaces")
                 .unwrap()
@@ -298,7 +336,215 @@ fn replay_export_scale() {
     let txt = std::fs::read_to_string(mars.join("scaling.txt")).unwrap();
     assert!(txt.contains("Wojcicka") && txt.contains("Holsapple"));
     assert!(txt.contains("valid band"), "{txt}");
+    mars_scaling_checks(&out, &mars, &txt);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The seismic efficiency and the radiated energy of the replayed run
+/// against values computed here from what the test recorded and what the
+/// run wrote:
+/// - efficiency = E / (m v^2 / 2) with E the energy through the coupling
+///   surface (`far_field::processing::SourceSummary::seismic_efficiency`:
+///   the surface energy when known, as it is for a replayed surface) and
+///   m v^2 / 2 = 139.258 J the recorded impactor's kinetic energy. The
+///   surface energy is `-sum_faces A T . du` over the whole surface (the
+///   chosen 30 degree wedge r200 and its 11 rotated copies, 360 / 30 = 12).
+///   The recorded field is the unit Boussinesq field times P(t), so the
+///   work telescopes: sum_i (P_i + P_(i-1)) / 2 (P_i - P_(i-1)) = P_end^2 / 2,
+///   and E = -12 P_end^2 / 2 sum_faces A T1 . u1, the static strain energy
+///   outside the surface, positive. Relative 1e-9 (round-off of the sums).
+/// - the radiated energy (whole-space point-source estimate, Aki and
+///   Richards eqs. 4.23 and 4.29, far_field/src/energy.rs):
+///   E_rad = integral |F'|^2 dt (1 / (12 pi rho alpha^3) + 1 / (6 pi rho beta^3))
+///   plus the moment terms of the radiating (effective surface) moment,
+///   computed here from the written `force` and `surface_moment` series
+///   with first and second differences and a midpoint sum (a different
+///   discretisation from the code's: 1 %), and against the closed form
+///   for the recorded ramp, F_z = -P, P = 2 N (t / tr - sin(2 pi t / tr) / (2 pi)),
+///   tr = 6 ms: integral P'^2 dt = 1.5 (2 N)^2 / tr = 1000 N^2 / s, the
+///   moment part negligible (below 1 % of the force part, asserted: a
+///   vertical surface force has no effective surface moment, up to the
+///   faces' midpoint rule). 2 %: the face sums put F_z within 5e-3 of -P
+///   (asserted above), 1 % in its square, and the differences of the 1e-4 s
+///   samples of a 6 ms ramp another 0.2 %.
+fn energy_checks(g: &hdf5::Group, t: &[f64], force: &[f64]) {
+    let ke = 0.5 * LAB_MASS * LAB_SPEED * LAB_SPEED;
+    assert!(rel(ke, 139.258) < 1e-12);
+    let p_end = load(*t.last().unwrap());
+    assert_eq!(p_end, LOAD, "the ramp has ended by the last frame");
+    let e_surface = -12.0 * 0.5 * p_end * p_end * unit_work_sum(0.2);
+    let eff = attr(g, "seismic_efficiency");
+    eprintln!(
+        "efficiency {eff:.6e}, by hand {:.6e} (surface energy {e_surface:.6e} J over {ke:.3} J); written surface energy {:.6e} J",
+        e_surface / ke,
+        attr(g, "surface_energy")
+    );
+    assert!(e_surface > 0.0, "surface energy {e_surface}");
+    assert!(
+        rel(attr(g, "surface_energy"), e_surface) < 1e-9,
+        "surface energy {} against {e_surface} by hand",
+        attr(g, "surface_energy")
+    );
+    assert!(
+        rel(eff, e_surface / ke) < 1e-9,
+        "efficiency {eff} against {} by hand",
+        e_surface / ke
+    );
+    // Radiated energy from the written series.
+    assert_eq!(
+        g.attr("free_surface")
+            .unwrap()
+            .read_scalar::<i32>()
+            .unwrap(),
+        1,
+        "the lower hemisphere is closed by the free surface"
+    );
+    let sm = g
+        .dataset("surface_moment")
+        .unwrap()
+        .read_raw::<f64>()
+        .unwrap();
+    let m = medium();
+    let (alpha, beta) = (
+        ((m.lambda + 2.0 * m.mu) / m.rho).sqrt(),
+        (m.mu / m.rho).sqrt(),
+    );
+    let pi = std::f64::consts::PI;
+    let cf = 1.0 / (12.0 * pi * m.rho * alpha.powi(3)) + 1.0 / (6.0 * pi * m.rho * beta.powi(3));
+    let n = t.len();
+    let mut e_force = 0.0;
+    for i in 1..n {
+        let h = t[i] - t[i - 1];
+        let d2: f64 = (0..3)
+            .map(|c| ((force[3 * i + c] - force[3 * (i - 1) + c]) / h).powi(2))
+            .sum();
+        e_force += d2 * h;
+    }
+    let mut e_moment = 0.0;
+    for i in 1..n - 1 {
+        let h = 0.5 * (t[i + 1] - t[i - 1]);
+        let dd =
+            |c: usize| (sm[3 * (i + 1) + c] - 2.0 * sm[3 * i + c] + sm[3 * (i - 1) + c]) / (h * h);
+        let (xx, yy, xy) = (dd(0), dd(1), dd(2));
+        let tr = xx + yy;
+        let ddot = xx * xx + yy * yy + 2.0 * xy * xy;
+        e_moment += h
+            * ((tr * tr + 2.0 * ddot) / (60.0 * pi * m.rho * alpha.powi(5))
+                + (3.0 * ddot - tr * tr) / (60.0 * pi * m.rho * beta.powi(5)));
+    }
+    let e_rad = attr(g, "radiated_energy");
+    let e_hand = cf * e_force + e_moment;
+    let e_closed = cf * 1.5 * LOAD * LOAD / 6e-3;
+    eprintln!(
+        "radiated energy {e_rad:.6e} J; from the written series {e_hand:.6e} J (moment part {e_moment:.3e}); closed form {e_closed:.6e} J"
+    );
+    assert!(rel(e_rad, e_hand) < 1e-2, "{e_rad} against {e_hand}");
+    assert!(rel(e_rad, e_closed) < 2e-2, "{e_rad} against {e_closed}");
+    assert!(e_moment.abs() < 1e-2 * e_hand, "moment part {e_moment}");
+}
+
+/// The Mars scaling (`cosim scale`, default target `mars`: 10 kg at 10 km/s)
+/// against the scaling law applied here by hand (far_field/src/scaling.rs
+/// assumptions 1-4, docs/physics.md section 6): crater diameters by
+/// [`crater_by_hand`] (lab: 0.29 g Pyrex, 2230 kg/m^3, at 980 m/s into 880
+/// kg/m^3 under 9.81 m/s^2; Mars: a 2700 kg/m^3 stony impactor into 1500
+/// kg/m^3 regolith under 3.71 m/s^2), c_t / c_lab = 170 m/s over the lab's
+/// S speed sqrt(mu / rho), momentum ratio p = (10 kg 1e4 m/s) / (0.29 g 980 m/s),
+/// time stretch s = (D_t / D_lab) / (c_t / c_lab), moment factor p (c_t / c_lab),
+/// force factor p / s. The written numbers (scaling.json, scaling.txt) and
+/// the scaled series in run.h5 (time = s t_lab, force = (p / s) F_lab,
+/// effective surface moment = moment factor x the lab's) must agree to
+/// round-off (1e-12; scaling.txt's 7 significant digits to 1e-6).
+fn mars_scaling_checks(lab: &Path, mars: &Path, txt: &str) {
+    let d_lab = crater_by_hand(LAB_MASS, LAB_SPEED, 2230.0, 880.0, 9.81);
+    let d_mars = crater_by_hand(10.0, 1e4, 2700.0, 1500.0, 3.71);
+    let m = medium();
+    let c_ratio = 170.0 / (m.mu / m.rho).sqrt();
+    let p_ratio = (10.0 * 1e4) / (LAB_MASS * LAB_SPEED);
+    let s = (d_mars / d_lab) / c_ratio;
+    let mf = p_ratio * c_ratio;
+    let ff = p_ratio / s;
+    eprintln!(
+        "Mars by hand: D_lab {d_lab:.4} m, D_mars {d_mars:.3} m, s {s:.4e}, moment factor {mf:.4e}, force factor {ff:.4e}"
+    );
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(mars.join("scaling.json")).unwrap()).unwrap();
+    let num = |k: &str| j[k].as_f64().unwrap_or_else(|| panic!("scaling.json {k}"));
+    for (k, want) in [
+        ("time_stretch", s),
+        ("moment_factor", mf),
+        ("force_factor", ff),
+    ] {
+        assert!(
+            rel(num(k), want) < 1e-12,
+            "{k}: {} against {want} by hand",
+            num(k)
+        );
+    }
+    let d = &j["crater_diameter_m"];
+    assert!(rel(d[0].as_f64().unwrap(), d_lab) < 1e-12, "lab crater {d}");
+    assert!(
+        rel(d[1].as_f64().unwrap(), d_mars) < 1e-12,
+        "Mars crater {d}"
+    );
+    // scaling.txt states the same numbers (7 significant digits).
+    let stated = |what: &str| -> f64 {
+        let l = txt
+            .lines()
+            .find(|l| l.starts_with(what))
+            .unwrap_or_else(|| panic!("no {what} line in\n{txt}"));
+        // The value is the first number in e-notation after the quantity.
+        l.split_whitespace()
+            .filter(|w| w.contains('e'))
+            .find_map(|w| w.parse().ok())
+            .unwrap_or_else(|| panic!("no value in {l}"))
+    };
+    for (what, want) in [
+        ("time stretch s", s),
+        ("moment factor", mf),
+        ("force factor", ff),
+        ("lab crater diameter", d_lab),
+        ("target crater diameter", d_mars),
+    ] {
+        let v = stated(what);
+        assert!(
+            rel(v, want) < 1e-6,
+            "scaling.txt {what}: {v} against {want}"
+        );
+    }
+    // The scaled series.
+    let read = |p: &Path| {
+        let f = hdf5::File::open(p.join("run.h5")).unwrap();
+        let g = f.group("source").unwrap();
+        let r = |n: &str| g.dataset(n).unwrap().read_raw::<f64>().unwrap();
+        (r("time"), r("force"), r("surface_moment"))
+    };
+    let (t0, f0, m0) = read(lab);
+    let (t1, f1, m1) = read(mars);
+    assert_eq!(t1.len(), t0.len());
+    let peak = |v: &[f64]| v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    let (fp, mp) = (peak(&f0), peak(&m0));
+    assert!(fp > 0.0);
+    for i in 0..t0.len() {
+        assert!(
+            (t1[i] - s * t0[i]).abs() <= 1e-12 * s * t0[t0.len() - 1],
+            "time {i}"
+        );
+    }
+    for i in 0..f0.len() {
+        assert!(
+            (f1[i] - ff * f0[i]).abs() <= 1e-12 * ff * fp,
+            "force {i}: {} against {}",
+            f1[i],
+            ff * f0[i]
+        );
+    }
+    for i in 0..m0.len() {
+        assert!(
+            (m1[i] - mf * m0[i]).abs() <= 1e-12 * mf * mp.max(f64::MIN_POSITIVE),
+            "surface moment {i}"
+        );
+    }
 }
 
 /// A source that fails its own linearity check is written (flagged

@@ -2,7 +2,10 @@
 //! records what SPECFEM2D 8.1.0 and SPECFEM3D_Cartesian 4.1.1 actually read, and
 //! the CMTSOLUTION / FORCESOLUTION / SOURCE sections of their manuals; see
 //! tests/data/README.md). Set UPDATE_GOLDEN=1 to rewrite the golden files after a
-//! deliberate change, and review the diff.
+//! deliberate change, and review the diff. Each golden test also parses the
+//! committed golden files and checks their numbers against values worked out
+//! by hand from the test source (the `check_*_golden_by_hand` functions), so
+//! a wrong exporter cannot pass by regenerating its golden files.
 
 use far_field::export::{self, ExportOptions, MomentChoice, Station};
 use far_field::{LinearityReport, Medium, SourceTimeFunction};
@@ -85,11 +88,317 @@ fn data(sub: &str) -> PathBuf {
         .join(sub)
 }
 
+// Independent checks of the golden files. `compare` only says that the
+// exporter still writes what it wrote when the golden files were made
+// (`UPDATE_GOLDEN=1` lets it write them); the checks below parse the
+// committed golden files and compare their numbers with values worked out by
+// hand from `source()` and `options()`, so that an exporter that went wrong
+// and regenerated its golden files would still fail. The source, by hand:
+// samples i = 0..10 at t_i = i * 1e-4 s, s_i = (i / 10)^2, F_z = -2 s (1 - s),
+// M_xx = M_yy = 300 s, M_zz = 500 s, M_xz = 10 s (N m), the rest zero. The
+// export steps are k = 0..24 at DT = 5e-5 s, half the source interval, so
+// step k = 2i is source sample i (the interpolation passes through the
+// samples); past t = 1e-3 s the source is held at its last value (s = 1, so
+// F_z = 0 and each moment at its peak). Peaks: 500, 300, 300 and 10 N m
+// (at s = 1); |F_z| is largest at sample 7, 2 * 0.49 * 0.51 = 0.4998 N (the
+// continuous maximum 1/2 is at i = 7.07, between samples).
+
+/// Hand values of the test source (see above).
+fn hand_s(i: usize) -> f64 {
+    (i as f64 / 10.0).powi(2)
+}
+
+fn hand_fz(i: usize) -> f64 {
+    -2.0 * hand_s(i) * (1.0 - hand_s(i))
+}
+
+const HAND_FZ_PEAK: f64 = 2.0 * 0.49 * 0.51;
+
+/// The hand value of the normalised moment STF (M / M_peak = s(t)) at step
+/// k. Even k: the sample itself. Odd k inside (3..=17): s(t) is a quadratic
+/// in t, which the C1 cubic (Hermite with central-difference slopes, exact
+/// for a quadratic) reproduces: ((k / 2) / 10)^2. Odd k in the first and
+/// last source interval use a one-sided slope there; the Hermite midpoint
+/// (p0 + p1) / 2 + (m0 - m1) / 8 (slopes times h) gives
+/// 0.005 + (0.01 - 0.02) / 8 = 0.00375 at k = 1 and
+/// 0.905 + (0.18 - 0.19) / 8 = 0.90375 at k = 19. Past k = 20, held at 1.
+fn hand_moment_stf(k: usize) -> f64 {
+    match k {
+        1 => 0.00375,
+        19 => 0.90375,
+        k if k >= 20 => 1.0,
+        k => (k as f64 / 20.0).powi(2),
+    }
+}
+
+/// The non-comment lines of a golden file.
+fn golden_lines(sub: &str, name: &str) -> Vec<String> {
+    let p = data(sub).join(name);
+    std::fs::read_to_string(&p)
+        .unwrap_or_else(|_| panic!("missing golden file {}", p.display()))
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .map(str::to_string)
+        .collect()
+}
+
+/// The number after `key` on its line in `text` (Fortran `d` exponents too).
+fn value_after(text: &[String], key: &str) -> f64 {
+    let l = text
+        .iter()
+        .find(|l| l.trim_start().starts_with(key))
+        .unwrap_or_else(|| panic!("no {key} line"));
+    l.trim_start()[key.len()..]
+        .trim()
+        .trim_start_matches('=')
+        .trim()
+        .replace('d', "e")
+        .parse()
+        .unwrap_or_else(|e| panic!("{l}: {e}"))
+}
+
+fn near(got: f64, want: f64, tol: f64, what: &str) {
+    assert!(
+        (got - want).abs() <= tol,
+        "{what}: {got} against the hand value {want}"
+    );
+}
+
+/// SPECFEM3D golden files against the hand values (tolerances: the files'
+/// printed precision, 7 digits for the block values, 10 for the STF files).
+fn check_specfem3d_golden_by_hand() {
+    let g = "specfem3d";
+    // CMTSOLUTION: one block per non-zero component, its final value (= its
+    // peak) in dyne cm (1 N m = 1e7 dyne cm), r = up, theta = south, phi =
+    // east: Mrr = M_zz, Mtt = M_yy, Mpp = M_xx, Mrp = M_xz; Mrt = -M_yz and
+    // Mtp = -M_xy are zero and get no block.
+    let cmt = golden_lines(g, "CMTSOLUTION");
+    let want = [
+        ("Mrr", 500.0e7),
+        ("Mtt", 300.0e7),
+        ("Mpp", 300.0e7),
+        ("Mrp", 10.0e7),
+    ];
+    assert_eq!(
+        cmt.len(),
+        14 * want.len(),
+        "one block per non-zero component"
+    );
+    let names = ["Mrr", "Mtt", "Mpp", "Mrt", "Mrp", "Mtp"];
+    for (b, (name, v)) in cmt.chunks(14).zip(want) {
+        assert_eq!(b[1], format!("event name:       golden_{name}"));
+        for key in [
+            "time shift:",
+            "half duration:",
+            "latorUTM:",
+            "longorUTM:",
+            "depth:",
+        ] {
+            near(value_after(b, key), 0.0, 0.0, key);
+        }
+        for n in names {
+            let got = value_after(b, &format!("{n}:"));
+            let w = if n == name { v } else { 0.0 };
+            near(got, w, 1e-6 * v, &format!("{name} block {n}"));
+        }
+        assert_eq!(b[13], format!("DATA/stf_cmt_{name}.txt"));
+        // The STF holds M(t) / peak = s(t), whatever the component.
+        let stf = golden_lines(g, &format!("stf_cmt_{name}.txt"));
+        assert_eq!(stf.len(), 25);
+        for (k, l) in stf.iter().enumerate() {
+            near(
+                l.parse().unwrap(),
+                hand_moment_stf(k),
+                2e-9,
+                &format!("stf_cmt_{name} step {k}"),
+            );
+        }
+    }
+    // Time 0 of the STF files is the source's first sample, t = 0.
+    let head = std::fs::read_to_string(data(g).join("stf_cmt_Mrr.txt")).unwrap();
+    assert!(
+        head.contains("SPECFEM time 0 is cosim time 0e0 s"),
+        "{head}"
+    );
+    // FORCESOLUTION: the vertical force alone, factor = its peak, direction up;
+    // factor * STF * Z_UP is F_z at the source samples.
+    let f = golden_lines(g, "FORCESOLUTION");
+    assert_eq!(f.len(), 12);
+    assert_eq!(f[0], "FORCE  001");
+    for key in [
+        "time shift:",
+        "hdurorf0:",
+        "latorUTM:",
+        "longorUTM:",
+        "depth:",
+        "source time function:",
+    ] {
+        near(value_after(&f, key), 0.0, 0.0, key);
+    }
+    let factor = value_after(&f, "factor force source:");
+    near(
+        factor,
+        HAND_FZ_PEAK,
+        1e-6 * HAND_FZ_PEAK,
+        "factor force source",
+    );
+    let dir = [
+        value_after(&f, "component dir vect source E:"),
+        value_after(&f, "component dir vect source N:"),
+        value_after(&f, "component dir vect source Z_UP:"),
+    ];
+    assert_eq!(dir, [0.0, 0.0, 1.0]);
+    assert_eq!(f[11], "DATA/stf_force_Z_UP.txt");
+    let stf: Vec<f64> = golden_lines(g, "stf_force_Z_UP.txt")
+        .iter()
+        .map(|l| l.parse().unwrap())
+        .collect();
+    assert_eq!(stf.len(), 25);
+    for i in 0..=10 {
+        near(
+            factor * stf[2 * i] * dir[2],
+            hand_fz(i),
+            1e-6 * HAND_FZ_PEAK,
+            &format!("F_z step {}", 2 * i),
+        );
+    }
+    near(stf[14], -1.0, 2e-9, "the peak sample (i = 7) normalised");
+    for (k, v) in stf.iter().enumerate().skip(20) {
+        near(*v, 0.0, 0.0, &format!("held F_z step {k}"));
+    }
+    // STATIONS: `STA NET y x elevation burial`, burial = z (m).
+    assert_eq!(
+        golden_lines(g, "STATIONS"),
+        [
+            "S21 CO 0.000000 0.000000 0.0 -0.210000",
+            "H30 CO 0.000000 0.300000 0.0 -0.030000"
+        ]
+    );
+}
+
+/// SPECFEM2D golden files against the hand values: the AXISYM force per
+/// radian, factor = 0.4998 / (2 pi) N; f0 = 1.2 / (10 DT) = 2400 Hz;
+/// anglesource 180 (the force is STF * factor * (sin a, -cos a) = up for a
+/// positive STF), so factor * STF * (-cos 180) * 2 pi is F_z at the source
+/// samples; the time column is k * DT from the source's t = 0.
+fn check_specfem2d_golden_by_hand() {
+    let g = "specfem2d";
+    let src = golden_lines(g, "SOURCE");
+    assert_eq!(src.len(), 16);
+    let factor = value_after(&src, "factor");
+    let per_radian = HAND_FZ_PEAK / (2.0 * std::f64::consts::PI);
+    near(factor, per_radian, 1e-6 * per_radian, "factor");
+    near(value_after(&src, "f0"), 2400.0, 1e-3, "f0");
+    for (key, want) in [
+        ("xs", 0.0),
+        ("zs", 0.0),
+        ("source_type", 1.0),
+        ("time_function_type", 8.0),
+        ("tshift", 0.0),
+        ("anglesource", 180.0),
+        ("Mxx", 0.0),
+        ("Mzz", 0.0),
+        ("Mxz", 0.0),
+    ] {
+        near(value_after(&src, key), want, 0.0, key);
+    }
+    let up = -(180f64.to_radians().cos());
+    let rows: Vec<(f64, f64)> = golden_lines(g, "stf_Fz.txt")
+        .iter()
+        .map(|l| {
+            let mut w = l.split_whitespace().map(|x| x.parse::<f64>().unwrap());
+            (w.next().unwrap(), w.next().unwrap())
+        })
+        .collect();
+    assert_eq!(rows.len(), 25);
+    for (k, &(t, _)) in rows.iter().enumerate() {
+        near(t, k as f64 * 5e-5, 1e-14, &format!("time of step {k}"));
+    }
+    for i in 0..=10 {
+        let f3d = factor * rows[2 * i].1 * up * 2.0 * std::f64::consts::PI;
+        near(
+            f3d,
+            hand_fz(i),
+            1e-6 * HAND_FZ_PEAK,
+            &format!("F_z step {}", 2 * i),
+        );
+    }
+    // STATIONS: `name net r z elevation burial`, r the range from the axis.
+    assert_eq!(
+        golden_lines(g, "STATIONS"),
+        [
+            "S21 CO 0.000000 -0.210000 0.0 0.0",
+            "H30 CO 0.300000 -0.030000 0.0 0.0"
+        ]
+    );
+}
+
+/// The CSV/JSON golden files against the hand values: every source sample,
+/// SI units, columns t, F_x, F_y, F_z, M_xx, M_yy, M_zz, M_xy, M_xz, M_yz.
+fn check_table_golden_by_hand() {
+    let hand = |i: usize| {
+        let s = hand_s(i);
+        [
+            i as f64 * 1e-4,
+            0.0,
+            0.0,
+            hand_fz(i),
+            300.0 * s,
+            300.0 * s,
+            500.0 * s,
+            0.0,
+            10.0 * s,
+            0.0,
+        ]
+    };
+    let csv = golden_lines("table", "source.csv");
+    assert_eq!(
+        csv[0],
+        "time_s,Fx_N,Fy_N,Fz_N,Mxx_Nm,Myy_Nm,Mzz_Nm,Mxy_Nm,Mxz_Nm,Myz_Nm"
+    );
+    assert_eq!(csv.len(), 12);
+    for (i, l) in csv[1..].iter().enumerate() {
+        let got: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+        for (c, (g, w)) in got.iter().zip(hand(i)).enumerate() {
+            near(
+                *g,
+                w,
+                1e-9 * w.abs().max(1e-4),
+                &format!("csv row {i} column {c}"),
+            );
+        }
+    }
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(data("table").join("source.json")).unwrap())
+            .unwrap();
+    for i in 0..11 {
+        let h = hand(i);
+        near(j["time"][i].as_f64().unwrap(), h[0], 1e-15, "json time");
+        for c in 0..3 {
+            near(
+                j["force"][i][c].as_f64().unwrap(),
+                h[1 + c],
+                1e-14,
+                "json force",
+            );
+        }
+        for c in 0..6 {
+            near(
+                j["moment"][i][c].as_f64().unwrap(),
+                h[4 + c],
+                1e-12,
+                "json moment",
+            );
+        }
+    }
+}
+
 #[test]
 fn specfem3d_golden() {
     let dir = tmp("3d");
     let files = export::specfem3d::write(&source(), &options(), &dir).unwrap();
     compare(&files, &data("specfem3d"));
+    check_specfem3d_golden_by_hand();
     // Structure as SPECFEM3D reads it.
     let cmt = std::fs::read_to_string(dir.join("CMTSOLUTION")).unwrap();
     let lines: Vec<&str> = cmt.lines().collect();
@@ -145,6 +454,7 @@ fn specfem2d_golden() {
     let dir = tmp("2d");
     let files = export::specfem2d::write(&source(), &options(), &dir).unwrap();
     compare(&files, &data("specfem2d"));
+    check_specfem2d_golden_by_hand();
     let src = std::fs::read_to_string(dir.join("SOURCE")).unwrap();
     let keys = [
         "source_surf",
@@ -204,6 +514,7 @@ fn csv_json_golden() {
     let a = export::table::write_csv(&source(), MomentChoice::Full, &meta, &dir).unwrap();
     let b = export::table::write_json(&source(), MomentChoice::Full, &meta, &dir).unwrap();
     compare(&[a.clone(), b.clone()], &data("table"));
+    check_table_golden_by_hand();
     let csv = std::fs::read_to_string(a).unwrap();
     assert_eq!(csv.lines().filter(|l| !l.starts_with('#')).count(), 12);
     let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(b).unwrap()).unwrap();

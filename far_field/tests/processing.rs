@@ -79,7 +79,44 @@ fn brune_fit_recovers_corner_frequency() {
         b.corner_frequency_sigma < 0.05 * fc
             && (b.corner_frequency - fc).abs() < 2.0 * b.corner_frequency_sigma
     );
-    let _ = brune::fit(&[1.0], &[1.0], 0.0, 10.0).is_none();
+}
+
+/// `brune::fit` on its own (reference: the fitted model itself,
+/// Omega0 / (1 + (f / fc)^2), Brune 1970): a spectrum that is exactly that
+/// model, sampled at 200 log-spaced frequencies, gives back fc and Omega0 to
+/// the grid-plus-parabola search's precision (the 400-point log grid spans
+/// four decades here, steps of 2.3 %; the parabola through the three best
+/// points of an exactly quadratic-near-minimum misfit is good to far better
+/// than 1e-3) with a misfit at round-off; and the two documented refusals
+/// return `None`: fewer than 4 usable points (one point; four points of
+/// which two are outside the band or non-positive), and a flat spectrum,
+/// whose best corner runs off the top of the band.
+#[test]
+fn brune_fit_exact_model_and_refusals() {
+    let (o0, fc) = (3.5e2, 40.0);
+    let f: Vec<f64> = (0..200)
+        .map(|i| 10f64.powf(i as f64 / 199.0 * 3.0))
+        .collect();
+    let a: Vec<f64> = f.iter().map(|&x| o0 / (1.0 + (x / fc).powi(2))).collect();
+    let b = brune::fit(&f, &a, 1.0, 1000.0).expect("a corner inside the band");
+    assert!(
+        (b.corner_frequency / fc - 1.0).abs() < 1e-3,
+        "fc {} against {fc}",
+        b.corner_frequency
+    );
+    assert!(
+        (b.omega0 / o0 - 1.0).abs() < 1e-3,
+        "Omega0 {} against {o0}",
+        b.omega0
+    );
+    assert!(b.rms_log_misfit < 1e-3, "misfit {}", b.rms_log_misfit);
+    assert_eq!(b.band, [1.0, 1000.0]);
+    // Fewer than 4 usable points.
+    assert!(brune::fit(&[1.0], &[1.0], 0.0, 10.0).is_none());
+    assert!(brune::fit(&[1.0, 2.0, 3.0, 20.0], &[1.0, 0.9, -0.5, 0.1], 0.0, 10.0).is_none());
+    // A flat spectrum has no corner in the band.
+    let flat = vec![2.0; f.len()];
+    assert!(brune::fit(&f, &flat, 1.0, 1000.0).is_none());
 }
 
 /// Radiated energy of a double couple: (1/(15 pi rho alpha^5) + 1/(10 pi rho beta^5))

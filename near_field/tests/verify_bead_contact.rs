@@ -7,13 +7,18 @@
 //! 1. The bead is stopped where a penetration law puts it. Reference:
 //!    Poncelet's law for a sphere of mass `m` and section `A` entering a
 //!    medium of density `rho` with drag coefficient `C_d` and resistance
-//!    `R`, `depth = m / (2 C_d rho A) ln(1 + C_d rho v^2 / R)`; with `C_d`
-//!    0.5-1.5 (sphere in sand at these speeds) and `R` 1-20 MPa (the crushed
-//!    pumice's strength, P_Smax = 1 MPa to full compaction) it gives 1.5-6.4
-//!    cm at 980 m/s. The bead must be within that range and slower than
-//!    100 m/s at the end. (With the default total law on this mesh the bead
-//!    rebounds and plunges again, 500 m/s either way; printed, not asserted.)
-//! 2. The normal springs do not create energy: the work the contact forces
+//!    `R`, `depth = m / (2 C_d rho A) ln(1 + C_d rho v^2 / R)`, evaluated in
+//!    the test from the case's bead (radius, density, speed) and target
+//!    density; with `C_d` 0.5-1.5 (sphere in sand at these speeds) and `R`
+//!    1-20 MPa (the crushed pumice's strength, P_Smax = 1 MPa to full
+//!    compaction) it gives 1.48-6.44 cm at 980 m/s (the depth falls with
+//!    both `C_d` and `R`, so the range's ends are the corners). The bead
+//!    must be within that range and slower than 100 m/s at the end.
+//! 2. The same criteria reject a contact that does not stop the bead: with
+//!    the default total law on this mesh the bead rebounds and plunges
+//!    again (measured 8.6 cm deep and 507 m/s at 0.25 ms), so at least one
+//!    of them fails there; asserted, so the test is seen to discriminate.
+//! 3. The normal springs do not create energy: the work the contact forces
 //!    absorbed is at least what friction dissipated (a spring that gives
 //!    back more than it took shows as contact work below the friction; with
 //!    the total law and the dynamic penalty this case measured -7 J against
@@ -77,18 +82,36 @@ fn run_bead(cfg: &NearFieldConfig) -> (f64, f64, near_field::energy::EnergyLedge
     (z0 - z_low(&s), s.impactor_vz.abs(), s.energy, worst)
 }
 
+/// Poncelet's penetration depth, m (module docs), for the case's bead and
+/// target at drag coefficient `cd` and resistance `r` (Pa).
+fn poncelet_depth(cfg: &NearFieldConfig, cd: f64, r: f64) -> f64 {
+    let b = &cfg.impactor;
+    let m = 4.0 / 3.0 * std::f64::consts::PI * b.radius.powi(3) * b.density;
+    let a = std::f64::consts::PI * b.radius * b.radius;
+    let rho = cfg.target.density;
+    m / (2.0 * cd * rho * a) * (1.0 + cd * rho * b.velocity * b.velocity / r).ln()
+}
+
 #[test]
 fn the_bead_stops_within_poncelet_range_and_the_springs_create_no_energy() {
-    let (depth_t, speed_t, _, _) = run_bead(&bead_case(false));
-    println!("total law: bead {depth_t:.4} m deep, {speed_t:.0} m/s at 0.25 ms");
-    let (depth, speed, en, worst) = run_bead(&bead_case(true));
-    println!(
-        "incremental law: bead {depth:.4} m deep, {speed:.1} m/s; contact work {:.3} J, friction {:.3} J, kinetic {:.3} J, internal {:.3} J, max energy error {worst:.2e}",
-        en.contact, en.friction_dissipated, en.kinetic, en.internal
+    let cfg = bead_case(true);
+    let (lo, hi) = (
+        poncelet_depth(&cfg, 1.5, 20e6),
+        poncelet_depth(&cfg, 0.5, 1e6),
     );
     assert!(
-        (0.015..=0.064).contains(&depth),
-        "bead depth {depth:.4} m outside Poncelet's 1.5-6.4 cm"
+        (lo - 0.0148).abs() < 1e-4 && (hi - 0.0644).abs() < 1e-4,
+        "Poncelet range {lo:.4}-{hi:.4} m: the case's bead or target changed"
+    );
+    let stopped = |depth: f64, speed: f64| (lo..=hi).contains(&depth) && speed < 100.0;
+    let (depth, speed, en, worst) = run_bead(&cfg);
+    println!(
+        "incremental law: bead {depth:.4} m deep (Poncelet {lo:.4}-{hi:.4}), {speed:.1} m/s; contact work {:.3} J, friction {:.3} J, max energy error {worst:.2e}",
+        en.contact, en.friction_dissipated
+    );
+    assert!(
+        (lo..=hi).contains(&depth),
+        "bead depth {depth:.4} m outside Poncelet's {lo:.4}-{hi:.4} m"
     );
     assert!(speed < 100.0, "bead still at {speed:.0} m/s");
     assert!(
@@ -97,4 +120,11 @@ fn the_bead_stops_within_poncelet_range_and_the_springs_create_no_energy() {
         en.friction_dissipated - en.contact
     );
     assert!(worst < 1.5e-2, "energy error {worst:.2e}");
+    let (depth_t, speed_t, _, _) = run_bead(&bead_case(false));
+    println!("total law: bead {depth_t:.4} m deep, {speed_t:.0} m/s at 0.25 ms");
+    assert!(
+        !stopped(depth_t, speed_t),
+        "the total law passed the stopping criteria ({depth_t:.4} m, {speed_t:.0} m/s): \
+         they no longer tell the two laws apart"
+    );
 }

@@ -7,9 +7,13 @@
 //! the rigid bead at 980 m/s, with enough elements (several thousand tets,
 //! four nodes each) that the element, node and contact loops run over
 //! several chunks (`element_stage::CHUNK` = 2048, `contact::CHUNK` = 1024),
-//! so that two threads really split the work. The state after 60 steps with
-//! one thread and with two must agree bit for bit (reference: exact
-//! equality; no tolerance).
+//! so that two and three threads really split the work (more than
+//! `2 * CHUNK` elements: at least three element chunks, one per thread of
+//! three). The state after 60 steps with one, two and three threads, each
+//! run in its own rayon pool (`ThreadPoolBuilder::num_threads`), must agree
+//! bit for bit (reference: exact equality; no tolerance). With three
+//! threads the chunks need not split evenly between the threads, a case
+//! two threads on an even chunk count would not try.
 
 mod common;
 
@@ -22,6 +26,7 @@ fn run(threads: usize, local: bool) -> Solver {
         .build()
         .expect("thread pool");
     pool.install(|| {
+        assert_eq!(rayon::current_num_threads(), threads, "pool size");
         let g = base_config().gravity.g;
         let mut s = discrete_impact(0.1, [0.0, 0.0, -g]);
         // Local stepping: 12 cycles of up to 2^8 substeps each, with level
@@ -43,9 +48,15 @@ fn bits3(v: &[[f64; 3]]) -> Vec<[u64; 3]> {
     v.iter().map(|a| a.map(f64::to_bits)).collect()
 }
 
+/// The thread counts compared against one thread.
+const THREADS: [usize; 2] = [2, 3];
+
 #[test]
-fn one_and_two_threads_give_identical_state() {
-    compare(run(1, false), run(2, false));
+fn one_two_and_three_threads_give_identical_state() {
+    let a = run(1, false);
+    for n in THREADS {
+        compare(&a, &run(n, false), n);
+    }
 }
 
 #[test]
@@ -62,10 +73,13 @@ fn local_time_stepping_is_deterministic_too() {
         mr.top >= 1,
         "a single level does not test the multi-rate path"
     );
-    compare(a, run(2, true));
+    for n in THREADS {
+        compare(&a, &run(n, true), n);
+    }
 }
 
-fn compare(a: Solver, b: Solver) {
+/// `a` ran on one thread, `b` on `threads`.
+fn compare(a: &Solver, b: &Solver, threads: usize) {
     let m = &a.model;
     println!(
         "determinism: {} elements, {} nodes, {} contact pairs, {} active contact points, t = {:.3e} s after {} steps",
@@ -96,7 +110,7 @@ fn compare(a: Solver, b: Solver) {
     assert_eq!(bits3(&a.model.nodes.f), bits3(&b.model.nodes.f), "forces");
     let p =
         |s: &Solver| -> Vec<u64> { s.model.elems.pressure.iter().map(|x| x.to_bits()).collect() };
-    assert_eq!(p(&a), p(&b), "pressures");
+    assert_eq!(p(a), p(b), "pressures");
     let d = |s: &Solver| -> Vec<[u64; 6]> {
         s.model
             .elems
@@ -105,7 +119,7 @@ fn compare(a: Solver, b: Solver) {
             .map(|x| x.map(f64::to_bits))
             .collect()
     };
-    assert_eq!(d(&a), d(&b), "deviatoric stresses");
+    assert_eq!(d(a), d(b), "deviatoric stresses");
     assert_eq!(a.contact.pairs, b.contact.pairs, "contact pairs");
     assert_eq!(a.energy, b.energy, "energy ledger");
     assert_eq!(
@@ -113,5 +127,7 @@ fn compare(a: Solver, b: Solver) {
         b.impactor_vz.to_bits(),
         "bead speed"
     );
-    println!("determinism: 1 and 2 threads bitwise identical (x, v, f, P, s, pairs, energies)");
+    println!(
+        "determinism: 1 and {threads} threads bitwise identical (x, v, f, P, s, pairs, energies)"
+    );
 }

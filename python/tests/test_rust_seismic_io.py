@@ -1,9 +1,10 @@
 """Files written by the Rust ``seismic_io`` module (``cosim synth`` output), read with obspy.
 
 ``data/rust_steim2.mseed``, ``data/rust_float64.mseed`` and ``data/rust_trace.sac`` are
-written by the Rust unit test ``seismic_io::mseed::tests::write_python_test_data``, run as
-``COSIM_WRITE_TEST_DATA=1 cargo test --bin cosim write_python_test_data`` from the
-repository root; the formulas below must match that test.
+written by the Rust generator ``seismic_io::mseed::tests::generate_python_test_data``, run as
+``cargo test --bin cosim generate_python_test_data -- --ignored`` from the repository root;
+the Rust test ``python_test_data_is_what_the_writers_write`` fails when they are not what
+the writers write now. The formulas below must match those in ``src/seismic_io/mseed_tests.rs``.
 """
 
 import os

@@ -379,38 +379,27 @@ fn reads_obspy_little_endian_steim1_and_steim2() {
     }
 }
 
-/// Writes the files that python/tests/test_rust_seismic_io.py reads with
-/// obspy, when COSIM_WRITE_TEST_DATA=1 (the formulas there must match).
-#[test]
-fn write_python_test_data() {
-    if std::env::var("COSIM_WRITE_TEST_DATA").as_deref() != Ok("1") {
-        return;
-    }
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("python/tests/data");
+/// The three files python/tests/test_rust_seismic_io.py reads with obspy
+/// (committed under python/tests/data), written into `dir`; the formulas
+/// there, and in [`python_test_data_is_what_the_writers_write`], must match
+/// these.
+fn write_python_files(dir: &Path) -> [PathBuf; 3] {
     let steim: Vec<f64> = (0..6000)
         .map(|i| (10f64.powi(1 + i / 1000) * (i as f64 / 10.0).sin()).round())
         .collect();
     let mut tr = trace(steim, 1e6, "2026-12-13T10:00:00.000000Z");
     tr.station = "RUST".into();
     tr.channel = "GHZ".into();
-    write_mseed(
-        &dir.join("rust_steim2.mseed"),
-        std::slice::from_ref(&tr),
-        MseedEncoding::Steim2,
-    )
-    .unwrap();
+    let p_steim = dir.join("rust_steim2.mseed");
+    write_mseed(&p_steim, std::slice::from_ref(&tr), MseedEncoding::Steim2).unwrap();
     let f64s = (0..1500)
         .map(|i| (i as f64 / 10.0).sin() * (-(i as f64) / 500.0).exp() * 1e-9)
         .collect();
     let mut tr = trace(f64s, 2e5, "2026-12-13T10:00:00.123456Z");
     tr.station = "RUST".into();
     tr.channel = "FHZ".into();
-    write_mseed(
-        &dir.join("rust_float64.mseed"),
-        std::slice::from_ref(&tr),
-        MseedEncoding::Float64,
-    )
-    .unwrap();
+    let p_f64 = dir.join("rust_float64.mseed");
+    write_mseed(&p_f64, std::slice::from_ref(&tr), MseedEncoding::Float64).unwrap();
     let sac = (0..1000)
         .map(|i| (i as f64 / 10.0).sin() * i as f64)
         .collect();
@@ -418,9 +407,118 @@ fn write_python_test_data() {
     tr.station = "RUST".into();
     tr.location = "10".into();
     tr.channel = "BHN".into();
-    write_sac(&dir.join("rust_trace.sac"), &tr).unwrap();
+    let p_sac = dir.join("rust_trace.sac");
+    write_sac(&p_sac, &tr).unwrap();
+    [p_steim, p_f64, p_sac]
+}
+
+fn python_data_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("python/tests/data")
+}
+
+/// The files python/tests/test_rust_seismic_io.py reads with obspy are what
+/// the writers write now, and hold what that test says they hold:
+/// - written afresh into a temporary folder, each is byte-identical to the
+///   committed file under python/tests/data (so the obspy test never reads
+///   a stale file; regenerate with [`generate_python_test_data`] after a
+///   deliberate change of a writer);
+/// - read back with this module's own readers, the committed files hold the
+///   formulas' values, computed here (the same formulas as the Python
+///   test): the Steim2 integers and the float64 samples exactly (both
+///   encodings are lossless), the SAC samples to f32 rounding (SAC stores
+///   f32: a relative 2^-24, 6e-8), with the ids, sample rates, start times
+///   and record counts (4096-byte records: 3 each) the obspy test checks.
+#[test]
+fn python_test_data_is_what_the_writers_write() {
+    let tmp = tempfile::tempdir().unwrap();
+    let committed = python_data_dir();
+    for p in write_python_files(tmp.path()) {
+        let name = p.file_name().unwrap();
+        let fresh = std::fs::read(&p).unwrap();
+        let old = std::fs::read(committed.join(name))
+            .unwrap_or_else(|e| panic!("python/tests/data/{}: {e}", name.to_string_lossy()));
+        assert!(
+            fresh == old,
+            "python/tests/data/{} is not what the writer writes now ({} bytes against {}); \
+             regenerate it: cargo test --bin cosim generate_python_test_data -- --ignored",
+            name.to_string_lossy(),
+            fresh.len(),
+            old.len()
+        );
+    }
+    let st = read_mseed(&committed.join("rust_steim2.mseed")).unwrap();
+    assert_eq!(st.len(), 1);
     assert_eq!(
-        read_sac(&dir.join("rust_trace.sac")).unwrap().data.len(),
-        1000
+        (st[0].id(), st[0].sample_rate, st[0].start_ns),
+        (
+            "XX.RUST.00.GHZ".to_string(),
+            1e6,
+            parse_utc("2026-12-13T10:00:00.000000Z").unwrap()
+        )
     );
+    let want: Vec<f64> = (0..6000)
+        .map(|i| (10f64.powi(1 + i / 1000) * (i as f64 / 10.0).sin()).round())
+        .collect();
+    assert_eq!(st[0].data, want);
+    assert_eq!(
+        std::fs::metadata(committed.join("rust_steim2.mseed"))
+            .unwrap()
+            .len(),
+        3 * 4096
+    );
+    let st = read_mseed(&committed.join("rust_float64.mseed")).unwrap();
+    assert_eq!(st.len(), 1);
+    assert_eq!(
+        (st[0].id(), st[0].sample_rate, st[0].start_ns),
+        (
+            "XX.RUST.00.FHZ".to_string(),
+            2e5,
+            parse_utc("2026-12-13T10:00:00.123456Z").unwrap()
+        )
+    );
+    let want: Vec<f64> = (0..1500)
+        .map(|i| (i as f64 / 10.0).sin() * (-(i as f64) / 500.0).exp() * 1e-9)
+        .collect();
+    assert_eq!(st[0].data, want);
+    assert_eq!(
+        std::fs::metadata(committed.join("rust_float64.mseed"))
+            .unwrap()
+            .len(),
+        3 * 4096
+    );
+    let tr = read_sac(&committed.join("rust_trace.sac")).unwrap();
+    assert_eq!(tr.id(), "XX.RUST.10.BHN");
+    assert!(
+        (tr.sample_rate / 100.0 - 1.0).abs() < 1e-7,
+        "{}",
+        tr.sample_rate
+    );
+    let t0 = parse_utc("2024-02-29T23:59:59.987654Z").unwrap();
+    assert!(
+        (tr.start_ns - t0).abs() <= 1000,
+        "start {} ns off",
+        tr.start_ns - t0
+    );
+    assert_eq!(tr.data.len(), 1000);
+    for (i, v) in tr.data.iter().enumerate() {
+        let w = (i as f64 / 10.0).sin() * i as f64;
+        assert!(
+            (v - w).abs() <= 6e-8 * w.abs(),
+            "SAC sample {i}: {v} against {w}"
+        );
+    }
+}
+
+/// Generator, not a check: rewrites the files under python/tests/data that
+/// python/tests/test_rust_seismic_io.py reads, after a deliberate change of
+/// a writer (`cargo test --bin cosim generate_python_test_data --
+/// --ignored`); [`python_test_data_is_what_the_writers_write`] then passes
+/// again. Review the Python test's formulas against [`write_python_files`].
+#[test]
+#[ignore = "generator: rewrites python/tests/data"]
+fn generate_python_test_data() {
+    let dir = python_data_dir();
+    for p in write_python_files(&dir) {
+        assert!(p.exists(), "{}", p.display());
+    }
 }

@@ -158,33 +158,97 @@ mod tests {
         }
     }
 
+    /// Loaded at `k1` to `d1`, then the penalty rises 1e4-fold and the slot
+    /// unloads. Each expectation is independent of the code under test:
+    /// - the work done on the spring, integrated numerically along the
+    ///   loading path (trapezoid, exact for the linear branch), is the
+    ///   linear spring's `k1 d1^2 / 2`, and equals the energy the slot
+    ///   reports as stored (`stored_energy_density`);
+    /// - the force is continuous at the stiffness rise (the module docs: a
+    ///   rise changes only the slope of what follows): `k1 d1` before and
+    ///   after, not the total law's `k2 d1`;
+    /// - after the rise the unloading slope is `k2`: one small unloading
+    ///   step `e` drops the traction by `k2 e`, the traction reaches zero at
+    ///   `d1 - k1 d1 / k2`, and the energy given back, integrated
+    ///   numerically along the unloading path, is the triangle
+    ///   `(k1 d1)^2 / (2 k2)` = `k1 / k2` of what was absorbed (to 1e-5:
+    ///   the trapezoid over the 1e-13 m step across the zero crossing errs
+    ///   by at most `k2 e^2 / 2`, 1e-6 of the triangle), the rest staying
+    ///   as the residual overlap (an indentation);
+    /// - the stored energy after the rise is that same triangle.
     #[test]
     fn a_stiffness_rise_under_load_changes_no_force_now() {
-        // Loaded to d = 1 um at k1, then the penalty rises 1e4-fold: the
-        // total law's force jumps 1e4-fold at the same depth; this one's
-        // does not, and unloading to d = 0 returns at most what was stored.
         let (k1, k2, d1) = (1e10, 1e14, 1e-6);
         let mut h = NO_CONTACT;
-        let t1 = incremental_traction(&mut h, k1, d1, d1);
+        // Load in 1000 steps, each entering by one step (a point that came in
+        // within the interval gets k d).
+        let n = 1000;
+        let step = d1 / n as f64;
+        let (mut absorbed, mut t_prev, mut d_prev) = (0.0, 0.0, 0.0);
+        let mut t1 = 0.0;
+        for i in 1..=n {
+            let d = d1 * i as f64 / n as f64;
+            t1 = incremental_traction(&mut h, k1, d, step);
+            absorbed += 0.5 * (t1 + t_prev) * (d - d_prev);
+            t_prev = t1;
+            d_prev = d;
+        }
+        let e_lin = 0.5 * k1 * d1 * d1;
+        assert!(
+            (absorbed / e_lin - 1.0).abs() < 1e-9,
+            "{absorbed} vs {e_lin}"
+        );
+        assert!((t1 / (k1 * d1) - 1.0).abs() < 1e-9, "{t1} vs {}", k1 * d1);
+        let stored = stored_energy_density(&h);
+        assert!(
+            (stored / absorbed - 1.0).abs() < 1e-9,
+            "{stored} vs {absorbed}"
+        );
+        // The rise: no force change at the same depth.
         let t_after = incremental_traction(&mut h, k2, d1, 0.0);
-        assert_eq!(t1, t_after);
-        let absorbed = 0.5 * k1 * d1 * d1;
-        // Unload in small steps, trapezoidal work.
-        let (mut returned, mut t_prev, mut d_prev) = (0.0, t_after, d1);
-        for i in 1..=1000 {
-            let d = d1 * (1.0 - i as f64 / 1000.0);
+        assert_eq!(t_after, t1);
+        assert!(t_after < 1e-3 * k2 * d1);
+        let tri = 0.5 * t1 * t1 / k2;
+        assert!(
+            (stored_energy_density(&h) / tri - 1.0).abs() < 1e-9,
+            "stored after the rise {} vs {tri}",
+            stored_energy_density(&h)
+        );
+        // One small unloading step: the slope is k2 now.
+        let e = 1e-13;
+        let t_e = incremental_traction(&mut h, k2, d1 - e, 0.0);
+        assert!(
+            ((t1 - t_e) / (k2 * e) - 1.0).abs() < 1e-6,
+            "unloading slope {} vs {k2}",
+            (t1 - t_e) / e
+        );
+        // Unload to d = 0 in steps of 1e-13 m across the zero crossing (1e-10
+        // m below d1), then coarsely; trapezoidal work.
+        let d_zero = d1 - t1 / k2;
+        let (mut returned, mut t_prev, mut d_prev) = (0.5 * (t1 + t_e) * e, t_e, d1 - e);
+        let mut d_first_zero = None;
+        let mut path: Vec<f64> = (2..=2000).map(|i| d1 - i as f64 * e).collect();
+        path.extend((1..=1000).map(|i| (d1 - 2000.0 * e) * (1.0 - i as f64 / 1000.0)));
+        for d in path {
             let t = incremental_traction(&mut h, k2, d.max(1e-30), 0.0);
             returned += 0.5 * (t + t_prev) * (d_prev - d);
+            if t == 0.0 && d_first_zero.is_none() {
+                d_first_zero = Some(d);
+            }
             t_prev = t;
             d_prev = d;
         }
+        let dz = d_first_zero.expect("the traction reaches zero");
         assert!(
-            returned <= absorbed * (1.0 + 1e-12),
-            "{returned} > {absorbed}"
+            dz <= d_zero && dz > d_zero - 1.0001 * e,
+            "zero at {dz}, expected {d_zero}"
         );
-        // The total law along the same path would return 0.5 k2 d1^2,
-        // 1e4 times what it absorbed.
-        assert!(0.5 * k2 * d1 * d1 > 1e3 * absorbed);
+        assert!(
+            (returned / tri - 1.0).abs() < 1e-5,
+            "returned {returned} vs (k1 d1)^2 / (2 k2) = {tri}"
+        );
+        assert!((returned / absorbed - k1 / k2).abs() < 1e-5 * k1 / k2);
+        assert_eq!(stored_energy_density(&h), 0.0);
     }
 
     #[test]
