@@ -6,9 +6,9 @@
 //! `[coupling]`, `[[sensor]]`). Unknown keys are rejected by serde
 //! (`deny_unknown_fields`) so a typo is an error, not a silent default.
 
-mod validate;
+pub(crate) mod error;
 
-pub use validate::{outside_sector, ConfigError};
+pub use error::{outside_sector, ConfigError};
 
 use serde::{Deserialize, Serialize};
 
@@ -135,9 +135,9 @@ pub struct TargetConfig {
     /// volume, creating energy from nothing in the crater region; `stiffening`
     /// (what every shipped config sets; the key has no fallback) unloads
     /// crushed material at its compacted stiffness.
-    pub unloading: crate::material::Unloading,
+    pub unloading: Unloading,
     /// Objective stress rate: `jaumann` or `hughes_winget`.
-    pub stress_rate: crate::material::StressRate,
+    pub stress_rate: StressRate,
     /// Cohesion S_c, Pa (0 for sand).
     pub s_c: f64,
     /// Saturated strength S_max, Pa.
@@ -282,28 +282,6 @@ fn default_attenuation_mechanisms() -> usize {
 }
 
 impl TargetConfig {
-    /// Its equation of state.
-    pub fn eos(&self) -> crate::material::PorousEos {
-        crate::material::PorousEos {
-            k_el: self.k_el,
-            p_el: self.p_el,
-            k_trans: self.k_trans,
-            m: self.m,
-            eps_fc: self.eps_fc,
-            k_fc: self.k_fc,
-            k_unload: self.k_unload,
-        }
-    }
-
-    /// Its strength.
-    pub fn strength(&self) -> crate::material::Strength {
-        crate::material::Strength {
-            s_c: self.s_c,
-            s_max: self.s_max,
-            p_smax: self.p_smax,
-        }
-    }
-
     /// The depth-dependent stiffness factor `(1 + d / z_ref)^n` at depth `d`
     /// (m, positive down; negative depths count as 0). Exactly 1.0 when
     /// `depth_stiffness_exponent` is 0, so multiplying by it changes nothing.
@@ -313,71 +291,6 @@ impl TargetConfig {
             return 1.0;
         }
         (1.0 + depth.max(0.0) / self.depth_stiffness_reference).powf(n)
-    }
-
-    /// The far region's factors `[g_K, g_G]` on the EOS strain (so its
-    /// bulk tangent) and on the shear modulus, from `continuum_stiffness` or
-    /// the heap's measured ratios at `penalty_factor`: `g_G` as given, `g_K
-    /// = (g_M (K + 4/3 G) - 4/3 g_G G) / K` so that the P-wave modulus is
-    /// `g_M (K + 4/3 G)` ([`crate::far_continuum`]). `None` without a far
-    /// region or without a measured ratio at that penalty.
-    pub fn far_moduli(&self, penalty_factor: f64) -> Option<[f64; 2]> {
-        self.continuum_beyond?;
-        let [g_m, g_g] = self.heap_speed_ratio(penalty_factor)?;
-        let (k, g) = (self.k_el, self.shear_modulus);
-        Some([(g_m * (k + 4.0 / 3.0 * g) - 4.0 / 3.0 * g_g * g) / k, g_g])
-    }
-
-    /// The discrete heap's elastic moduli over its elements' `[g_M, g_G]`
-    /// (P-wave modulus and shear modulus, the squares of the measured wave
-    /// speed ratios): `continuum_stiffness` when given, else the measured
-    /// ratios at `penalty_factor` ([`crate::far_continuum::heap_moduli_ratio`]);
-    /// `None` outside the measured range without the key. The one source of
-    /// the heap's moduli: the far region ([`TargetConfig::far_moduli`]) and
-    /// the linear medium of the coupling surfaces ([`TargetConfig::heap_lame`])
-    /// both take them from here.
-    pub fn heap_speed_ratio(&self, penalty_factor: f64) -> Option<[f64; 2]> {
-        self.continuum_stiffness
-            .or_else(|| crate::far_continuum::heap_moduli_ratio(penalty_factor))
-    }
-
-    /// The heap's elastic Lame constants `[lambda, mu]`, Pa, as its waves see
-    /// them: in `"discrete"` mode the P-wave modulus `g_M (K + 4/3 G)` and the
-    /// shear modulus `g_G G` of [`TargetConfig::heap_speed_ratio`] (so the P
-    /// and S speeds are the measured ones, each with its own ratio), `lambda
-    /// = M - 2 mu`; in `"continuum"` mode the material's own, `K - 2/3 G` and
-    /// `G`. `None` in discrete mode without a measured ratio at that penalty
-    /// (validation then asks for `target.continuum_stiffness`).
-    pub fn heap_lame(&self, penalty_factor: f64) -> Option<[f64; 2]> {
-        let (k, g) = (self.k_el, self.shear_modulus);
-        match self.mode {
-            TargetMode::Continuum => Some([k - 2.0 / 3.0 * g, g]),
-            TargetMode::Discrete => {
-                let [g_m, g_g] = self.heap_speed_ratio(penalty_factor)?;
-                let mu = g_g * g;
-                Some([g_m * (k + 4.0 / 3.0 * g) - 2.0 * mu, mu])
-            }
-        }
-    }
-
-    /// The attenuation model of the target, `None` when `inverse_q` is 0.
-    ///
-    /// # Panics
-    /// On a config that [`NearFieldConfig::validate`] rejects for the
-    /// attenuation keys (it reports the same errors with the key).
-    pub fn attenuation(&self) -> Option<crate::material::Attenuation> {
-        if self.inverse_q > 0.0 {
-            Some(
-                crate::material::Attenuation::fit(
-                    self.inverse_q,
-                    self.attenuation_band,
-                    self.attenuation_mechanisms,
-                )
-                .unwrap_or_else(|e| panic!("target attenuation (validate the config first): {e}")),
-            )
-        } else {
-            None
-        }
     }
 }
 
@@ -483,7 +396,7 @@ pub struct ContactConfig {
     /// or an area that changes under load cannot create energy). See
     /// [`crate::contact::normal_law`].
     #[serde(default)]
-    pub normal_law: crate::contact::normal_law::NormalLaw,
+    pub normal_law: NormalLaw,
 }
 
 /// Which partner sets the penalty of an impactor-target contact pair.
@@ -676,4 +589,37 @@ pub struct SensorConfig {
     pub name: String,
     /// Position, m (z up, impact point at the origin).
     pub position: [f64; 3],
+}
+
+/// Slope of the unloading / reloading line below `eps_max` (see `crate::material::porous_eos`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Unloading {
+    /// Slope `k_unload` (default `= K_el`, docs/physics.md section 3).
+    #[default]
+    Constant,
+    /// Slope `max(k_unload, loading tangent at eps_max)`: never above the virgin curve.
+    Stiffening,
+}
+
+/// Choice of objective stress rate for the deviatoric update.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StressRate {
+    /// Forward-Euler Jaumann rate (second-order objective).
+    #[default]
+    Jaumann,
+    /// Hughes-Winget exact (Cayley) rotation (incrementally objective).
+    HughesWinget,
+}
+
+/// Which law turns a slot's depth into a traction (`contact.normal_law`).
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum NormalLaw {
+    /// `t = k d` with the current penalty (the default).
+    #[default]
+    Total,
+    /// `dt = k_h dd`, `k_h` the largest penalty seen in this contact.
+    Incremental,
 }

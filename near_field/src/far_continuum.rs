@@ -139,6 +139,56 @@ pub fn far_peak_pressure(model: &Model) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// The heap's measured moduli as a target config gives them (kept here,
+/// beside the measured table, so that `config` imports nothing from the
+/// solver).
+impl crate::config::TargetConfig {
+    /// The far region's factors `[g_K, g_G]` on the EOS strain (so its
+    /// bulk tangent) and on the shear modulus, from `continuum_stiffness` or
+    /// the heap's measured ratios at `penalty_factor`: `g_G` as given, `g_K
+    /// = (g_M (K + 4/3 G) - 4/3 g_G G) / K` so that the P-wave modulus is
+    /// `g_M (K + 4/3 G)` ([`crate::far_continuum`]). `None` without a far
+    /// region or without a measured ratio at that penalty.
+    pub fn far_moduli(&self, penalty_factor: f64) -> Option<[f64; 2]> {
+        self.continuum_beyond?;
+        let [g_m, g_g] = self.heap_speed_ratio(penalty_factor)?;
+        let (k, g) = (self.k_el, self.shear_modulus);
+        Some([(g_m * (k + 4.0 / 3.0 * g) - 4.0 / 3.0 * g_g * g) / k, g_g])
+    }
+
+    /// The discrete heap's elastic moduli over its elements' `[g_M, g_G]`
+    /// (P-wave modulus and shear modulus, the squares of the measured wave
+    /// speed ratios): `continuum_stiffness` when given, else the measured
+    /// ratios at `penalty_factor` ([`heap_moduli_ratio`]);
+    /// `None` outside the measured range without the key. The one source of
+    /// the heap's moduli: the far region ([`TargetConfig::far_moduli`]) and
+    /// the linear medium of the coupling surfaces ([`TargetConfig::heap_lame`])
+    /// both take them from here.
+    pub fn heap_speed_ratio(&self, penalty_factor: f64) -> Option<[f64; 2]> {
+        self.continuum_stiffness
+            .or_else(|| heap_moduli_ratio(penalty_factor))
+    }
+
+    /// The heap's elastic Lame constants `[lambda, mu]`, Pa, as its waves see
+    /// them: in `"discrete"` mode the P-wave modulus `g_M (K + 4/3 G)` and the
+    /// shear modulus `g_G G` of [`TargetConfig::heap_speed_ratio`] (so the P
+    /// and S speeds are the measured ones, each with its own ratio), `lambda
+    /// = M - 2 mu`; in `"continuum"` mode the material's own, `K - 2/3 G` and
+    /// `G`. `None` in discrete mode without a measured ratio at that penalty
+    /// (validation then asks for `target.continuum_stiffness`).
+    pub fn heap_lame(&self, penalty_factor: f64) -> Option<[f64; 2]> {
+        let (k, g) = (self.k_el, self.shear_modulus);
+        match self.mode {
+            crate::config::TargetMode::Continuum => Some([k - 2.0 / 3.0 * g, g]),
+            crate::config::TargetMode::Discrete => {
+                let [g_m, g_g] = self.heap_speed_ratio(penalty_factor)?;
+                let mu = g_g * g;
+                Some([g_m * (k + 4.0 / 3.0 * g) - 2.0 * mu, mu])
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -9,6 +9,7 @@
 
 pub mod compaction_wave;
 pub mod config;
+mod config_validation;
 pub mod contact;
 pub mod coupling_surface;
 pub mod disjoint;

@@ -67,16 +67,7 @@ pub type NormalHistory = [f64; 4];
 /// A slot out of contact.
 pub const NO_CONTACT: NormalHistory = [0.0; 4];
 
-/// Which law turns a slot's depth into a traction (`contact.normal_law`).
-#[derive(Clone, Copy, Debug, serde::Serialize, serde::Deserialize, PartialEq, Eq, Default)]
-#[serde(rename_all = "lowercase")]
-pub enum NormalLaw {
-    /// `t = k d` with the current penalty (the default).
-    #[default]
-    Total,
-    /// `dt = k_h dd`, `k_h` the largest penalty seen in this contact.
-    Incremental,
-}
+pub use crate::config::NormalLaw;
 
 /// The incremental law: update `hist` for depth `d` (m, > 0) and the
 /// current penalty `k` (Pa/m), and return the traction (Pa). A fresh

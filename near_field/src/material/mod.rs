@@ -30,3 +30,49 @@ pub use neo_hookean::NeoHookean;
 pub use porous_eos::{PorousEos, Unloading, PUMICE_GLASS_BULK_MODULUS};
 pub use strength::{equivalent_stress, j2, Strength};
 pub use stress_rate::{cayley_rotation, dev_sym, hughes_winget_update, jaumann_update, StressRate};
+
+/// The material of a target config (kept here so that `config` imports
+/// nothing from the solver).
+impl crate::config::TargetConfig {
+    /// Its equation of state.
+    pub fn eos(&self) -> PorousEos {
+        PorousEos {
+            k_el: self.k_el,
+            p_el: self.p_el,
+            k_trans: self.k_trans,
+            m: self.m,
+            eps_fc: self.eps_fc,
+            k_fc: self.k_fc,
+            k_unload: self.k_unload,
+        }
+    }
+
+    /// Its strength.
+    pub fn strength(&self) -> Strength {
+        Strength {
+            s_c: self.s_c,
+            s_max: self.s_max,
+            p_smax: self.p_smax,
+        }
+    }
+
+    /// The attenuation model of the target, `None` when `inverse_q` is 0.
+    ///
+    /// # Panics
+    /// On a config that [`NearFieldConfig::validate`] rejects for the
+    /// attenuation keys (it reports the same errors with the key).
+    pub fn attenuation(&self) -> Option<Attenuation> {
+        if self.inverse_q > 0.0 {
+            Some(
+                Attenuation::fit(
+                    self.inverse_q,
+                    self.attenuation_band,
+                    self.attenuation_mechanisms,
+                )
+                .unwrap_or_else(|e| panic!("target attenuation (validate the config first): {e}")),
+            )
+        } else {
+            None
+        }
+    }
+}

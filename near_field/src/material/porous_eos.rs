@@ -87,16 +87,7 @@ use std::f64::consts::LN_10;
 /// Bulk modulus of the pumice grain matrix (rhyolitic glass), Pa. See the module docs.
 pub const PUMICE_GLASS_BULK_MODULUS: f64 = 36.0e9;
 
-/// Slope of the unloading / reloading line below `eps_max` (see the module docs).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Unloading {
-    /// Slope `k_unload` (default `= K_el`, docs/physics.md section 3).
-    #[default]
-    Constant,
-    /// Slope `max(k_unload, loading tangent at eps_max)`: never above the virgin curve.
-    Stiffening,
-}
+pub use crate::config::Unloading;
 
 /// Parameters of the three-domain porous EOS (SI; pressure positive in compression).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

@@ -19,18 +19,8 @@
 //! Both updates keep `s` symmetric and traceless when it was (up to rounding).
 
 use nalgebra::Matrix3;
-use serde::{Deserialize, Serialize};
 
-/// Choice of objective stress rate for the deviatoric update.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum StressRate {
-    /// Forward-Euler Jaumann rate (second-order objective).
-    #[default]
-    Jaumann,
-    /// Hughes-Winget exact (Cayley) rotation (incrementally objective).
-    HughesWinget,
-}
+pub use crate::config::StressRate;
 
 impl StressRate {
     /// Update `s` over `dt` with the chosen rate.

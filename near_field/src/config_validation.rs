@@ -1,62 +1,16 @@
 //! Validation of the near-field configuration: every value checked, the
 //! error naming the first offending key and what would be valid.
+//!
+//! It lives outside `config` because some limits are the solver's own
+//! (`multi_rate::MAX_LEVELS`, the attenuation's mechanisms, the heap's
+//! stable Courant factor, the measured penalty range of the far region):
+//! `config` itself imports nothing from the solver.
 
-use super::{MeshConfig, MeshSource, NearFieldConfig, Stepping, TargetMode};
-
-/// A configuration error naming the key and what is valid.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ConfigError {
-    /// Dotted key, e.g. `target.k_el`.
-    pub key: String,
-    /// What is wrong and what would be valid.
-    pub message: String,
-}
-
-impl std::fmt::Display for ConfigError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "config key `{}`: {}", self.key, self.message)
-    }
-}
-
-impl std::error::Error for ConfigError {}
-
-fn err(key: &str, message: impl Into<String>) -> ConfigError {
-    ConfigError {
-        key: key.to_string(),
-        message: message.into(),
-    }
-}
-
-fn positive(key: &str, v: f64, unit: &str) -> Result<(), ConfigError> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(err(
-            key,
-            format!("must be a positive number of {unit}, got {v}"),
-        ))
-    }
-}
-
-fn non_negative(key: &str, v: f64, unit: &str) -> Result<(), ConfigError> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(())
-    } else {
-        Err(err(key, format!("must be >= 0 {unit}, got {v}")))
-    }
-}
-
-/// An edge length no larger than half the sector's smaller extent.
-fn at_most_half_the_domain(key: &str, h: f64, m: &MeshConfig) -> Result<(), ConfigError> {
-    let half = 0.5 * m.radius.min(m.depth);
-    if h > half {
-        return Err(err(
-            key,
-            format!("must be at most half the domain size ({half} m), got {h}"),
-        ));
-    }
-    Ok(())
-}
+use crate::config::error::{at_most_half_the_domain, err, non_negative, positive};
+use crate::config::{
+    outside_sector, ConfigError, ContinuumMaterial, MeshSource, NearFieldConfig, Stepping,
+    TargetMode,
+};
 
 impl NearFieldConfig {
     /// Check every value; the error names the first offending key.
@@ -186,8 +140,7 @@ impl NearFieldConfig {
                 ));
             }
         }
-        if t.continuum_material == super::ContinuumMaterial::Elastic && t.continuum_beyond.is_none()
-        {
+        if t.continuum_material == ContinuumMaterial::Elastic && t.continuum_beyond.is_none() {
             return Err(err(
                 "target.continuum_material",
                 "\"elastic\" acts on the far region only: set target.continuum_beyond = R (m) too, or use \"heap\"".to_string(),
@@ -419,33 +372,4 @@ impl NearFieldConfig {
         }
         Ok(())
     }
-}
-
-/// Why a point is outside the target sector, if it is (with a small tolerance
-/// so that points on the symmetry planes and the axis are accepted).
-pub fn outside_sector(p: [f64; 3], m: &MeshConfig) -> Option<String> {
-    if !p.iter().all(|c| c.is_finite()) {
-        return Some("the coordinates must be finite numbers".to_string());
-    }
-    let tol = 1e-9 * m.radius.max(m.depth);
-    let r = (p[0] * p[0] + p[1] * p[1]).sqrt();
-    if p[2] > tol {
-        return Some(format!("z = {} is above the surface z = 0", p[2]));
-    }
-    if p[2] < -m.depth - tol {
-        return Some(format!("z = {} is below the bottom z = -{}", p[2], m.depth));
-    }
-    if r > m.radius + tol {
-        return Some(format!("r = {r} is beyond the wall r = {}", m.radius));
-    }
-    if r > tol {
-        let theta = p[1].atan2(p[0]).to_degrees();
-        if theta < -1e-6 || theta > m.angle_deg + 1e-6 {
-            return Some(format!(
-                "azimuth {theta} deg is outside the sector [0, {}] deg",
-                m.angle_deg
-            ));
-        }
-    }
-    None
 }
