@@ -73,6 +73,10 @@ pub fn strictly_increasing(list: &[u32]) -> bool {
     list.windows(2).all(|w| w[0] < w[1])
 }
 
+/// Chunk size of the parallel loops: fixed, so reductions do not depend on
+/// the thread count.
+pub const CHUNK: usize = 2048;
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -631,9 +631,7 @@ fn kinematic_limit(dt: f64, h: f64, v: &[[f64; 3]; 4]) -> f64 {
     }
 }
 
-/// Chunk size of the parallel loops: fixed, so reductions do not depend on
-/// the thread count.
-pub const CHUNK: usize = 2048;
+pub use crate::disjoint::CHUNK;
 
 /// The smallest stable element step (ties broken by the lower index).
 pub fn stable_step(model: &Model) -> StableStep {

@@ -122,11 +122,7 @@ pub fn heap_moduli_ratio(penalty_factor: f64) -> Option<[f64; 2]> {
     Some([at(&MEASURED_P_RATIO), at(&MEASURED_S_RATIO)])
 }
 
-/// Is a tet with initial centroid `c` (m) in the far region of radius `r`?
-#[inline]
-pub fn in_far_region(c: [f64; 3], r: f64) -> bool {
-    (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt() > r
-}
+pub use crate::model::in_far_region;
 
 /// The largest peak pressure reached in the far region, Pa (0 without
 /// one): the far region is meant for the heap's elastic, closed-contact

@@ -21,11 +21,12 @@ pub mod impact_outcome;
 pub mod material;
 pub mod mesh;
 pub mod model;
-pub mod multi_rate;
 pub mod preload_balance;
 pub mod probes;
 pub mod run;
 pub mod sensors;
 pub mod solver;
+/// The local time stepping, part of the solver (`solver::multi_rate`).
+pub use solver::multi_rate;
 pub mod tet_geometry;
 pub mod walls;

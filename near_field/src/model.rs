@@ -318,6 +318,13 @@ pub struct Model {
     pub impactor_speed: f64,
 }
 
+/// Is a tet with initial centroid `c` (m) in the far region of radius `r`
+/// (`target.continuum_beyond`; [`crate::far_continuum`])?
+#[inline]
+pub fn in_far_region(c: [f64; 3], r: f64) -> bool {
+    (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt() > r
+}
+
 impl Model {
     /// Velocity of node `n` at the integer step, `v(n - 1/2) + dt/2 a(n)`,
     /// with the roller components of the increment removed: what a sensor
@@ -373,7 +380,7 @@ impl Model {
     /// (the same for any thread count).
     pub fn kinetic_energy(&self, half_step: &(dyn Fn(usize) -> f64 + Sync)) -> f64 {
         use rayon::prelude::*;
-        const CHUNK: usize = crate::element_stage::CHUNK;
+        const CHUNK: usize = crate::disjoint::CHUNK;
         let nn = self.n_nodes();
         let parts: Vec<f64> = (0..nn.div_ceil(CHUNK))
             .into_par_iter()
@@ -457,7 +464,7 @@ impl Model {
             TargetMode::Continuum => None,
         };
         let is_far = |e: &usize| match far_radius {
-            Some(r) => crate::far_continuum::in_far_region(target.centroid(*e), r),
+            Some(r) => in_far_region(target.centroid(*e), r),
             None => false,
         };
         if mode == TargetMode::Continuum {

@@ -17,6 +17,9 @@
 //! [`crate::element_stage`]); the limiting element is kept for the stability
 //! line.
 
+
+pub mod multi_rate;
+
 use crate::config::ImpactorModel;
 use crate::contact::{contact_stage, ContactState};
 use crate::element_stage::{element_stage, stable_step, StableStep, CHUNK};

@@ -11,7 +11,7 @@
 //! record, ratio of peak |v|, and shift of the elastic pick. "No visible
 //! change" is taken as a relative L2 difference under 5 % at every sensor
 //! (the local-stepping accuracy at these sensors is ~1 %, see
-//! `near_field/src/multi_rate/mod.rs`).
+//! `near_field/src/solver/multi_rate/mod.rs`).
 
 use super::figures::Figure;
 use super::layout::DEFAULT_LINE_POLAR_DEG;
