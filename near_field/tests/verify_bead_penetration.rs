@@ -2,8 +2,13 @@
 //! it, short of the axis sensors from 10 cm down, so that they see a wave
 //! and not the bead.
 //!
-//! The case: the embedded default itself (`examples/avgr_pumice/cosim.toml`,
-//! gravity preloaded into a temporary state folder), run to its 5 ms. Before
+//! The case: the tank case (`examples/avgr_pumice/cosim.toml`, gravity
+//! preloaded into a temporary state folder), run to its 5 ms. The embedded
+//! default (`examples/source/cosim.toml`) is the same impact in a larger
+//! domain (1 m, absorbing walls, elastic beyond 0.4 m); there the bead's
+//! largest depth is 6.61 cm, 3 % beyond this range's upper end, about the
+//! 0.4 cm by which the time step alone moves it (`docs/local_stepping.md`);
+//! it is not asserted here. Before
 //! the default took the bead contact of the studies, its bead tunnelled: it
 //! was still moving at 6.8 m/s after 5 ms and the 15 cm sensor recorded
 //! -5.6 m/s.
