@@ -24,7 +24,7 @@ pub fn run(c: ConfigCmd) -> anyhow::Result<()> {
         ConfigCmd::Check { file } => {
             let c = config_file::load(Some(&file))?;
             let far = match c.config.target.continuum_beyond {
-                Some(r) => format!(" with a far region beyond {r} m"),
+                Some(r) => format!(" with an outer continuum beyond {r} m"),
                 None => String::new(),
             };
             println!(

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 /// The embedded default config of `cosim run`, the main job: the source case
 /// (`examples/source/cosim.toml`: the paper's calibrated pumice model with an
-/// elastic far region and absorbing walls, so that its equivalent seismic
+/// elastic outer continuum and absorbing walls, so that its equivalent seismic
 /// source is valid by its own checks).
 pub const DEFAULT_TOML: &str = include_str!("../examples/source/cosim.toml");
 
@@ -85,7 +85,7 @@ mod tests {
     }
 
     /// The source case is the tank case but for what makes its source valid
-    /// (its header says so): the elastic far region, the larger domain with
+    /// (its header says so): the elastic outer continuum, the larger domain with
     /// absorbing walls, the record, the intervals, the levels, the surfaces
     /// and the two deeper sensors.
     #[test]

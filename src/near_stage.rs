@@ -37,7 +37,7 @@ pub struct Medium {
 /// The elastic medium of the coupling region: the heap's Lame constants as
 /// its waves see them ([`near_field::config::TargetConfig::heap_lame`]: in
 /// discrete mode the P-wave and shear moduli from the heap's measured P and S
-/// speeds, the same numbers as the far region's), and its density. A
+/// speeds, the same numbers as the outer continuum's), and its density. A
 /// validated config always has them (validation asks for
 /// `target.continuum_stiffness` where the heap's speeds were not measured).
 pub fn coupling_medium(c: &near_field::config::NearFieldConfig) -> Medium {
@@ -62,7 +62,7 @@ mod tests {
 
     /// The coupling medium's constants are the heap's measured ones: at the
     /// default penalty 5.5 the heap's P and S speeds are 0.8545 and 0.890 of
-    /// the continuum's (`near_field::far_continuum::MEASURED_P_RATIO`,
+    /// the continuum's (`near_field::outer_continuum::MEASURED_P_RATIO`,
     /// `MEASURED_S_RATIO`, from `near_field/tests/verify_waves.rs`), so with
     /// K = G = 10 MPa: mu = 0.890^2 x 10 MPa = 7.921 MPa and lambda + 2 mu =
     /// 0.8545^2 x 23.33 MPa = 17.04 MPa, lambda = 1.196 MPa (the issue's
@@ -84,10 +84,10 @@ mod tests {
         assert!((m.lambda - 1.196e6).abs() < 2e3, "{}", m.lambda);
         let kf = m.lambda / (m.lambda + 2.0 * m.mu);
         assert!((kf - 0.0702).abs() < 5e-4, "{kf}");
-        // The far region's factors give the same P-wave and shear moduli.
+        // The outer continuum's factors give the same P-wave and shear moduli.
         let mut far = c.clone();
         far.target.continuum_beyond = Some(0.3);
-        let [g_k, g_g] = far.target.far_moduli(far.contact.penalty_factor).unwrap();
+        let [g_k, g_g] = far.target.outer_moduli(far.contact.penalty_factor).unwrap();
         assert!((g_k * k + 4.0 / 3.0 * g_g * g - (m.lambda + 2.0 * m.mu)).abs() < 1e-6 * p_mod);
         assert!((g_g * g - m.mu).abs() < 1e-9 * mu);
         // Continuum mode: the material's own constants.
@@ -291,10 +291,10 @@ pub fn run_near(
     let outcome_line = s.outcome.to_string();
     obs.log(&outcome_line);
     let summary = format!("{summary}\n{outcome_line}");
-    if s.far_elements > 0 {
+    if s.outer_elements > 0 {
         obs.log(&format!(
-            "far region: {} elements share nodes (target.continuum_beyond), largest peak pressure there {:.3e} Pa (P_el {:.3e} Pa)",
-            s.far_elements, s.far_peak_pressure, c.target.p_el
+            "outer continuum: {} elements share nodes (target.continuum_beyond), largest peak pressure there {:.3e} Pa (P_el {:.3e} Pa)",
+            s.outer_elements, s.outer_peak_pressure, c.target.p_el
         ));
     }
     let mut file = obs.file;

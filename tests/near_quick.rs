@@ -100,7 +100,7 @@ fn quick_example_runs_and_shows_the_vertical_pulse() {
 
 /// The source case (`examples/source/cosim.toml`, the main job's default) at
 /// a cut record and a coarse mesh: gravity preload on the held absorbing
-/// walls, release, the elastic far region and both stages run; the far
+/// walls, release, the elastic outer continuum and both stages run; the far
 /// stage finds its surfaces linear (they lie in the elastic region) and,
 /// with 1 ms of record, no valid band, and says so in `/source`.
 #[test]

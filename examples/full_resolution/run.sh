@@ -6,7 +6,7 @@
 # see README.md for what was measured. Each stability line of runs/*/near.log
 # ends with the wall time since the time loop began.
 #   bash examples/full_resolution/run.sh [END_LOCAL_S] [END_GLOBAL_S]
-# FAR=R (m) adds the fast far region beyond R (target.continuum_beyond) to both
+# FAR=R (m) adds the fast outer continuum beyond R (target.continuum_beyond) to both
 # runs, e.g. FAR=0.25 bash run.sh 5e-3 0 runs the 5 ms case with it (an end of
 # 0 skips that scheme). GRAVITY=1 keeps the gravity preload on (the relaxed
 # state is written to runs/.preload and reused by later runs of the same target).

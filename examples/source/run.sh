@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The source case (the main job's default config) and, with SENSITIVITY=1,
-# the runs that show how its source depends on where the elastic far region
+# the runs that show how its source depends on where the elastic outer continuum
 # begins (0.2 to 0.5 m, and 0.3 / 0.4 m without gravity); then
 # summarize.py writes reference/ (summary.json with provenance,
 # sensitivity.md, source.png).

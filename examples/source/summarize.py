@@ -101,7 +101,7 @@ def main(argv=None):
             pts = sorted((r["elastic_beyond_m"], r["seismic_moment_N_m"]) for r in rows if r["gravity"] == grav)
             if pts:
                 ax.plot(*zip(*pts), mk, label=lab)
-        ax.set_xlabel("elastic far region beyond (m)")
+        ax.set_xlabel("elastic outer continuum beyond (m)")
         ax.set_ylabel("seismic moment $M_0$ (N m)")
         ax.set_title("Source case: M0 against where the heap turns elastic")
         ax.grid(True, alpha=0.3)

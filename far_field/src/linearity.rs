@@ -28,8 +28,8 @@
 //! with a strength line, `margin Y(0 + the most tensile increment)`; with
 //! `yield_strength` alone, `margin` times that constant.
 //!
-//! A surface inside an elastic far region (`ElasticRegion`: the near
-//! field's far region responds linearly from first contact on) is linear by
+//! A surface inside an elastic outer continuum (`ElasticRegion`: the near
+//! field's outer continuum responds linearly from first contact on) is linear by
 //! the model, so it passes. What the model assumes there is reported beside
 //! the checks, as a premise with its figure ([`LinearityCheck::strain_premise`]):
 //! that the strains are small enough for sand to respond elastically, the
@@ -130,7 +130,7 @@ impl Prestress {
     }
 }
 
-/// An elastic far region: beyond `radius` the near field's medium responds
+/// An elastic outer continuum: beyond `radius` the near field's medium responds
 /// linearly (module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ElasticRegion {
@@ -169,7 +169,7 @@ pub struct LinearityCheck {
     pub margin: f64,
     /// Warning or error.
     pub on_failure: OnFailure,
-    /// An elastic far region, whose surfaces are judged by their strains.
+    /// An elastic outer continuum, whose surfaces are judged by their strains.
     #[serde(default)]
     pub elastic_region: Option<ElasticRegion>,
 }
@@ -294,7 +294,7 @@ impl LinearityCheck {
     }
 
     /// As [`LinearityCheck::evaluate`] for a surface of radius `radius` (m):
-    /// inside an elastic far region it is linear by the model (no message),
+    /// inside an elastic outer continuum it is linear by the model (no message),
     /// elsewhere it is judged as a heap surface.
     pub fn evaluate_at(
         &self,
@@ -308,13 +308,13 @@ impl LinearityCheck {
         self.evaluate(surface, r)
     }
 
-    /// The elastic far region if a surface of radius `radius` lies in it.
+    /// The elastic outer continuum if a surface of radius `radius` lies in it.
     fn elastic_region_at(&self, radius: f64) -> Option<ElasticRegion> {
         self.elastic_region
             .filter(|e| radius >= e.radius + e.interface)
     }
 
-    /// For a surface of radius `radius` in an elastic far region: its
+    /// For a surface of radius `radius` in an elastic outer continuum: its
     /// largest strain increments `[normal, shear]` (module docs) and the
     /// strain limit; `None` elsewhere.
     pub fn strain_premise(&self, r: &LinearityReport, radius: f64) -> Option<([f64; 2], f64)> {

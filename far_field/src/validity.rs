@@ -36,7 +36,7 @@ pub struct SourceCheck {
 }
 
 impl SourceCheck {
-    /// The small-strain premise of a surface in an elastic far region: its
+    /// The small-strain premise of a surface in an elastic outer continuum: its
     /// largest strain increments (`normal`, `shear`) against the strain
     /// below which sand is linear (`limit`; [`crate::linearity`]).
     pub fn small_strain(normal: f64, shear: f64, limit: f64) -> Self {
@@ -46,13 +46,13 @@ impl SourceCheck {
             name: "small strain".into(),
             passed: holds,
             detail: format!(
-                "the surface lies in the elastic far region, linear by the model; its strain increments reach {normal:.2e} (normal) and {shear:.2e} (shear), {} the linear threshold {limit:.0e} of sand (Vucetic 1994), {}",
+                "the surface lies in the elastic outer continuum, linear by the model; its strain increments reach {normal:.2e} (normal) and {shear:.2e} (shear), {} the linear threshold {limit:.0e} of sand (Vucetic 1994), {}",
                 if holds { "below" } else { "above" },
                 if holds {
                     "so real sand would respond elastically there too".to_string()
                 } else {
                     format!(
-                        "so real sand would have begun to soften there ({:.1}x the threshold): the elastic far region is an idealization at these strains",
+                        "so real sand would have begun to soften there ({:.1}x the threshold): the elastic outer continuum is an idealization at these strains",
                         worst / limit
                     )
                 }
@@ -67,7 +67,7 @@ pub struct SourceValidity {
     /// The checks, in the order of the module docs.
     pub checks: Vec<SourceCheck>,
     /// What the model assumes where the checks pass by construction (the
-    /// small strains of an elastic far region), with its figure: reported,
+    /// small strains of an elastic outer continuum), with its figure: reported,
     /// not counted in [`SourceValidity::valid`] (`passed` = the premise
     /// holds).
     #[serde(default)]

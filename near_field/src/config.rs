@@ -92,7 +92,7 @@ pub enum TargetMode {
     /// The paper's FDEM heap: every tet has its own four nodes and interacts
     /// with its neighbours only through frictional contact.
     Discrete,
-    /// Plain continuum FEM: neighbours share nodes (verification, fast far region).
+    /// Plain continuum FEM: neighbours share nodes (verification, fast outer continuum).
     Continuum,
 }
 
@@ -188,29 +188,29 @@ pub struct TargetConfig {
     /// the jump conditions").
     #[serde(default, skip_serializing_if = "CrushShear::is_default")]
     pub crush_shear: CrushShear,
-    /// Optional, m: the fast far region. Target elements whose initial
+    /// Optional, m: the fast outer continuum. Target elements whose initial
     /// centroid lies farther than this from the impact point share their
     /// nodes (a continuum: no contact pairs among them, one node per mesh
     /// vertex), the others stay the discrete heap; the two meet through the
-    /// ordinary contact of their faces ([`crate::far_continuum`]). Only with
+    /// ordinary contact of their faces ([`crate::outer_continuum`]). Only with
     /// `mode = "discrete"`. Place it where the peak pressure has fallen
-    /// below the elastic limit (the run logs the far region's largest peak
+    /// below the elastic limit (the run logs the outer continuum's largest peak
     /// pressure). Default: absent, every element discrete (the paper's
     /// model; results bitwise those without the key).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub continuum_beyond: Option<f64>,
-    /// Optional, dimensionless: `[g_M, g_G]`, the far region's P-wave
+    /// Optional, dimensionless: `[g_M, g_G]`, the outer continuum's P-wave
     /// modulus and shear modulus over its material's, so that its wave
     /// speeds (`sqrt(g_M)` and `sqrt(g_G)` times the continuum's) are the
     /// heap's. Default: the heap's measured values at
-    /// `contact.penalty_factor` ([`crate::far_continuum::heap_moduli_ratio`];
+    /// `contact.penalty_factor` ([`crate::outer_continuum::heap_moduli_ratio`];
     /// `[0.730, 0.792]` at 5.5). Each in (0, 1], and `g_M (K + 4/3 G) > 4/3
-    /// g_G G` (a positive bulk factor). Used by the far region
+    /// g_G G` (a positive bulk factor). Used by the outer continuum
     /// (`continuum_beyond`) and, in discrete mode, for the linear medium of
     /// the coupling surfaces (`TargetConfig::heap_lame`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub continuum_stiffness: Option<[f64; 2]>,
-    /// Optional: the far region's material after first contact (only with
+    /// Optional: the outer continuum's material after first contact (only with
     /// `continuum_beyond`). `"heap"` (the default: the heap's porous EOS,
     /// elastic limit, crush curve and strength line, at the heap's speeds) or
     /// `"elastic"`: from first contact on, each far element responds to the
@@ -224,7 +224,7 @@ pub struct TargetConfig {
     /// (the linear cyclic threshold shear strain of sands, Vucetic 1994, J.
     /// Geotech. Eng. 120, 2208-2228); `"elastic"` puts that small-strain
     /// elasticity beyond the radius, so that coupling surfaces there lie in
-    /// a linear medium (see [`crate::far_continuum`], "An elastic far
+    /// a linear medium (see [`crate::outer_continuum`], "An elastic far
     /// region"). The gravity preload is the same for both.
     #[serde(default, skip_serializing_if = "ContinuumMaterial::is_default")]
     pub continuum_material: ContinuumMaterial,
@@ -294,7 +294,7 @@ impl TargetConfig {
     }
 }
 
-/// The far region's material after first contact
+/// The outer continuum's material after first contact
 /// (`target.continuum_material`).
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq, Default)]
 #[serde(rename_all = "lowercase")]

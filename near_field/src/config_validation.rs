@@ -3,7 +3,7 @@
 //!
 //! It lives outside `config` because some limits are the solver's own
 //! (`multi_rate::MAX_LEVELS`, the attenuation's mechanisms, the heap's
-//! stable Courant factor, the measured penalty range of the far region):
+//! stable Courant factor, the measured penalty range of the outer continuum):
 //! `config` itself imports nothing from the solver.
 
 use crate::config::error::{at_most_half_the_domain, err, non_negative, positive};
@@ -130,7 +130,7 @@ impl NearFieldConfig {
             if t.mode != TargetMode::Discrete {
                 return Err(err(
                     "target.continuum_beyond",
-                    "is the far region of the discrete heap: it needs target.mode = \"discrete\" (the continuum target has no heap to join)".to_string(),
+                    "is the outer continuum of the discrete heap: it needs target.mode = \"discrete\" (the continuum target has no heap to join)".to_string(),
                 ));
             }
             if !(r.is_finite() && r >= 0.0) {
@@ -143,41 +143,41 @@ impl NearFieldConfig {
         if t.continuum_material == ContinuumMaterial::Elastic && t.continuum_beyond.is_none() {
             return Err(err(
                 "target.continuum_material",
-                "\"elastic\" acts on the far region only: set target.continuum_beyond = R (m) too, or use \"heap\"".to_string(),
+                "\"elastic\" acts on the outer continuum only: set target.continuum_beyond = R (m) too, or use \"heap\"".to_string(),
             ));
         }
         if let Some(f) = t.continuum_stiffness {
             if t.mode == TargetMode::Continuum {
                 return Err(err(
                     "target.continuum_stiffness",
-                    "gives the discrete heap's moduli over its elements' (for the far region and the coupling medium); in target.mode = \"continuum\" the moduli are the material's: remove the key".to_string(),
+                    "gives the discrete heap's moduli over its elements' (for the outer continuum and the coupling medium); in target.mode = \"continuum\" the moduli are the material's: remove the key".to_string(),
                 ));
             }
             if !f.iter().all(|g| g.is_finite() && *g > 0.0 && *g <= 1.0) {
                 return Err(err(
                     "target.continuum_stiffness",
-                    format!("must be [g_M, g_G], each in (0, 1] (the far region's P and shear moduli over the element material's; the heap is softer), got {f:?}"),
+                    format!("must be [g_M, g_G], each in (0, 1] (the outer continuum's P and shear moduli over the element material's; the heap is softer), got {f:?}"),
                 ));
             }
         } else if t.mode == TargetMode::Discrete
             && (t.continuum_beyond.is_some() || !self.coupling.radii.is_empty())
-            && crate::far_continuum::heap_moduli_ratio(self.contact.penalty_factor).is_none()
+            && crate::outer_continuum::heap_moduli_ratio(self.contact.penalty_factor).is_none()
         {
             return Err(err(
                 "target.continuum_stiffness",
                 format!(
                     "the heap's wave speeds are measured for contact.penalty_factor {}..{} only, got {}: give target.continuum_stiffness = [g_M, g_G], the heap's (c / c_continuum)^2 for P and S at that penalty",
-                    crate::far_continuum::MEASURED_PENALTY[0],
-                    crate::far_continuum::MEASURED_PENALTY[crate::far_continuum::MEASURED_PENALTY.len() - 1],
+                    crate::outer_continuum::MEASURED_PENALTY[0],
+                    crate::outer_continuum::MEASURED_PENALTY[crate::outer_continuum::MEASURED_PENALTY.len() - 1],
                     self.contact.penalty_factor
                 ),
             ));
         }
-        if let Some([g_k, _]) = t.far_moduli(self.contact.penalty_factor) {
+        if let Some([g_k, _]) = t.outer_moduli(self.contact.penalty_factor) {
             if g_k <= 0.0 {
                 return Err(err(
                     "target.continuum_stiffness",
-                    format!("gives the far region a bulk factor {g_k} <= 0 (g_M (K + 4/3 G) must exceed 4/3 g_G G)"),
+                    format!("gives the outer continuum a bulk factor {g_k} <= 0 (g_M (K + 4/3 G) must exceed 4/3 g_G G)"),
                 ));
             }
         }

@@ -42,7 +42,7 @@
 //! the start, with the memory sum the previous evaluation left), so the
 //! energy it dissipates is in the internal work.
 //!
-//! The heap's far region (`target.continuum_beyond`, [`crate::far_continuum`])
+//! The heap's outer continuum (`target.continuum_beyond`, [`crate::outer_continuum`])
 //! evaluates the EOS at `g_K` times the volumetric strain (its tangent times
 //! `g_K`) and has the shear modulus `g_G G` ([`crate::model::Elements`]'
 //! `strain_scale`, `shear_scale`; exactly 1.0 elsewhere).
@@ -251,7 +251,7 @@ fn element_update(
             let m = inp.mat;
             // Depth factor: 1.0 (exact) unless depth stiffness is on.
             let f = inp.stiffness_scale[el];
-            // Far region: factors on the EOS strain and on G (1.0, exact,
+            // Outer continuum: factors on the EOS strain and on G (1.0, exact,
             // elsewhere).
             let g = inp.strain_scale[el];
             let shear = m.shear * f * inp.shear_scale[el];

@@ -57,7 +57,7 @@ pub struct PreloadInfo {
 /// (`inverse_q`, `attenuation_band`, `attenuation_mechanisms`) never do,
 /// since the attenuation is suspended during the relaxation and armed after
 /// it (it acts on the change from the preloaded state only); nor does
-/// `continuum_material` (the elastic far region is armed at launch, about
+/// `continuum_material` (the elastic outer continuum is armed at launch, about
 /// the relaxed state, and relaxes as the heap does); and the depth
 /// stiffness keys (`depth_stiffness_exponent`, `depth_stiffness_reference`)
 /// enter only when the exponent is not 0 (they change the relaxed

@@ -4,7 +4,7 @@
 //! Modules: [`mesh`] (generation, import, quality), [`material`] (porous EOS,
 //! strength, artificial viscosity, impactor elasticity), [`model`] (the state
 //! in plain arrays), [`element_stage`], [`contact`], [`solver`] (the stepping
-//! pipeline), [`probes`], [`coupling_surface`], [`energy`], [`far_continuum`] (the fast far
+//! pipeline), [`probes`], [`coupling_surface`], [`energy`], [`outer_continuum`] (the fast far
 //! region), [`config`].
 
 pub mod compaction_wave;
@@ -15,12 +15,12 @@ pub mod coupling_surface;
 pub mod disjoint;
 pub mod element_stage;
 pub mod energy;
-pub mod far_continuum;
 pub mod gravity_preload;
 pub mod impact_outcome;
 pub mod material;
 pub mod mesh;
 pub mod model;
+pub mod outer_continuum;
 pub mod preload_balance;
 pub mod probes;
 pub mod run;

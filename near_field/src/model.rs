@@ -3,7 +3,7 @@
 //!
 //! Layout: in `discrete` mode every target tet owns its four nodes (node
 //! `4 e + a` is vertex `a` of target element `e`), except those of the far
-//! region (`target.continuum_beyond`, [`crate::far_continuum`]): they follow
+//! region (`target.continuum_beyond`, [`crate::outer_continuum`]): they follow
 //! the heap's and share one node per mesh vertex ([`Model::bonded`]); in
 //! `continuum` mode target nodes are the mesh's nodes. Impactor nodes follow the target's, shared
 //! between impactor elements (the bead is one continuous body). All arrays are
@@ -136,13 +136,13 @@ pub struct Elements {
     /// impactor and for every element when the exponent is 0), dimensionless;
     /// see the module docs.
     pub stiffness_scale: Vec<f64>,
-    /// Per element, the far region's strain factor `g`
-    /// ([`crate::far_continuum`]): the EOS is evaluated at `g` times the
+    /// Per element, the outer continuum's strain factor `g`
+    /// ([`crate::outer_continuum`]): the EOS is evaluated at `g` times the
     /// volumetric strain (its tangent times `g`); exactly 1.0 outside the
-    /// far region. Dimensionless.
+    /// outer continuum. Dimensionless.
     pub strain_scale: Vec<f64>,
-    /// Per element, the far region's factor `g_G` on the shear modulus
-    /// ([`crate::far_continuum`]); exactly 1.0 outside it. Dimensionless.
+    /// Per element, the outer continuum's factor `g_G` on the shear modulus
+    /// ([`crate::outer_continuum`]); exactly 1.0 outside it. Dimensionless.
     pub shear_scale: Vec<f64>,
     /// Attenuation memory variables `r_k` (xx, yy, zz, xy, yz, zx), Pa:
     /// entries `n_mech * e .. n_mech * (e + 1)` belong to target element `e`.
@@ -156,7 +156,7 @@ pub struct Elements {
     /// (`target.continuum_material = "elastic"`): its scaled volumetric
     /// strain and EOS pressure (Pa) at first contact, about which it
     /// responds linearly; NaN for every other element. Empty until armed
-    /// ([`Model::arm_elastic_region`]) and without an elastic far region.
+    /// ([`Model::arm_elastic_region`]) and without an elastic outer continuum.
     pub elastic_ref: Vec<[f64; 2]>,
 }
 
@@ -286,13 +286,13 @@ pub struct Model {
     pub mode: TargetMode,
     /// The target elements that share nodes with their neighbours and form
     /// no contact pairs among themselves: every target element in the
-    /// continuum target, the far region ([`crate::far_continuum`]) in the
+    /// continuum target, the outer continuum ([`crate::outer_continuum`]) in the
     /// discrete one (empty without `target.continuum_beyond`). Always the
     /// last target elements.
     pub bonded: std::ops::Range<usize>,
-    /// The far region turns linear elastic at first contact
+    /// The outer continuum turns linear elastic at first contact
     /// (`target.continuum_material = "elastic"`; [`Model::arm_elastic_region`]).
-    pub elastic_far_region: bool,
+    pub elastic_outer_continuum: bool,
     /// For each node, the (element, local vertex) entries that load it, in a
     /// fixed order (CSR): the gather of element forces is deterministic.
     pub node_elem_start: Vec<u32>,
@@ -318,10 +318,10 @@ pub struct Model {
     pub impactor_speed: f64,
 }
 
-/// Is a tet with initial centroid `c` (m) in the far region of radius `r`
-/// (`target.continuum_beyond`; [`crate::far_continuum`])?
+/// Is a tet with initial centroid `c` (m) in the outer continuum of radius `r`
+/// (`target.continuum_beyond`; [`crate::outer_continuum`])?
 #[inline]
-pub fn in_far_region(c: [f64; 3], r: f64) -> bool {
+pub fn in_outer_continuum(c: [f64; 3], r: f64) -> bool {
     (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt() > r
 }
 
@@ -396,10 +396,10 @@ impl Model {
         parts.iter().sum()
     }
 
-    /// The heap's far region ([`crate::far_continuum`]): [`Model::bonded`]
+    /// The heap's outer continuum ([`crate::outer_continuum`]): [`Model::bonded`]
     /// in the discrete target, empty in the continuum target (where every
     /// target element is bonded and there is no heap).
-    pub fn far_region(&self) -> std::ops::Range<usize> {
+    pub fn outer_continuum(&self) -> std::ops::Range<usize> {
         match self.mode {
             TargetMode::Discrete => self.bonded.clone(),
             TargetMode::Continuum => 0..0,
@@ -408,14 +408,14 @@ impl Model {
 
     /// The sets of elements that share nodes among themselves and so must
     /// step together under local time stepping: the impactor's elements, and
-    /// the heap's far region.
+    /// the heap's outer continuum.
     pub fn level_groups(&self) -> Vec<std::ops::Range<usize>> {
         let mut g = Vec::new();
         let imp = &self.impactor;
         if imp.n_elems > 0 {
             g.push(imp.first_elem..imp.first_elem + imp.n_elems);
         }
-        let far = self.far_region();
+        let far = self.outer_continuum();
         if !far.is_empty() {
             g.push(far);
         }
@@ -457,14 +457,14 @@ impl Model {
         let mut elems = Elements::default();
         let mode = t.mode;
         // Target nodes and elements: owned by each tet in the heap, shared
-        // in the continuum and in the heap's far region (which follows the
+        // in the continuum and in the heap's outer continuum (which follows the
         // near elements).
         let far_radius = match mode {
             TargetMode::Discrete => t.continuum_beyond,
             TargetMode::Continuum => None,
         };
         let is_far = |e: &usize| match far_radius {
-            Some(r) => in_far_region(target.centroid(*e), r),
+            Some(r) => in_outer_continuum(target.centroid(*e), r),
             None => false,
         };
         if mode == TargetMode::Continuum {
@@ -566,12 +566,12 @@ impl Model {
                 Body::Impactor => 1.0,
             })
             .collect();
-        // The far region's factors on the EOS strain and on G
-        // (`far_continuum`; exactly 1.0 elsewhere).
+        // The outer continuum's factors on the EOS strain and on G
+        // (`outer_continuum`; exactly 1.0 elsewhere).
         let [g_k, g_g] = match mode {
             TargetMode::Discrete if t.continuum_beyond.is_some() => t
-                .far_moduli(cfg.contact.penalty_factor)
-                .expect("validated: a far region has its moduli"),
+                .outer_moduli(cfg.contact.penalty_factor)
+                .expect("validated: an outer continuum has its moduli"),
             _ => [1.0, 1.0],
         };
         let far =
@@ -645,7 +645,7 @@ impl Model {
             },
             mode,
             bonded: first_bonded..n_target_elems,
-            elastic_far_region: mode == TargetMode::Discrete
+            elastic_outer_continuum: mode == TargetMode::Discrete
                 && t.continuum_beyond.is_some()
                 && t.continuum_material == crate::config::ContinuumMaterial::Elastic,
             node_elem_start: count,
@@ -688,17 +688,17 @@ impl Model {
         }));
     }
 
-    /// Start the elastic far region (`target.continuum_material =
+    /// Start the elastic outer continuum (`target.continuum_material =
     /// "elastic"`) from the current state: every far element's scaled
     /// volumetric strain and EOS pressure now become the reference it
     /// responds to linearly from here on. Called when the impactor is
     /// launched, so the gravity preload is the heap's own. Nothing without
-    /// an elastic far region.
+    /// an elastic outer continuum.
     pub fn arm_elastic_region(&mut self) {
-        if !self.elastic_far_region {
+        if !self.elastic_outer_continuum {
             return;
         }
-        let far = self.far_region();
+        let far = self.outer_continuum();
         let e = &mut self.elems;
         e.elastic_ref = (0..e.nodes.len())
             .map(|k| {

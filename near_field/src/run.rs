@@ -217,14 +217,14 @@ pub struct RunStats {
     /// skipped (not in `pair_updates`).
     #[serde(default)]
     pub idle_pairs_skipped: u64,
-    /// Elements of the heap's far region (`target.continuum_beyond`; 0
+    /// Elements of the heap's outer continuum (`target.continuum_beyond`; 0
     /// without it).
     #[serde(default)]
-    pub far_elements: usize,
-    /// Largest peak pressure in the far region, Pa (see
-    /// [`crate::far_continuum::far_peak_pressure`]).
+    pub outer_elements: usize,
+    /// Largest peak pressure in the outer continuum, Pa (see
+    /// [`crate::outer_continuum::outer_peak_pressure`]).
     #[serde(default)]
-    pub far_peak_pressure: f64,
+    pub outer_peak_pressure: f64,
     /// Preload.
     pub preload: PreloadInfo,
     /// What the impact did, at the end of the run (bead and crater depth,
@@ -498,8 +498,8 @@ pub fn run(
         None => "global".into(),
     };
     stats.eroded = solver.eroded;
-    stats.far_elements = solver.model.far_region().len();
-    stats.far_peak_pressure = crate::far_continuum::far_peak_pressure(&solver.model);
+    stats.outer_elements = solver.model.outer_continuum().len();
+    stats.outer_peak_pressure = crate::outer_continuum::outer_peak_pressure(&solver.model);
     stats.rebuilds = solver.contact.rebuilds;
     stats.partial_rebuilds = solver.contact.partial_rebuilds;
     stats.stage_seconds = timers_map(&solver.timers);

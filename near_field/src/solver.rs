@@ -17,7 +17,6 @@
 //! [`crate::element_stage`]); the limiting element is kept for the stability
 //! line.
 
-
 pub mod multi_rate;
 
 use crate::config::ImpactorModel;

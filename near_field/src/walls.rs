@@ -1,7 +1,7 @@
 //! The sector's boundaries: roller constraints on the two symmetry planes,
 //! and the tank's walls (bottom and outer cylinder), either rigid (rollers)
 //! or absorbing (Lysmer dashpots, `rho c_p` normal and `rho c_s`
-//! tangential, with the face's element's depth and far-region factors on
+//! tangential, with the face's element's depth and outer-continuum factors on
 //! the speeds).
 //!
 //! Absorbing walls under gravity: a dashpot carries no static load, so the
@@ -84,7 +84,7 @@ impl Model {
                 let en = self.elems.nodes[e];
                 // The face's element's depth factor: speeds scale with sqrt(f).
                 let sf = self.elems.stiffness_scale[e].sqrt();
-                // The far region's moduli factors (1.0, exact, elsewhere).
+                // The outer continuum's moduli factors (1.0, exact, elsewhere).
                 let (gk, gg) = (self.elems.strain_scale[e], self.elems.shear_scale[e]);
                 let sp = ((t.eos.k_el * gk + 4.0 / 3.0 * t.shear * gg)
                     / (t.eos.k_el + 4.0 / 3.0 * t.shear))

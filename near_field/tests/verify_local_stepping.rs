@@ -21,7 +21,7 @@
 //!    healthy-run bound of 1e-2, and the local run is complete (no
 //!    blow-up, so the impactor region, the stiffest and smallest elements,
 //!    ran stably).
-//! 3. Both again with a fast far region (`target.continuum_beyond`), whose
+//! 3. Both again with a fast outer continuum (`target.continuum_beyond`), whose
 //!    elements share nodes and so one level.
 
 mod common;
@@ -51,11 +51,11 @@ fn momentum_is_conserved_across_levels() {
     momentum_check(None);
 }
 
-/// The same with the coarse block's far half a far region
+/// The same with the coarse block's far half an outer continuum
 /// (`target.continuum_beyond`): its elements share nodes and one level,
 /// and meet the heap through contact.
 #[test]
-fn momentum_is_conserved_with_a_far_region() {
+fn momentum_is_conserved_with_a_outer_continuum() {
     let s = momentum_check(Some(0.08));
     let m = &s.model;
     assert!(!m.bonded.is_empty() && m.bonded.len() < m.n_target_elems);
@@ -63,7 +63,7 @@ fn momentum_is_conserved_with_a_far_region() {
     let l0 = mr.elem_level[m.bonded.start];
     assert!(
         m.bonded.clone().all(|e| mr.elem_level[e] == l0),
-        "far-region elements on different levels"
+        "outer-continuum elements on different levels"
     );
 }
 
@@ -122,10 +122,10 @@ fn local_stepping_matches_the_global_step() {
     local_against_global(None);
 }
 
-/// The same with a far region beyond 30 cm (`target.continuum_beyond`: its
+/// The same with an outer continuum beyond 30 cm (`target.continuum_beyond`: its
 /// elements share one level under local stepping).
 #[test]
-fn local_stepping_matches_the_global_step_with_a_far_region() {
+fn local_stepping_matches_the_global_step_with_a_outer_continuum() {
     local_against_global(Some(0.3));
 }
 

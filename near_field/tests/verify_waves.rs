@@ -641,33 +641,33 @@ fn discrete_shear_wave_speed_against_penalty() {
     );
 }
 
-/// The fast far region (`target.continuum_beyond`) carries the S wave at the
-/// heap's speed: the slab made all far region (radius 0) with the default
+/// The fast outer continuum (`target.continuum_beyond`) carries the S wave at the
+/// heap's speed: the slab made all outer continuum (radius 0) with the default
 /// moduli factors at p_f = 5.5 against the heap's slab (stick only, as
 /// above). The factor `g_G` is this test's own measurement
-/// (`near_field::far_continuum::MEASURED_S_RATIO`, 0.890 of the same
-/// mesh's continuum), so this checks that the far region applies it to the
+/// (`near_field::outer_continuum::MEASURED_S_RATIO`, 0.890 of the same
+/// mesh's continuum), so this checks that the outer continuum applies it to the
 /// shear modulus (and only there: the P front, which precompresses the
 /// slab, runs ahead at its own speed). Tolerance 2 %: the heap's front pick
 /// scatters by about 1 % between neighbouring penalties.
 #[test]
-fn far_region_has_the_heaps_shear_speed() {
+fn outer_continuum_has_the_heaps_shear_speed() {
     let n = 20;
     let mut heap = column_config(TargetMode::Discrete, LENGTH / n as f64, n, true);
     heap.contact.friction = 1.0e6;
     let r_heap = shear_front_speed(&heap, TargetMode::Discrete, n);
     let mut far = heap.clone();
     far.target.continuum_beyond = Some(0.0);
-    far.validate().expect("valid far-region config");
+    far.validate().expect("valid outer-continuum config");
     let r_far = shear_front_speed(&far, TargetMode::Discrete, n);
     let ratio = r_far.wave.c / r_heap.wave.c;
     println!(
-        "S front: heap {:.2} m/s, all far region {:.2} m/s ({ratio:.4})",
+        "S front: heap {:.2} m/s, all outer continuum {:.2} m/s ({ratio:.4})",
         r_heap.wave.c, r_far.wave.c
     );
     assert!(
         (ratio - 1.0).abs() < 0.02,
-        "far region S speed {:.2} m/s against the heap's {:.2} m/s",
+        "outer continuum S speed {:.2} m/s against the heap's {:.2} m/s",
         r_far.wave.c,
         r_heap.wave.c
     );

@@ -268,7 +268,7 @@ fn evaluate_elements(
 fn demote(s: &Solver, mr: &mut MultiRate, violated: &[u32]) -> u32 {
     let m = &s.model;
     let mut splits = 0;
-    // The elements of a group (the impactor, the far region) share one
+    // The elements of a group (the impactor, the outer continuum) share one
     // level: a violation moves the whole group.
     let groups = m.level_groups();
     let group_of = |e: usize| groups.iter().position(|r| r.contains(&e));

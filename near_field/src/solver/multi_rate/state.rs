@@ -150,7 +150,7 @@ pub struct MultiRate {
 }
 
 /// Every element of each group (elements that share nodes: the impactor,
-/// the heap's far region) at the group's finest level.
+/// the heap's outer continuum) at the group's finest level.
 /// Returns whether a level changed.
 fn share_levels(groups: &[std::ops::Range<usize>], level: &mut [u8]) -> bool {
     let mut changed = false;
@@ -178,7 +178,7 @@ fn vertex_neighbours(m: &Model) -> Vec<(u32, u32)> {
                 .push(e as u32);
         }
     }
-    let far = m.far_region();
+    let far = m.outer_continuum();
     let mut out = Vec::new();
     for list in at.values() {
         for (k, &a) in list.iter().enumerate() {

@@ -1,28 +1,28 @@
-//! Verification of the fast far region (`target.continuum_beyond`,
-//! `near_field::far_continuum`): a continuum that stands for the heap beyond
+//! Verification of the fast outer continuum (`target.continuum_beyond`,
+//! `near_field::outer_continuum`): a continuum that stands for the heap beyond
 //! a radius.
 //!
 //! The column of `verify_waves.rs` (cubes of six Kuhn tets, lateral
 //! rollers, the top driven down at `v0`: a one-dimensional step wave) with
-//! its lower half made the far region. References:
+//! its lower half made the outer continuum. References:
 //!
-//! * **Speed.** In the far region the front must run at the heap's speed,
+//! * **Speed.** In the outer continuum the front must run at the heap's speed,
 //!   measured on the all-discrete column between the same stations. The
 //!   factor behind it (`MEASURED_SPEED_RATIO`) was measured on this column
-//!   at 40 layers, so this checks that the far region applies it as meant
+//!   at 40 layers, so this checks that the outer continuum applies it as meant
 //!   (the EOS's strain and G scaled to the heap's P-wave modulus): within 1.5 %, the scatter of the
 //!   front pick between two stations 0.3 m apart at this resolution (the
 //!   heap's front is noisier than the continuum's).
 //! * **Reflection.** At an interface between media of impedances `Z1` (heap)
 //!   and `Z2`, a step of particle velocity `v0` leaves behind it `v0 * 2 Z1 /
 //!   (Z1 + Z2)` (e.g. Achenbach 1973, section 2.7 on plane waves at an
-//!   interface). With the far region's moduli left unscaled (`Z2 / Z1 =
+//!   interface). With the outer continuum's moduli left unscaled (`Z2 / Z1 =
 //!   c / c_heap`, 1.17), the plateau above the interface falls by 8 %; with the
 //!   heap's factor it must stay within 1.5 % of the all-discrete column's
 //!   plateau (which itself is not exactly `v0`: the heap's front rings). The
 //!   unscaled case is run too, to show that the measurement sees a
 //!   mismatch.
-//! * **Consistency.** A far region from radius 0 with stiffness factor 1 is
+//! * **Consistency.** An outer continuum from radius 0 with stiffness factor 1 is
 //!   the continuum target: same arrival times to round-off.
 
 mod common;
@@ -106,14 +106,14 @@ fn hybrid(stiffness: Option<[f64; 2]>) -> NearFieldConfig {
     let mut cfg = column_config(TargetMode::Discrete, A, N, true);
     cfg.target.continuum_beyond = Some(0.5);
     cfg.target.continuum_stiffness = stiffness;
-    cfg.validate().expect("valid far-region config");
+    cfg.validate().expect("valid outer-continuum config");
     cfg
 }
 
 #[test]
-fn far_region_carries_the_heaps_wave_without_reflection() {
+fn outer_continuum_carries_the_heaps_wave_without_reflection() {
     // Stations: 0.3 m (heap, above the interface at 0.5 m), 0.6 and 0.9 m
-    // (far region).
+    // (outer continuum).
     let depths = [0.3, 0.6, 0.9];
     let t_end = 0.0125;
     let heap = run_column(
@@ -133,7 +133,7 @@ fn far_region_carries_the_heaps_wave_without_reflection() {
     let (c_heap, c_far, c_unscaled) = (speed(&heap), speed(&far), speed(&unscaled));
     // Plateau at 0.3 m after the interface's reflection is back (0.7 m of
     // travel from the top) and before the bottom's (1.7 m; 0.7 m in the heap
-    // and 1.0 m in the far region, 11.3 ms when the far region is unscaled).
+    // and 1.0 m in the outer continuum, 11.3 ms when the outer continuum is unscaled).
     let c = c_heap;
     let (t0, t1) = (0.75 / c, 1.5 / c);
     assert!(t1 < t_end);
@@ -143,46 +143,49 @@ fn far_region_carries_the_heaps_wave_without_reflection() {
         plateau(&unscaled, 0, t0, t1),
     );
     println!(
-        "front speed 0.6-0.9 m: heap {c_heap:.2} m/s, far region {c_far:.2} m/s ({:.4}), unscaled {c_unscaled:.2} m/s ({:.4}); plateau at 0.3 m over v0: heap {p_heap:.4}, far region {p_far:.4}, unscaled {p_unscaled:.4}",
+        "front speed 0.6-0.9 m: heap {c_heap:.2} m/s, outer continuum {c_far:.2} m/s ({:.4}), unscaled {c_unscaled:.2} m/s ({:.4}); plateau at 0.3 m over v0: heap {p_heap:.4}, outer continuum {p_far:.4}, unscaled {p_unscaled:.4}",
         c_far / c_heap,
         c_unscaled / c_heap
     );
     report_json(
-        "verify_far_continuum_column",
+        "verify_outer_continuum_column",
         &serde_json::json!({
-            "front_speed": {"heap": c_heap, "far_region": c_far, "far_unscaled": c_unscaled},
-            "plateau_above_interface_over_v0": {"heap": p_heap, "far_region": p_far, "far_unscaled": p_unscaled},
+            "front_speed": {"heap": c_heap, "outer_continuum": c_far, "far_unscaled": c_unscaled},
+            "plateau_above_interface_over_v0": {"heap": p_heap, "outer_continuum": p_far, "far_unscaled": p_unscaled},
             "expected_unscaled_plateau_ratio": 2.0 / (1.0 + c_unscaled / c_heap),
         }),
     );
     assert!(
         (c_far / c_heap - 1.0).abs() < 0.015,
-        "far region front {c_far:.2} m/s against the heap's {c_heap:.2} m/s"
+        "outer continuum front {c_far:.2} m/s against the heap's {c_heap:.2} m/s"
     );
     assert!(
         (p_far / p_heap - 1.0).abs() < 0.015,
         "plateau above the interface {p_far:.4} v0 against the heap's {p_heap:.4} v0: the interface reflects"
     );
-    // The measurement sees a mismatch: the unscaled far region has the
+    // The measurement sees a mismatch: the unscaled outer continuum has the
     // continuum's speed, and the plateau above it is the transmission
     // relation's 2 Z1 / (Z1 + Z2) with the measured speeds (same density).
-    assert!(c_unscaled / c_heap > 1.1, "unscaled far region not faster");
+    assert!(
+        c_unscaled / c_heap > 1.1,
+        "unscaled outer continuum not faster"
+    );
     let expected = 2.0 / (1.0 + c_unscaled / c_heap);
     assert!(
         (p_unscaled / p_heap - expected).abs() < 0.02,
-        "unscaled far region: plateau {:.4} of the heap's, the impedance jump gives {expected:.4}",
+        "unscaled outer continuum: plateau {:.4} of the heap's, the impedance jump gives {expected:.4}",
         p_unscaled / p_heap
     );
 }
 
 #[test]
-fn far_region_from_zero_radius_is_the_continuum() {
+fn outer_continuum_from_zero_radius_is_the_continuum() {
     let depths = [0.2, 0.7];
     let t_end = 0.0065;
     let mut cont_cfg = column_config(TargetMode::Continuum, A, N, true);
     cont_cfg.target.mode = TargetMode::Continuum;
     // The continuum column (one cube across, every node on rollers) and the
-    // discrete column's mesh made all far region (2 x 2 cubes, the centre
+    // discrete column's mesh made all outer continuum (2 x 2 cubes, the centre
     // line free): the same one-dimensional problem on two meshes, so the
     // fronts agree to the dispersion of the two cross sections, not to
     // round-off.
@@ -195,7 +198,7 @@ fn far_region_from_zero_radius_is_the_continuum() {
     let c_ref = p_wave_speed(&cont_cfg);
     for k in 0..2 {
         let (a, b) = (arrival(&cont, k), arrival(&far, k));
-        println!("station {k}: continuum {a:.6e} s, all far region {b:.6e} s");
+        println!("station {k}: continuum {a:.6e} s, all outer continuum {b:.6e} s");
         assert!(
             (a - b).abs() < 0.01 * a,
             "station {k}: continuum {a} s against the all-far column {b} s"
@@ -209,7 +212,7 @@ fn far_region_from_zero_radius_is_the_continuum() {
 }
 
 #[test]
-fn far_region_refuses_bad_keys() {
+fn outer_continuum_refuses_bad_keys() {
     let mut cfg = column_config(TargetMode::Continuum, A, N, true);
     cfg.target.continuum_beyond = Some(0.3);
     let e = cfg.validate().unwrap_err().to_string();
@@ -221,7 +224,7 @@ fn far_region_refuses_bad_keys() {
     cfg.target.continuum_beyond = Some(-1.0);
     let e = cfg.validate().unwrap_err().to_string();
     assert!(e.contains("target.continuum_beyond"), "{e}");
-    // The heap's measured moduli may be replaced without a far region (they
+    // The heap's measured moduli may be replaced without an outer continuum (they
     // also give the coupling medium), but not in continuum mode.
     let mut cfg = column_config(TargetMode::Discrete, A, N, true);
     cfg.target.continuum_stiffness = Some([0.7, 0.8]);
@@ -253,7 +256,7 @@ fn far_region_refuses_bad_keys() {
 /// the heap's; the mass is the same as the all-discrete model's, and no
 /// contact pair joins two far elements.
 #[test]
-fn far_region_shares_nodes_and_keeps_the_mass() {
+fn outer_continuum_shares_nodes_and_keeps_the_mass() {
     use near_field::contact::ContactState;
     use near_field::model::Model;
     let mesh = box_mesh([0.0, 0.0, -0.2], 0.05, [4, 4, 4]);
@@ -292,8 +295,8 @@ fn far_region_shares_nodes_and_keeps_the_mass() {
     }
     let total = |m: &Model| m.nodes.mass.iter().sum::<f64>();
     assert!((total(&m) - total(&heap)).abs() < 1e-12 * total(&heap));
-    // Factors: the far region's, exactly 1 in the heap.
-    let [gk, gg] = cfg.target.far_moduli(cfg.contact.penalty_factor).unwrap();
+    // Factors: the outer continuum's, exactly 1 in the heap.
+    let [gk, gg] = cfg.target.outer_moduli(cfg.contact.penalty_factor).unwrap();
     for e in 0..m.n_target_elems {
         let far = m.bonded.contains(&e);
         assert_eq!(m.elems.strain_scale[e], if far { gk } else { 1.0 });

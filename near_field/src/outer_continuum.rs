@@ -1,4 +1,4 @@
-//! The fast far region (`target.continuum_beyond`): a continuum outside a
+//! The fast outer continuum (`target.continuum_beyond`): a continuum outside a
 //! radius, the discrete heap inside it.
 //!
 //! The heap's cost is its contact: every element carries up to twelve
@@ -8,9 +8,9 @@
 //! stay closed and stuck, nothing slides, opens or crushes, and it behaves
 //! as a softer elastic solid. There its elements may as well share nodes.
 //! Shared nodes serve for verification (the continuum target) and as a fast
-//! far-region option (docs/physics.md section 2.4); this is the option.
+//! outer-continuum option (docs/physics.md section 2.4); this is the option.
 //!
-//! # What the far region is
+//! # What the outer continuum is
 //! * **Which elements.** Target elements whose initial centroid lies farther
 //!   than `R = target.continuum_beyond` from the impact point (the origin).
 //!   A sphere, because the waves spread from the impact point: the
@@ -38,7 +38,7 @@
 //!   4/3 G) - 4/3 g_G G) / K = 0.647`. Springs in series that scale with the
 //!   element's tangent add a strain in proportion to the element's own: at
 //!   a given stress the heap's volumetric strain is the element's over
-//!   `g_K`, whatever the point of the crush curve. So the far region's
+//!   `g_K`, whatever the point of the crush curve. So the outer continuum's
 //!   elements evaluate the EOS at `g_K` times their volumetric strain (the
 //!   pressure at a strain is the heap's, the tangent `g_K K_t` at the same
 //!   pressure) and have the shear modulus `g_G G`
@@ -46,20 +46,20 @@
 //!   [`crate::model::Elements::shear_scale`]). Waves then cross the
 //!   interface with the heap's speeds and impedances (the density is the
 //!   same), and the elastic limit, the crush curve in pressure and the
-//!   strength line are the heap's: under gravity the deep far region sits
+//!   strength line are the heap's: under gravity the deep outer continuum sits
 //!   on its crush curve at the same lithostatic pressure as the heap would.
 //!   The alternative, the whole pressure-strain curve times a factor (as
 //!   the depth factor does), would put the elastic limit at that factor
-//!   times `P_el` and make the crushed far region stiffer than the heap at
+//!   times `P_el` and make the crushed outer continuum stiffer than the heap at
 //!   a given pressure. The S ratio is the stick springs' (no slip): with
 //!   Coulomb slip the heap's shear speed depends on its confinement, which
 //!   a continuum cannot follow.
-//! * **What it cannot do.** Open, slide or separate: the far region is a
+//! * **What it cannot do.** Open, slide or separate: the outer continuum is a
 //!   continuum. Its material carries no tension all the same (the porous
 //!   EOS has `P >= 0`, and the strength line from zero cohesion caps the
 //!   shear), which is what the heap does with closed contacts. The run
-//!   reports the largest peak pressure the far region saw
-//!   ([`far_peak_pressure`]).
+//!   reports the largest peak pressure the outer continuum saw
+//!   ([`outer_peak_pressure`]).
 //!
 //! # Time stepping
 //! Far elements keep the contact factor on their stable step (their
@@ -70,7 +70,7 @@
 //! their kicks ([`crate::multi_rate`]). With the structured outer mesh of
 //! the full-resolution case the far elements sit on one level anyway.
 //!
-//! What it saves: the far region's contact pairs (the bulk of the pair
+//! What it saves: the outer continuum's contact pairs (the bulk of the pair
 //! evaluations on a large mesh) and three quarters of its nodes. Measured:
 //! `examples/full_resolution/README.md`.
 
@@ -84,7 +84,7 @@ pub const MEASURED_PENALTY: [f64; 5] = [1.0, 3.0, 5.5, 10.0, 30.0];
 /// `discrete_wave_speed_against_penalty` (a column of Kuhn tets, 40 layers
 /// of 2.5 cm; heap 0.5715, 0.7645, 0.8450, 0.9013, 0.9567 of the analytic
 /// speed 162.83 m/s, the same mesh's continuum 161.02 m/s, 0.9889 of it:
-/// the pick's dispersion bias, which the far region's continuum shares).
+/// the pick's dispersion bias, which the outer continuum's continuum shares).
 pub const MEASURED_P_RATIO: [f64; 5] = [0.5779, 0.7731, 0.8545, 0.9114, 0.9674];
 
 /// The heap's S-wave front speed over the continuum's on the same mesh, at
@@ -96,7 +96,7 @@ pub const MEASURED_P_RATIO: [f64; 5] = [0.5779, 0.7731, 0.8545, 0.9114, 0.9674];
 /// compression relative to its elements (0.890 against 0.855 at p_f 5.5).
 pub const MEASURED_S_RATIO: [f64; 5] = [0.630, 0.822, 0.890, 0.936, 0.978];
 
-/// The far region's modulus factors `[g_M, g_G] = [(c_P,heap / c_P)^2,
+/// The outer continuum's modulus factors `[g_M, g_G] = [(c_P,heap / c_P)^2,
 /// (c_S,heap / c_S)^2]` at penalty factor `p_f`: the measured speed ratios
 /// interpolated linearly in `ln p_f`, squared; `None` outside the measured
 /// range (then the config must give `target.continuum_stiffness`).
@@ -122,14 +122,14 @@ pub fn heap_moduli_ratio(penalty_factor: f64) -> Option<[f64; 2]> {
     Some([at(&MEASURED_P_RATIO), at(&MEASURED_S_RATIO)])
 }
 
-pub use crate::model::in_far_region;
+pub use crate::model::in_outer_continuum;
 
-/// The largest peak pressure reached in the far region, Pa (0 without
-/// one): the far region is meant for the heap's elastic, closed-contact
+/// The largest peak pressure reached in the outer continuum, Pa (0 without
+/// one): the outer continuum is meant for the heap's elastic, closed-contact
 /// regime, so a value well above `P_el` (beyond the lithostatic pressure)
 /// says the radius is too close to the crater.
-pub fn far_peak_pressure(model: &Model) -> f64 {
-    model.elems.peak_pressure[model.far_region()]
+pub fn outer_peak_pressure(model: &Model) -> f64 {
+    model.elems.peak_pressure[model.outer_continuum()]
         .iter()
         .copied()
         .fold(0.0, f64::max)
@@ -139,13 +139,13 @@ pub fn far_peak_pressure(model: &Model) -> f64 {
 /// beside the measured table, so that `config` imports nothing from the
 /// solver).
 impl crate::config::TargetConfig {
-    /// The far region's factors `[g_K, g_G]` on the EOS strain (so its
+    /// The outer continuum's factors `[g_K, g_G]` on the EOS strain (so its
     /// bulk tangent) and on the shear modulus, from `continuum_stiffness` or
     /// the heap's measured ratios at `penalty_factor`: `g_G` as given, `g_K
     /// = (g_M (K + 4/3 G) - 4/3 g_G G) / K` so that the P-wave modulus is
-    /// `g_M (K + 4/3 G)` ([`crate::far_continuum`]). `None` without a far
+    /// `g_M (K + 4/3 G)` ([`crate::outer_continuum`]). `None` without a far
     /// region or without a measured ratio at that penalty.
-    pub fn far_moduli(&self, penalty_factor: f64) -> Option<[f64; 2]> {
+    pub fn outer_moduli(&self, penalty_factor: f64) -> Option<[f64; 2]> {
         self.continuum_beyond?;
         let [g_m, g_g] = self.heap_speed_ratio(penalty_factor)?;
         let (k, g) = (self.k_el, self.shear_modulus);
@@ -157,7 +157,7 @@ impl crate::config::TargetConfig {
     /// speed ratios): `continuum_stiffness` when given, else the measured
     /// ratios at `penalty_factor` ([`heap_moduli_ratio`]);
     /// `None` outside the measured range without the key. The one source of
-    /// the heap's moduli: the far region ([`TargetConfig::far_moduli`]) and
+    /// the heap's moduli: the outer continuum ([`TargetConfig::outer_moduli`]) and
     /// the linear medium of the coupling surfaces ([`TargetConfig::heap_lame`])
     /// both take them from here.
     pub fn heap_speed_ratio(&self, penalty_factor: f64) -> Option<[f64; 2]> {
@@ -206,12 +206,12 @@ mod tests {
     }
 
     #[test]
-    fn far_region_is_by_centroid_distance() {
+    fn outer_continuum_is_by_centroid_distance() {
         let near = [0.0025, 0.0025, -0.0025];
         let far = [0.5025, 0.0025, -0.0025];
-        assert!(!in_far_region(near, 0.1));
-        assert!(in_far_region(far, 0.1));
+        assert!(!in_outer_continuum(near, 0.1));
+        assert!(in_outer_continuum(far, 0.1));
         // Radius 0: every element with a centroid off the origin is far.
-        assert!(in_far_region(near, 0.0));
+        assert!(in_outer_continuum(near, 0.0));
     }
 }
