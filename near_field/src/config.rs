@@ -532,6 +532,14 @@ pub struct TimeConfig {
     /// own stable step ([`crate::multi_rate`]). Default false.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub eroded_base_step: bool,
+    /// Optional: under local stepping an element's level only ever drops
+    /// (an element once stepped finer keeps that step to the end). Off by
+    /// default: it costs 26 % more element updates on the quick example and
+    /// 70 % on the main job, and brings the shallow sensors several times
+    /// closer to the converged global step (H10 0.95 % against 3.3 %
+    /// relative L2 on the quick example; `docs/local_stepping.md`).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub levels_never_climb: bool,
 }
 
 /// Time stepping scheme.

@@ -306,6 +306,7 @@ pub fn run(
         solver.enable_local_stepping(cfg.time.max_level, cap);
         if let Some(mr) = solver.local.as_mut() {
             mr.eroded_base_step = cfg.time.eroded_base_step;
+            mr.levels_never_climb = cfg.time.levels_never_climb;
         }
     }
     let locator = Locator::new(&solver.model);

@@ -194,3 +194,62 @@ fn local_against_global(far: Option<f64>) {
     }
     assert!(checked >= 3, "only {checked} sensors checked");
 }
+
+/// `time.levels_never_climb`: on the quick example (no gravity) over 0.5 ms
+/// of the impact, elements climb levels at cycle ends by default (their
+/// stable step grows back as the wave passes); with the switch no element's
+/// level ever rises from one cycle to the next, while some still drop. The
+/// reference is the switch's definition; the default run shows the check
+/// can fail.
+#[test]
+fn levels_never_climb_keeps_every_level_from_rising() {
+    let mut cfg = base_config();
+    cfg.output.snapshots.clear();
+    cfg.validate().expect("valid config");
+    let meshes = build_meshes(&cfg, std::path::Path::new(".")).expect("meshes");
+    let climbs_and_drops = |never: bool| -> (usize, usize) {
+        let mut s = near_field::run::build_solver(&cfg, &meshes);
+        s.launch_impactor(cfg.impactor.velocity, cfg.impactor.radius);
+        s.enable_local_stepping(cfg.time.max_level, cfg.output.sensor_interval);
+        s.local.as_mut().expect("local").levels_never_climb = never;
+        // A climb is a level above the one the element had, counted in the
+        // base step now (the base step may halve or double at a cycle's end:
+        // a level's number then moves by one, its step does not; an element
+        // at level 0 when the base step doubles steps with the new base
+        // step, which is not a climb).
+        let state = |s: &near_field::solver::Solver| -> (Vec<u8>, f64) {
+            let mr = s.local.as_ref().expect("local");
+            (mr.elem_level.clone(), mr.dt0)
+        };
+        let (mut before, mut dt0) = state(&s);
+        let (mut up, mut down) = (0, 0);
+        while s.time < 5.0e-4 {
+            s.step().expect("stable");
+            let (now, dt0_now) = state(&s);
+            let shift = (dt0 / dt0_now).log2().round() as i64;
+            for (a, b) in before.iter().zip(&now) {
+                let kept = (*a as i64 + shift).max(0);
+                up += usize::from((*b as i64) > kept);
+                down += usize::from((*b as i64) < kept);
+            }
+            (before, dt0) = (now, dt0_now);
+        }
+        (up, down)
+    };
+    let (up, down) = climbs_and_drops(false);
+    println!("default: {up} climbs, {down} drops");
+    assert!(
+        up > 0,
+        "no element climbed by default: the check below could not fail"
+    );
+    let (up, down) = climbs_and_drops(true);
+    println!("levels_never_climb: {up} climbs, {down} drops");
+    assert_eq!(
+        up, 0,
+        "{up} element levels rose with time.levels_never_climb"
+    );
+    assert!(
+        down > 0,
+        "no element dropped: the case did not exercise the levels"
+    );
+}

@@ -74,6 +74,8 @@ pub struct MultiRate {
     pub max_level: usize,
     /// Hold eroded elements at the base step (`time.eroded_base_step`).
     pub eroded_base_step: bool,
+    /// Levels only ever drop (`time.levels_never_climb`).
+    pub levels_never_climb: bool,
     /// Longest cycle, s (the observers' sampling interval).
     pub cycle_cap: f64,
     /// Courant safety factor.
@@ -223,6 +225,7 @@ impl MultiRate {
         let mut mr = MultiRate {
             max_level: max_level.min(MAX_LEVELS - 1),
             eroded_base_step: false,
+            levels_never_climb: false,
             cycle_cap,
             safety: solver.safety,
             dt0: solver.dt,
@@ -342,6 +345,7 @@ impl MultiRate {
         self.dt0 = dt0;
         let safety = self.safety;
         let eroded_base = self.eroded_base_step;
+        let never_climb = self.levels_never_climb;
         let e = &m.elems;
         // Hysteresis: an element climbs one level per cycle at most, and only
         // when its stable step leaves a margin (its level's step changes,
@@ -372,7 +376,9 @@ impl MultiRate {
                 natural
             } else {
                 let was = (old_levels[i] as f64 + shift).max(0.0) as usize;
-                if natural > was {
+                if natural > was && never_climb {
+                    was.min(top_cap)
+                } else if natural > was {
                     let margin = ((PROMOTE_MARGIN * safety * d / dt0).log2().floor().max(0.0)
                         as usize)
                         .min(top_cap);
