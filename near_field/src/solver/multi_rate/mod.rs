@@ -53,8 +53,9 @@
 //! converged trace where the global step is 0.6 % from it, an error that
 //! halving the step barely shrinks and that comes with the level changes
 //! (it goes away when levels never climb, at 26-70 % more element
-//! updates: `time.levels_never_climb = true`, off by default). The axis sensors from 15 cm are as close as the global step's
-//! own step error there.
+//! updates: `time.levels_never_climb = true`, off by default). The axis
+//! sensors from 15 cm are as close as the global step's own step error
+//! there.
 //!
 //! Levels are graded: across every candidate contact pair and every pair of
 //! elements sharing a vertex in the initial heap, levels differ by one at
