@@ -8,3 +8,4 @@ export IOX2_LOG_LEVEL=${IOX2_LOG_LEVEL:-Error}
 cargo build --release --bin cosim
 out=${1:-runs/default}
 ./target/release/cosim run --out "$out"
+.venv/bin/cosim-py report "$out"

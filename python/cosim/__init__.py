@@ -10,6 +10,7 @@ Every output of the Rust co-simulation becomes an obspy object here:
 * :mod:`cosim.fk` drives pyfk (layered half-space point-source synthetics),
 * :mod:`cosim.lamb` is the analytic Lamb's-problem reference used to test it,
 * :mod:`cosim.pointcheck` and :mod:`cosim.mars` are the two propagator uses.
+* :mod:`cosim.report` writes a run folder's ``report.md`` and figures (``cosim-py report``).
 
 >>> import cosim
 >>> cosim.__version__

@@ -71,7 +71,7 @@ def _position(text):
 
 
 def main(argv=None):
-    """``cosim-py specfem3d|specfem2d|collect|pointcheck|mars ...``."""
+    """``cosim-py specfem3d|specfem2d|collect|pointcheck|mars|report ...``."""
     p = argparse.ArgumentParser(prog="cosim-py", description="cosim's Python tools")
     sub = p.add_subparsers(dest="cmd", required=True)
     s3 = sub.add_parser("specfem3d", help="write SPECFEM3D_Cartesian run folders (DATA/, run script) from a run")
@@ -120,9 +120,19 @@ def main(argv=None):
     ma.add_argument("--dt", type=float, default=0.05)
     ma.add_argument("--npt", type=int, default=4096)
     ma.add_argument("--out", default="mars")
+    rp = sub.add_parser("report", help="RUN/report.md with figures: what ran, impact outcome, energy, source, checks")
+    rp.add_argument("run", help="run folder that `cosim run` wrote (run.h5, and far.h5 when the far field ran)")
+    rp.add_argument("--out", help="folder for report.md and its PNGs (default: the run folder)")
     args = p.parse_args(argv)
     try:
-        if args.cmd in ("specfem3d", "specfem2d"):
+        if args.cmd == "report":
+            from .report import write_report
+            r = write_report(args.run, args.out)
+            print(f"wrote {r['report']} and {len(r['figures'])} figures: "
+                  + ", ".join(os.path.basename(f) for f in r["figures"]))
+            for m in r["missing"]:
+                print(f"missing: {m}")
+        elif args.cmd in ("specfem3d", "specfem2d"):
             if args.cmd == "specfem3d":
                 from .specfem3d import write_specfem3d as write
             else:
