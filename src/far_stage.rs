@@ -223,13 +223,13 @@ pub(crate) fn write_far_outputs(o: &FarOutputs<'_>) -> Result<String> {
     let png = far_field::plot::source_png(
         stf,
         &format!(
-            "COSIM SOURCE, SURFACE {chosen}, R = {:.3} M, {}{}",
+            "cosim source, surface {chosen}, R = {:.3} m, {}{}",
             stf.coupling_radius,
             band_label(&status.band),
             if o.incomplete.is_some() {
-                " (INCOMPLETE)"
+                " (incomplete)"
             } else if !status.validity.valid() {
-                " (NOT VALID)"
+                " (not valid)"
             } else {
                 ""
             }
@@ -283,12 +283,12 @@ pub(crate) fn write_far_outputs(o: &FarOutputs<'_>) -> Result<String> {
     Ok(line)
 }
 
-/// The band for a plot title, in the plot's capitals.
+/// The band for a plot title.
 fn band_label(b: &ValidBand) -> String {
     if b.is_empty() {
-        "NO VALID BAND".into()
+        "no valid band".into()
     } else {
-        format!("VALID {:.0}-{:.0} HZ", b.low_hz, b.high_hz)
+        format!("valid {:.0}-{:.0} Hz", b.low_hz, b.high_hz)
     }
 }
 

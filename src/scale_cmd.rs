@@ -200,10 +200,10 @@ pub fn run(a: ScaleArgs) -> Result<()> {
         far_field::plot::source_png(
             &scaled.source,
             &format!(
-                "COSIM SCALED SOURCE, TARGET {}{}",
+                "cosim scaled source, target {}{}",
                 target.name,
                 if allowed.is_some() {
-                    " (NOT VALID)"
+                    " (not valid)"
                 } else {
                     ""
                 }

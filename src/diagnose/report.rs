@@ -614,7 +614,7 @@ fn waveforms_png(out: &Path, obs: &Observed, d: &Diagnosis) -> anyhow::Result<()
                 "after",
             ),
         ];
-        let title = format!("{} ({}), ms", c.id, c.quantity.unit());
+        let title = format!("{} ({}) vs time (ms)", c.id, c.quantity.unit());
         fig.panel(i % cols, i / cols, &title, &curves, false, false);
     }
     fig.save(&out.join("waveforms.png"))

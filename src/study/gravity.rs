@@ -326,7 +326,7 @@ pub fn run(a: GravityArgs) -> anyhow::Result<()> {
             checks: &checks,
         },
     )?;
-    let mut fig = Figure::new("WITH (RED) AND WITHOUT (BLUE) GRAVITY", 2, 2, 600, 340);
+    let mut fig = Figure::new("with (red) and without (blue) gravity", 2, 2, 600, 340);
     for (col, name) in ["V21", "H30"].iter().enumerate() {
         let series: Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> = results
             .iter()
@@ -339,7 +339,7 @@ pub fn run(a: GravityArgs) -> anyhow::Result<()> {
                 )
             })
             .collect();
-        let labels = ["GRAVITY", "NO GRAVITY"];
+        let labels = ["gravity", "no gravity"];
         let cols = [COLOURS[0], COLOURS[2]];
         let vc: Vec<Curve> = series
             .iter()
@@ -354,7 +354,7 @@ pub fn run(a: GravityArgs) -> anyhow::Result<()> {
         fig.panel(
             col,
             0,
-            &format!("{name} VERTICAL VELOCITY (M/S) VS MS"),
+            &format!("{name} vertical velocity (m/s) vs time (ms)"),
             &vc,
             false,
             false,
@@ -362,7 +362,7 @@ pub fn run(a: GravityArgs) -> anyhow::Result<()> {
         fig.panel(
             col,
             1,
-            &format!("{name} VERTICAL ACCELERATION (M/S2) VS MS"),
+            &format!("{name} vertical acceleration (m/s^2) vs time (ms)"),
             &ac,
             false,
             false,

@@ -316,7 +316,7 @@ pub(super) fn plot_moveout(
 ) -> anyhow::Result<()> {
     let cols = rows.len().clamp(1, 4);
     let nrows = rows.len().div_ceil(cols);
-    let mut fig = Figure::new("ARRIVAL TIME (MS) VS RANGE (M)", cols, nrows, 400, 300);
+    let mut fig = Figure::new("arrival time (ms) vs range (m)", cols, nrows, 400, 300);
     for (k, r) in rows.iter().enumerate() {
         let la = &r.line;
         let tp: Vec<f64> = la.t_peak_pressure.iter().map(|t| t * 1e3).collect();
@@ -336,13 +336,13 @@ pub(super) fn plot_moveout(
         let (px, py) = fit(r.plastic, pw);
         let (ex, ey) = fit(r.elastic, ew);
         let curves = [
-            Curve::points(&la.range, tp, COLOURS[0], "PEAK P"),
-            Curve::points(&la.range, ta, COLOURS[2], "ACC PICK"),
-            Curve::dashed(&px, py, COLOURS[0], "PLASTIC FIT"),
-            Curve::dashed(&ex, ey, COLOURS[2], "ELASTIC FIT"),
+            Curve::points(&la.range, tp, COLOURS[0], "peak P"),
+            Curve::points(&la.range, ta, COLOURS[2], "acc. pick"),
+            Curve::dashed(&px, py, COLOURS[0], "plastic fit"),
+            Curve::dashed(&ex, ey, COLOURS[2], "elastic fit"),
         ];
         let title = format!(
-            "RUN {} KT {} M {}",
+            "run {}: K_trans {} MPa, m {}",
             r.paper.run,
             r.paper.k_trans / 1e6,
             r.paper.m
@@ -365,11 +365,11 @@ pub(super) fn plot_summary(rows: &[Table1Row], path: &std::path::Path) -> anyhow
     fig.panel(
         0,
         0,
-        "PLASTIC V (M/S) VS RUN",
+        "plastic velocity (m/s) vs run",
         &[
             Curve::points(&run, pp, COLOURS[6], "PAPER"),
             Curve::points(&run, po, COLOURS[0], "OURS"),
-            Curve::points(&run, sq, COLOURS[3], "SQRT(KT/RHO)"),
+            Curve::points(&run, sq, COLOURS[3], "sqrt(K_trans/rho)"),
         ],
         false,
         false,
@@ -384,7 +384,7 @@ pub(super) fn plot_summary(rows: &[Table1Row], path: &std::path::Path) -> anyhow
     fig.panel(
         1,
         0,
-        "ELASTIC V (M/S) VS RUN",
+        "elastic velocity (m/s) vs run",
         &[
             Curve::points(&run, ep, COLOURS[6], "PAPER"),
             Curve::points(&run, eo, COLOURS[2], "OURS"),
@@ -402,7 +402,7 @@ pub(super) fn plot_summary(rows: &[Table1Row], path: &std::path::Path) -> anyhow
     fig.panel(
         2,
         0,
-        "PEAK P AT 20 CM (KPA) VS RUN",
+        "peak pressure at 20 cm (kPa) vs run",
         &[
             Curve::points(&run, qp, COLOURS[6], "PAPER"),
             Curve::points(&run, qo, COLOURS[0], "OURS"),
@@ -424,7 +424,7 @@ pub(super) fn plot_waveforms(
         .position(|r| (r - 0.20).abs() < 1e-9)
         .unwrap_or(0);
     let name = line.name(k20);
-    let mut fig = Figure::new(&format!("SENSOR {name} (20 CM)"), 2, 1, 600, 400);
+    let mut fig = Figure::new(&format!("sensor {name} (20 cm)"), 2, 1, 600, 400);
     let mut pc = Vec::new();
     let mut ac = Vec::new();
     let series: Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> = results
@@ -445,7 +445,7 @@ pub(super) fn plot_waveforms(
         pc.push(Curve::line(t, p.clone(), COLOURS[k % 8], &r.name));
         ac.push(Curve::line(t, a.clone(), COLOURS[k % 8], &r.name));
     }
-    fig.panel(0, 0, "PRESSURE (KPA) VS TIME (MS)", &pc, false, false);
+    fig.panel(0, 0, "pressure (kPa) vs time (ms)", &pc, false, false);
     fig.panel(
         1,
         0,

@@ -303,14 +303,14 @@ pub fn run(a: TransitionArgs) -> anyhow::Result<()> {
         },
     )?;
     // Figure 2a.
-    let mut fig = Figure::new("PEAK PRESSURE (PA) VS DISTANCE (M)", 2, 1, 700, 560);
+    let mut fig = Figure::new("peak pressure (Pa) vs distance (m)", 2, 1, 700, 560);
     let labels: Vec<String> = rows
         .iter()
-        .map(|r| format!("P_EL {:.0E}", r.p_el))
+        .map(|r| format!("P_el {:.0e} Pa", r.p_el))
         .collect();
     let readings: [(&str, fn(&TransitionRow) -> &PeakProfile); 2] = [
-        ("BIN MEDIANS; DASHED: P_EL", |r| &r.profile),
-        ("VERTICAL AXIS SENSORS; DASHED: P_EL", |r| &r.axis),
+        ("bin medians; dashed: P_el", |r| &r.profile),
+        ("vertical axis sensors; dashed: P_el", |r| &r.axis),
     ];
     for (col, (title, of)) in readings.into_iter().enumerate() {
         let levels: Vec<Vec<f64>> = rows
@@ -337,7 +337,7 @@ pub fn run(a: TransitionArgs) -> anyhow::Result<()> {
     }
     fig.save(&out.join("transition_peak.png"))?;
     // Figures 2b and 2c: waveforms above and below P_el.
-    let mut fig = Figure::new("WAVEFORMS ABOVE AND BELOW P_EL", 2, rows.len(), 600, 300);
+    let mut fig = Figure::new("waveforms above and below P_el", 2, rows.len(), 600, 300);
     for (k, (row, res)) in rows.iter().zip(&results).enumerate() {
         for (col, pt) in [row.above, row.below].iter().enumerate() {
             let Some((range, _, _)) = pt else { continue };
@@ -353,9 +353,9 @@ pub fn run(a: TransitionArgs) -> anyhow::Result<()> {
             let a = magnitudes(&s.acc);
             let amax = a.iter().cloned().fold(1e-300, f64::max);
             let title = format!(
-                "P_EL {:.0E} {} {} CM (NORMALISED) VS MS",
+                "P_el {:.0e}, {} {} cm: normalised vs time (ms)",
                 row.p_el,
-                if col == 0 { "ABOVE" } else { "BELOW" },
+                if col == 0 { "above" } else { "below" },
                 sig(100.0 * range, 2)
             );
             let curves = [
@@ -363,13 +363,13 @@ pub fn run(a: TransitionArgs) -> anyhow::Result<()> {
                     &t,
                     s.pressure.iter().map(|p| p / pmax).collect(),
                     COLOURS[0],
-                    "PRESSURE",
+                    "pressure",
                 ),
                 Curve::line(
                     &t,
                     a.iter().map(|x| x / amax).collect(),
                     COLOURS[2],
-                    "|ACC|",
+                    "|acc|",
                 ),
             ];
             fig.panel(col, k, &title, &curves, false, false);

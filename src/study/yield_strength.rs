@@ -196,7 +196,7 @@ pub fn run(a: YieldArgs) -> anyhow::Result<()> {
         },
     )?;
     let mut fig = Figure::new(
-        "VERTICAL VELOCITY (M/S) VS TIME (MS) FOR EACH P_SMAX",
+        "vertical velocity (m/s) vs time (ms), one curve per P_Smax",
         2,
         names.len().div_ceil(2),
         600,
