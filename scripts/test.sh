@@ -8,7 +8,7 @@
 # A slow verification is a Rust integration test (a file in tests/ or
 # <crate>/tests/) marked #[ignore = "slow tier ..."]; the slow tier runs the
 # ignored tests of those files, and only of those (other ignored tests are
-# generators or visual checks: src/seismic_io/mseed_tests.rs,
+# generators or visual checks: seismic_io/src/mseed_tests.rs,
 # src/study/figures.rs).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -56,7 +56,7 @@ while IFS= read -r f; do
   esac
   slow_targets+=("$pkg $(basename "$f" .rs)")
 done < <(grep -rl --include='*.rs' '#\[ignore = "slow tier' \
-  src tests near_field far_field coupler 2>/dev/null | grep -v '/target/' | sort)
+  src tests near_field far_field coupler seismic_io 2>/dev/null | grep -v '/target/' | sort)
 if [ ${#slow_targets[@]} -eq 0 ]; then
   echo "test.sh: no slow-tier tests found (#[ignore = \"slow tier ...\"])" >&2
   exit 1

@@ -1,10 +1,10 @@
-"""Files written by the Rust ``seismic_io`` module (``cosim synth`` output), read with obspy.
+"""Files written by the Rust ``seismic_io`` crate (``cosim synth`` output), read with obspy.
 
 ``data/rust_steim2.mseed``, ``data/rust_float64.mseed`` and ``data/rust_trace.sac`` are
 written by the Rust generator ``seismic_io::mseed::tests::generate_python_test_data``, run as
-``cargo test --bin cosim generate_python_test_data -- --ignored`` from the repository root;
+``cargo test -p seismic_io generate_python_test_data -- --ignored`` from the repository root;
 the Rust test ``python_test_data_is_what_the_writers_write`` fails when they are not what
-the writers write now. The formulas below must match those in ``src/seismic_io/mseed_tests.rs``.
+the writers write now. The formulas below must match those in ``seismic_io/src/mseed_tests.rs``.
 """
 
 import os

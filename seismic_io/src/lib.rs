@@ -3,8 +3,8 @@
 //! [`Trace`] is one continuous segment of one channel, with its start time in
 //! ns since the epoch (UTC; [`parse_utc`] and [`format_utc`] convert ISO-8601
 //! text). [`write_mseed`] / [`read_mseed`] handle MiniSEED 2.4 data records
-//! (writing 4096-byte big-endian records as float64, float32, int32 or
-//! Steim2; reading int16, int32, float32, float64, Steim1 and Steim2 in either
+//! (writing 4096-byte big-endian records as float64, float32, int32, Steim1
+//! or Steim2; reading int16, int32, float32, float64, Steim1 and Steim2 in either
 //! byte order, with records that continue each other merged into one trace).
 //! [`write_sac`] / [`read_sac`] handle binary SAC (header version 6).
 //!
@@ -16,6 +16,9 @@ mod mseed;
 mod sac;
 mod steim;
 mod trace;
+
+#[cfg(test)]
+mod prop_tests;
 
 pub use mseed::{read_mseed, write_mseed, MseedEncoding};
 pub use sac::{read_sac, write_sac};

@@ -27,6 +27,9 @@ pub enum MseedEncoding {
     Float32,
     /// 32-bit integers (SEED encoding 3); the samples must be integers.
     Int32,
+    /// Steim1 compressed 32-bit integers (SEED encoding 10); the samples must
+    /// be integers whose successive differences fit 32 bits.
+    Steim1,
     /// Steim2 compressed 32-bit integers (SEED encoding 11); the samples must
     /// be integers whose successive differences fit 30 bits.
     Steim2,
@@ -124,21 +127,23 @@ pub(crate) fn factor_for_rate(rate: f64) -> Result<(i16, i16), String> {
 
 /// Write `traces` to a MiniSEED 2.4 file of 4096-byte big-endian records,
 /// via `<path>.partial` and a rename. Every trace needs samples, a start on a
-/// whole microsecond and codes of at most 2/5/2/3 letters or digits; Int32
-/// and Steim2 need integer-valued samples in i32 range.
+/// whole microsecond and codes of at most 2/5/2/3 letters or digits; Int32,
+/// Steim1 and Steim2 need integer-valued samples in i32 range.
 pub fn write_mseed(path: &Path, traces: &[Trace], encoding: MseedEncoding) -> Result<()> {
+    let out = encode(traces, encoding)
+        .map_err(|e| anyhow!("writing MiniSEED {}: {e}", path.display()))?;
+    write_atomic(path, &out)
+}
+
+/// The bytes [`write_mseed`] writes. Errors name the trace.
+pub(crate) fn encode(traces: &[Trace], encoding: MseedEncoding) -> Result<Vec<u8>> {
     let mut out = Vec::new();
     let mut seq = 0;
     for (k, tr) in traces.iter().enumerate() {
-        encode_trace(tr, encoding, &mut seq, &mut out).map_err(|e| {
-            anyhow!(
-                "writing MiniSEED {}: trace {k} ({}): {e}",
-                path.display(),
-                tr.id()
-            )
-        })?;
+        encode_trace(tr, encoding, &mut seq, &mut out)
+            .map_err(|e| anyhow!("trace {k} ({}): {e}", tr.id()))?;
     }
-    write_atomic(path, &out)
+    Ok(out)
 }
 
 fn encode_trace(tr: &Trace, enc: MseedEncoding, seq: &mut u32, out: &mut Vec<u8>) -> Result<()> {
@@ -165,7 +170,7 @@ fn encode_trace(tr: &Trace, enc: MseedEncoding, seq: &mut u32, out: &mut Vec<u8>
         ));
     }
     let ints: Vec<i32> = match enc {
-        MseedEncoding::Int32 | MseedEncoding::Steim2 => {
+        MseedEncoding::Int32 | MseedEncoding::Steim1 | MseedEncoding::Steim2 => {
             let bad = |v: f64| v.fract() != 0.0 || v < i32::MIN as f64 || v > i32::MAX as f64;
             if let Some(i) = tr.data.iter().position(|&v| bad(v)) {
                 return Err(anyhow!(
@@ -189,6 +194,7 @@ fn encode_trace(tr: &Trace, enc: MseedEncoding, seq: &mut u32, out: &mut Vec<u8>
         MseedEncoding::Int32 => 3,
         MseedEncoding::Float32 => 4,
         MseedEncoding::Float64 => 5,
+        MseedEncoding::Steim1 => 10,
         MseedEncoding::Steim2 => 11,
     };
     let reclen = 1usize << WRITE_EXP;
@@ -197,9 +203,14 @@ fn encode_trace(tr: &Trace, enc: MseedEncoding, seq: &mut u32, out: &mut Vec<u8>
     while pos < tr.data.len() {
         let mut rec = vec![0u8; reclen];
         let (n, frames) = match enc {
-            MseedEncoding::Steim2 => {
-                let (bytes, n) = steim::encode_steim2(&ints, pos, room / steim::FRAME)
-                    .map_err(|e| anyhow!(e))?;
+            MseedEncoding::Steim1 | MseedEncoding::Steim2 => {
+                let kind = if enc == MseedEncoding::Steim1 {
+                    Steim::One
+                } else {
+                    Steim::Two
+                };
+                let (bytes, n) =
+                    steim::encode(&ints, pos, room / steim::FRAME, kind).map_err(|e| anyhow!(e))?;
                 rec[DATA_OFFSET..DATA_OFFSET + bytes.len()].copy_from_slice(&bytes);
                 (n, bytes.len() / steim::FRAME)
             }
@@ -222,7 +233,7 @@ fn encode_trace(tr: &Trace, enc: MseedEncoding, seq: &mut u32, out: &mut Vec<u8>
         // Record start on the nearest microsecond; beyond a quarter sample the
         // reader would not see the records as continuous.
         let exact = tr.time_of(pos);
-        let t = (exact as f64 / 1000.0).round() as i64 * 1000;
+        let t = nearest_us(exact);
         if ((t - exact) as f64 * tr.sample_rate).abs() > 0.25e9 {
             return Err(anyhow!(
                 "sample rate {} is too high for MiniSEED 2's 1 us record start times (record at sample {pos})",
@@ -235,6 +246,18 @@ fn encode_trace(tr: &Trace, enc: MseedEncoding, seq: &mut u32, out: &mut Vec<u8>
         pos += n;
     }
     Ok(())
+}
+
+/// `ns` rounded to the nearest whole microsecond (halves away from zero), in
+/// integers: through f64 (53 bits) a time after 2041 (more than 2^51 us
+/// since 1970) could come out a microsecond off.
+fn nearest_us(ns: i64) -> i64 {
+    let (q, r) = (ns / 1000, ns % 1000);
+    1000 * match r {
+        500.. => q + 1,
+        ..=-500 => q - 1,
+        _ => q,
+    }
 }
 
 /// Fill the fixed header and blockettes 1000 and 1001 of a record we write.
@@ -295,18 +318,20 @@ struct Record {
 pub fn read_mseed(path: &Path) -> Result<Vec<Trace>> {
     let bytes =
         std::fs::read(path).map_err(|e| anyhow!("reading MiniSEED {}: {e}", path.display()))?;
+    decode(&bytes).map_err(|e| anyhow!("{}: {e}", path.display()))
+}
+
+/// The traces in the MiniSEED bytes `bytes`, as [`read_mseed`] reads them.
+/// Errors name the record and its byte offset.
+pub(crate) fn decode(bytes: &[u8]) -> Result<Vec<Trace>, String> {
     if bytes.is_empty() {
-        return Err(anyhow!("{}: empty file, not MiniSEED", path.display()));
+        return Err("empty file, not MiniSEED".into());
     }
     let mut traces: Vec<Trace> = Vec::new();
     let (mut off, mut index) = (0, 0);
     while off < bytes.len() {
-        let (reclen, rec) = parse_record(&bytes[off..]).map_err(|e| {
-            anyhow!(
-                "{}: MiniSEED record {index} at byte {off}: {e}",
-                path.display()
-            )
-        })?;
+        let (reclen, rec) = parse_record(&bytes[off..])
+            .map_err(|e| format!("MiniSEED record {index} at byte {off}: {e}"))?;
         if let Some(r) = rec {
             merge(&mut traces, r);
         }
@@ -326,7 +351,9 @@ fn merge(traces: &mut Vec<Trace>, r: Record) {
             && t.location == location
             && t.channel == channel
             && (t.sample_rate - r.rate).abs() <= 1e-6 * r.rate
-            && ((t.time_of(t.data.len()) - r.start_ns) as f64 * r.rate).abs() <= 0.5e9
+            // In i128: an absurd rate of a damaged record cannot overflow.
+            && ((t.time_of(t.data.len()) as i128 - r.start_ns as i128) as f64 * r.rate).abs()
+                <= 0.5e9
     });
     match cont {
         Some(t) => t.data.extend(r.data),

@@ -2,7 +2,7 @@
 //! hundred lines).
 
 use super::*;
-use crate::seismic_io::{parse_utc, read_sac, write_sac};
+use crate::{parse_utc, read_sac, write_sac};
 use std::path::PathBuf;
 
 fn trace(data: Vec<f64>, rate: f64, start: &str) -> Trace {
@@ -87,6 +87,45 @@ fn round_trip_steim2_multi_record() {
     let (back, records) = round_trip(&tr, MseedEncoding::Steim2);
     assert!(records >= 4, "{records} records");
     assert_eq!(back, vec![tr]);
+}
+
+/// Found by the property test (prop_tests.rs): record start times were
+/// rounded to the microsecond through f64, which after 2041 (2^51 us) holds
+/// only half microseconds, so a start on a whole microsecond could come out
+/// one microsecond late (here .364896 read back as .364897).
+#[test]
+fn start_times_after_2041_keep_their_microsecond() {
+    for start in [
+        "2075-10-22T04:01:32.364896Z",
+        "2099-12-31T23:59:59.999999Z",
+        "2041-06-01T00:00:00.000001Z",
+    ] {
+        let tr = trace(wiggle(1200), 0.25, start);
+        let (back, records) = round_trip(&tr, MseedEncoding::Float64);
+        assert_eq!(records, 3);
+        assert_eq!(back, vec![tr], "{start}");
+    }
+    assert_eq!(
+        nearest_us(3_338_942_492_364_896_000),
+        3_338_942_492_364_896_000
+    );
+    assert_eq!(
+        nearest_us(3_338_942_492_364_896_499),
+        3_338_942_492_364_896_000
+    );
+    assert_eq!(
+        nearest_us(3_338_942_492_364_896_500),
+        3_338_942_492_364_897_000
+    );
+    assert_eq!(
+        [
+            nearest_us(-1500),
+            nearest_us(-1499),
+            nearest_us(1499),
+            nearest_us(1500)
+        ],
+        [-2000, -1000, 1000, 2000]
+    );
 }
 
 #[test]
@@ -323,7 +362,7 @@ fn bad_traces_are_write_errors_and_leave_no_file() {
 
 fn testdata(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("src/seismic_io/testdata")
+        .join("testdata")
         .join(name)
 }
 
@@ -412,8 +451,10 @@ fn write_python_files(dir: &Path) -> [PathBuf; 3] {
     [p_steim, p_f64, p_sac]
 }
 
+/// python/tests/data of the repository (this crate is one folder below the
+/// repository root).
 fn python_data_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("python/tests/data")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../python/tests/data")
 }
 
 /// The files python/tests/test_rust_seismic_io.py reads with obspy are what
@@ -440,7 +481,7 @@ fn python_test_data_is_what_the_writers_write() {
         assert!(
             fresh == old,
             "python/tests/data/{} is not what the writer writes now ({} bytes against {}); \
-             regenerate it: cargo test --bin cosim generate_python_test_data -- --ignored",
+             regenerate it: cargo test -p seismic_io generate_python_test_data -- --ignored",
             name.to_string_lossy(),
             fresh.len(),
             old.len()
@@ -511,7 +552,7 @@ fn python_test_data_is_what_the_writers_write() {
 
 /// Generator, not a check: rewrites the files under python/tests/data that
 /// python/tests/test_rust_seismic_io.py reads, after a deliberate change of
-/// a writer (`cargo test --bin cosim generate_python_test_data --
+/// a writer (`cargo test -p seismic_io generate_python_test_data --
 /// --ignored`); [`python_test_data_is_what_the_writers_write`] then passes
 /// again. Review the Python test's formulas against [`write_python_files`].
 #[test]

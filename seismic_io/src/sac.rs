@@ -6,7 +6,7 @@
 //! the sub-millisecond rest. Reading: either byte order, told apart by
 //! NVHDR = 6.
 
-use super::trace::{check_code, ns_from_ordinal, ordinal_from_ns, write_atomic, Trace, NS};
+use super::trace::{check_code, checked_ns_from_ordinal, ordinal_from_ns, write_atomic, Trace, NS};
 use anyhow::{anyhow, Result};
 use std::path::Path;
 
@@ -51,7 +51,8 @@ pub fn write_sac(path: &Path, trace: &Trace) -> Result<()> {
     write_atomic(path, &bytes)
 }
 
-fn encode(tr: &Trace) -> Result<Vec<u8>> {
+/// The bytes [`write_sac`] writes.
+pub(crate) fn encode(tr: &Trace) -> Result<Vec<u8>> {
     for (what, code) in [
         ("network", &tr.network),
         ("station", &tr.station),
@@ -141,7 +142,8 @@ pub fn read_sac(path: &Path) -> Result<Trace> {
     decode(&bytes).map_err(|e| anyhow!("{}: {e}", path.display()))
 }
 
-fn decode(b: &[u8]) -> Result<Trace, String> {
+/// The trace in the SAC bytes `b`, as [`read_sac`] reads it.
+pub(crate) fn decode(b: &[u8]) -> Result<Trace, String> {
     if b.len() < HEADER {
         return Err(format!(
             "{} bytes are too short for a SAC header ({HEADER} bytes)",
@@ -194,7 +196,7 @@ fn decode(b: &[u8]) -> Result<Trace, String> {
     }
     let t: Vec<i32> = (0..6).map(|k| int(NZYEAR + k)).collect();
     let reference = if t.iter().all(|&v| v == IUNDEF) {
-        0
+        Some(0)
     } else {
         let ok = (0..=9999).contains(&t[0])
             && (1..=366).contains(&t[1])
@@ -207,7 +209,7 @@ fn decode(b: &[u8]) -> Result<Trace, String> {
                 "reference time NZYEAR..NZMSEC = {t:?} is not a valid year, day 1..366, hour, minute, second and millisecond"
             ));
         }
-        ns_from_ordinal(
+        checked_ns_from_ordinal(
             t[0] as i64,
             t[1] as i64,
             t[2] as i64,
@@ -216,6 +218,17 @@ fn decode(b: &[u8]) -> Result<Trace, String> {
             t[5] as i64 * 1_000_000,
         )
     };
+    // Reference plus B, refused (not overflowed) outside what i64 ns hold.
+    let offset = (begin as f64 * NS as f64).round();
+    let start_ns = reference
+        .filter(|_| offset.abs() < i64::MAX as f64)
+        .and_then(|r| r.checked_add(offset as i64))
+        .ok_or_else(|| {
+            format!(
+                "start time: reference time NZYEAR..NZMSEC = {t:?} plus B = {begin} s is outside \
+                 the years 1678..2262 that i64 ns can hold"
+            )
+        })?;
     let text = |at: usize| {
         let s = String::from_utf8_lossy(&b[at..at + 8])
             .trim_matches([' ', '\0'])
@@ -234,7 +247,7 @@ fn decode(b: &[u8]) -> Result<Trace, String> {
         station: text(KSTNM),
         location: text(KHOLE),
         channel: text(KCMPNM),
-        start_ns: reference + (begin as f64 * NS as f64).round() as i64,
+        start_ns,
         sample_rate: rate_from_delta(delta),
         data,
     })
@@ -256,7 +269,7 @@ fn rate_from_delta(delta: f32) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::seismic_io::parse_utc;
+    use crate::{format_utc, parse_utc};
 
     fn sample_trace() -> Trace {
         Trace {
@@ -300,7 +313,7 @@ mod tests {
     #[test]
     fn reads_obspy_big_endian_sac() {
         // Formula and provenance: testdata/README.md.
-        let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/seismic_io/testdata/obspy_be.sac");
+        let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("testdata/obspy_be.sac");
         let tr = read_sac(&p).unwrap();
         assert_eq!((tr.id(), tr.sample_rate), ("XX.OBSPY.10.BHZ".into(), 100.0));
         assert_eq!(
@@ -338,6 +351,39 @@ mod tests {
             e.contains("bad.sac (XX.LONGSTA8..HHZ): sample 3 is NaN"),
             "{e}"
         );
+    }
+
+    /// Found by the property test (prop_tests.rs): a damaged B (begin time)
+    /// or NZYEAR made the start time overflow i64 ns (a panic in debug
+    /// builds, a wrapped time in release); now an error naming the fields.
+    #[test]
+    fn start_times_beyond_i64_ns_are_errors() {
+        let good = encode(&sample_trace()).unwrap();
+        let with = |word: usize, v: [u8; 4]| {
+            let mut b = good.clone();
+            b[4 * word..4 * word + 4].copy_from_slice(&v);
+            decode(&b)
+        };
+        let nzyear = 70 + NZYEAR;
+        for (word, v) in [
+            (B, 1e30f32.to_le_bytes()),
+            (B, (-1e30f32).to_le_bytes()),
+            (B, 1e10f32.to_le_bytes()), // 317 years after 2024
+            (nzyear, 9999i32.to_le_bytes()),
+            (nzyear, 0i32.to_le_bytes()),
+            (nzyear, 1677i32.to_le_bytes()),
+        ] {
+            let e = with(word, v).unwrap_err();
+            assert!(
+                e.starts_with("start time: reference time NZYEAR..NZMSEC = [")
+                    && e.contains("is outside the years 1678..2262 that i64 ns can hold"),
+                "{e}"
+            );
+        }
+        // Within the range: read (day 60 of 2200, not a leap year, is March 1).
+        let tr = with(nzyear, 2200i32.to_le_bytes()).unwrap();
+        assert_eq!(format_utc(tr.start_ns), "2200-03-01T23:59:59.987654321Z");
+        assert!(with(B, (-1e9f32).to_le_bytes()).is_ok()); // 32 years before 2024
     }
 
     #[test]

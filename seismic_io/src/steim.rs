@@ -10,6 +10,10 @@
 //! record (0 when there is none) and is not used when decoding, since the
 //! first sample is given.
 //!
+//! Writing (big-endian frames, both variants): each word holds as many
+//! differences as fit its densest packing; Steim1 needs every difference to
+//! fit 32 bits, Steim2 30 bits.
+//!
 //! Little-endian Steim data (word order 0 in blockette 1000) are read as
 //! libmseed, and so obspy, writes them: 32-bit quantities byte-swapped, but
 //! the four 8-bit differences of a word in memory order and the two 16-bit
@@ -72,9 +76,19 @@ pub(crate) fn decode(
     if nsamples == 0 {
         return Ok(Vec::new());
     }
+    // The header's count against what the frames can hold at most (every
+    // word a difference word of the densest packing; words 1 and 2 of the
+    // first frame are the integration constants), before allocating.
+    let nframes = data.len() / FRAME;
+    let per_word = if kind == Steim::One { 4 } else { 7 };
+    let most = (nframes * 15).saturating_sub(2) * per_word;
+    if nsamples > most {
+        return Err(format!(
+            "{name} data ({nframes} frames of {FRAME} bytes) hold at most {most} samples, the header says {nsamples}"
+        ));
+    }
     let mut diffs = Vec::with_capacity(nsamples + 7);
     let (mut x0, mut xn) = (0i32, 0i32);
-    let nframes = data.len() / FRAME;
     'frames: for f in 0..nframes {
         let fr = &data[f * FRAME..(f + 1) * FRAME];
         let ctrl = word(fr, big_endian);
@@ -134,9 +148,15 @@ pub(crate) fn decode(
     Ok(x)
 }
 
-/// Steim2 packings, tried in order: (differences per word, bits each,
+/// A packing of differences into a word: (differences per word, bits each,
 /// nibble, dnib).
-const STEIM2_PACKINGS: [(usize, u32, u32, Option<u32>); 7] = [
+type Packing = (usize, u32, u32, Option<u32>);
+
+/// Steim1 packings, tried in order.
+const STEIM1_PACKINGS: [Packing; 3] = [(4, 8, 1, None), (2, 16, 2, None), (1, 32, 3, None)];
+
+/// Steim2 packings, tried in order.
+const STEIM2_PACKINGS: [Packing; 7] = [
     (7, 4, 3, Some(2)),
     (6, 5, 3, Some(1)),
     (5, 6, 3, Some(0)),
@@ -151,27 +171,32 @@ fn fits(d: i64, bits: u32) -> bool {
     (-half..half).contains(&d)
 }
 
-/// Steim2-encode samples `x[start..]` into at most `max_frames` big-endian
+/// Steim-encode samples `x[start..]` into at most `max_frames` big-endian
 /// frames, as many as fit. The first difference is `x[start] - x[start-1]`
 /// (0 when `start` is 0). Returns the frames used (a multiple of 64 bytes)
 /// and the number of samples they hold. Errors when a difference does not
-/// fit Steim2's 30 bits.
-pub(crate) fn encode_steim2(
+/// fit the variant's 32 (Steim1) or 30 (Steim2) bits.
+pub(crate) fn encode(
     x: &[i32],
     start: usize,
     max_frames: usize,
+    kind: Steim,
 ) -> Result<(Vec<u8>, usize), String> {
+    let (name, limit, packings): (&str, u32, &[Packing]) = match kind {
+        Steim::One => ("Steim1", 32, &STEIM1_PACKINGS),
+        Steim::Two => ("Steim2", 30, &STEIM2_PACKINGS),
+    };
     let diff = |i: usize| -> Result<i64, String> {
         let d = if i == 0 {
             0
         } else {
             x[i] as i64 - x[i - 1] as i64
         };
-        if fits(d, 30) {
+        if fits(d, limit) {
             Ok(d)
         } else {
             Err(format!(
-                "the difference {d} between samples {} ({}) and {i} ({}) does not fit Steim2's 30 bits; use Int32",
+                "the difference {d} between samples {} ({}) and {i} ({}) does not fit {name}'s {limit} bits; use Int32",
                 i - 1,
                 x[i - 1],
                 x[i]
@@ -190,7 +215,7 @@ pub(crate) fn encode_steim2(
                 break 'frames;
             }
             used_frames = f + 1;
-            let (k, nib, v) = pack_word(x.len() - i, |j| diff(i + j))?;
+            let (k, nib, v) = pack_word(packings, x.len() - i, |j| diff(i + j))?;
             words[f * 16 + w] = v;
             words[f * 16] |= nib << (30 - 2 * w);
             i += k;
@@ -209,18 +234,19 @@ pub(crate) fn encode_steim2(
 }
 
 /// Pack the next differences (`left` of them remain, `diff(j)` gives the
-/// j-th) into one word with the packing that holds the most. Returns the
-/// count packed, the nibble and the word.
+/// j-th) into one word with the first of `packings` that holds them. Returns
+/// the count packed, the nibble and the word.
 fn pack_word(
+    packings: &[Packing],
     left: usize,
     diff: impl Fn(usize) -> Result<i64, String>,
 ) -> Result<(usize, u32, u32), String> {
     let mut ds = [0i64; 7];
-    let avail = left.min(7);
+    let avail = left.min(packings[0].0);
     for (j, d) in ds[..avail].iter_mut().enumerate() {
         *d = diff(j)?;
     }
-    for &(k, bits, nib, dnib) in &STEIM2_PACKINGS {
+    for &(k, bits, nib, dnib) in packings {
         if k > avail || !ds[..k].iter().all(|&d| fits(d, bits)) {
             continue;
         }
@@ -231,7 +257,7 @@ fn pack_word(
         }
         return Ok((k, nib, v));
     }
-    unreachable!("a difference checked to fit 30 bits always packs")
+    unreachable!("a difference checked to fit the variant's widest packing always packs")
 }
 
 #[cfg(test)]
@@ -257,7 +283,7 @@ pub(crate) mod tests {
             }
         }
         for start in [0, 1, 100] {
-            let (bytes, n) = encode_steim2(&x, start, 63).unwrap();
+            let (bytes, n) = encode(&x, start, 63, Steim::Two).unwrap();
             assert_eq!(n, x.len() - start);
             assert_eq!(bytes.len() % FRAME, 0);
             let back = decode(&bytes, n, Steim::Two, true).unwrap();
@@ -266,7 +292,7 @@ pub(crate) mod tests {
         // A frame limit splits the data; the pieces decode to the whole.
         let (mut pos, mut all) = (0, Vec::new());
         while pos < x.len() {
-            let (bytes, n) = encode_steim2(&x, pos, 2).unwrap();
+            let (bytes, n) = encode(&x, pos, 2, Steim::Two).unwrap();
             assert!(bytes.len() <= 2 * FRAME && n > 0);
             all.extend(decode(&bytes, n, Steim::Two, true).unwrap());
             pos += n;
@@ -275,9 +301,64 @@ pub(crate) mod tests {
     }
 
     #[test]
+    fn steim1_round_trip_every_width() {
+        // Differences at the extremes of 8, 16 and 32 bits (i32::MIN to
+        // i32::MAX and back is 2^32 - 1: too wide, so the 32-bit extremes
+        // are reached from 0), runs of equal values, and frame limits.
+        let mut x = vec![-7i32, -7, -7];
+        for bits in [8u32, 16] {
+            let half = 1i64 << (bits - 1);
+            for j in 0..40i64 {
+                let d =
+                    [half - 1, -half, (j * 7919) % half, -((j * 104729) % half)][j as usize % 4];
+                x.push((x[x.len() - 1] as i64 + d) as i32);
+            }
+        }
+        x.extend([0, i32::MAX, 0, i32::MIN + 1, 0, i32::MIN, -1, i32::MAX - 1]);
+        x.extend([5; 30]);
+        for start in [0, 1, 50] {
+            let (bytes, n) = encode(&x, start, 63, Steim::One).unwrap();
+            assert_eq!(n, x.len() - start);
+            assert_eq!(decode(&bytes, n, Steim::One, true).unwrap(), x[start..]);
+        }
+        let (mut pos, mut all) = (0, Vec::new());
+        while pos < x.len() {
+            let (bytes, n) = encode(&x, pos, 1, Steim::One).unwrap();
+            assert!(bytes.len() == FRAME && n > 0);
+            all.extend(decode(&bytes, n, Steim::One, true).unwrap());
+            pos += n;
+        }
+        assert_eq!(all, x);
+        let e = encode(&[i32::MIN, i32::MAX], 0, 63, Steim::One).unwrap_err();
+        assert!(e.contains("does not fit Steim1's 32 bits"), "{e}");
+    }
+
+    #[test]
+    fn more_samples_than_the_frames_can_hold_is_an_error() {
+        // One frame: 13 difference words, 52 Steim1 or 91 Steim2 samples at
+        // most; the count is refused before anything is decoded.
+        let (b, _) = steim1_frame();
+        let e = decode(&b, 53, Steim::One, true).unwrap_err();
+        assert_eq!(
+            e,
+            "Steim1 data (1 frames of 64 bytes) hold at most 52 samples, the header says 53"
+        );
+        let e = decode(&b, 92, Steim::Two, true).unwrap_err();
+        assert!(
+            e.contains("hold at most 91 samples, the header says 92"),
+            "{e}"
+        );
+        let e = decode(&b[..63], 1, Steim::Two, true).unwrap_err();
+        assert!(
+            e.contains("(0 frames of 64 bytes) hold at most 0 samples"),
+            "{e}"
+        );
+    }
+
+    #[test]
     fn steim2_too_large_difference_is_an_error() {
         let x = [0, 1 << 29, -5];
-        let e = encode_steim2(&x, 0, 63).unwrap_err();
+        let e = encode(&x, 0, 63, Steim::Two).unwrap_err();
         assert!(
             e.contains("between samples 0 (0) and 1") && e.contains("30 bits"),
             "{e}"

@@ -45,9 +45,12 @@ impl Trace {
         self.time_of(self.data.len().saturating_sub(1))
     }
 
-    /// Time of sample `i`, ns since the epoch, rounded to the nearest ns.
+    /// Time of sample `i`, ns since the epoch, rounded to the nearest ns
+    /// (saturating at the ends of i64: an absurd rate gives an absurd time,
+    /// not an overflow).
     pub(crate) fn time_of(&self, i: usize) -> i64 {
-        self.start_ns + (i as f64 * 1e9 / self.sample_rate).round() as i64
+        self.start_ns
+            .saturating_add((i as f64 * 1e9 / self.sample_rate).round() as i64)
     }
 }
 
@@ -67,6 +70,23 @@ pub(crate) fn days_before_year(y: i64) -> i64 {
 pub(crate) fn ns_from_ordinal(year: i64, doy: i64, h: i64, m: i64, s: i64, frac_ns: i64) -> i64 {
     let days = days_before_year(year) + doy - 1;
     days * NS_DAY + ((h * 60 + m) * 60 + s) * NS + frac_ns
+}
+
+/// [`ns_from_ordinal`] without overflow: `None` when the time is outside
+/// the 1677-09-21..2262-04-11 that i64 ns can hold.
+pub(crate) fn checked_ns_from_ordinal(
+    year: i64,
+    doy: i64,
+    h: i64,
+    m: i64,
+    s: i64,
+    frac_ns: i64,
+) -> Option<i64> {
+    let days = days_before_year(year) as i128 + doy as i128 - 1;
+    let ns = days * NS_DAY as i128
+        + ((h as i128 * 60 + m as i128) * 60 + s as i128) * NS as i128
+        + frac_ns as i128;
+    i64::try_from(ns).ok()
 }
 
 /// Broken-down UTC time: year, day of year (1-based), hour, minute, second,

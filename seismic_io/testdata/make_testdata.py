@@ -1,6 +1,6 @@
 """Write the obspy-made test files in this folder (see README.md).
 
-Run once with the project's venv: .venv/bin/python src/seismic_io/testdata/make_testdata.py
+Run once with the project's venv: .venv/bin/python seismic_io/testdata/make_testdata.py
 """
 
 import io

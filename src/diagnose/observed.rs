@@ -23,8 +23,8 @@
 
 use super::response::Response;
 use super::stations::{Quantity, StationFile};
-use crate::seismic_io::{self, Trace};
 use anyhow::{bail, Context};
+use seismic_io::Trace;
 use std::path::{Path, PathBuf};
 
 /// Fewest samples before the impact for a noise estimate.

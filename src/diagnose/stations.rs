@@ -154,7 +154,7 @@ impl StationFile {
 
     /// The origin time, ns since the epoch.
     pub fn origin_ns(&self) -> anyhow::Result<i64> {
-        crate::seismic_io::parse_utc(&self.event.origin_time)
+        seismic_io::parse_utc(&self.event.origin_time)
             .with_context(|| format!("event.origin_time = {:?}", self.event.origin_time))
     }
 

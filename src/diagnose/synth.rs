@@ -28,8 +28,8 @@
 use super::effects;
 use super::stations::{Channel, Event, Quantity, Station, StationFile};
 use crate::config_file;
-use crate::seismic_io::{self, MseedEncoding, Trace};
 use anyhow::{bail, Context};
+use seismic_io::{MseedEncoding, Trace};
 use std::path::PathBuf;
 
 /// Arguments of `cosim synth`.
@@ -93,7 +93,7 @@ impl Gauss {
         ((z >> 11) as f64 + 0.5) / (1u64 << 53) as f64
     }
     /// A standard normal sample.
-    pub fn next(&mut self) -> f64 {
+    pub fn normal(&mut self) -> f64 {
         if let Some(s) = self.spare.take() {
             return s;
         }
@@ -216,7 +216,7 @@ pub fn run(a: SynthArgs) -> anyhow::Result<()> {
         let mut traces = Vec::new();
         for (c, (code, _, _)) in comps.iter().enumerate() {
             let resp = channel(code, [0.0; 3]).response();
-            let white: Vec<f64> = (0..chans[c].len()).map(|_| g.next()).collect();
+            let white: Vec<f64> = (0..chans[c].len()).map(|_| g.normal()).collect();
             let shaped = resp.shape(&white, fs);
             let srms = (shaped.iter().map(|v| v * v).sum::<f64>() / shaped.len() as f64).sqrt();
             let data: Vec<f64> = chans[c]
