@@ -27,7 +27,7 @@ use near_field::config::{ImpactorModel, TargetMode, WallKind};
 use near_field::mesh::{generate_sector, generate_sphere_wedge, SectorMeshSpec};
 
 #[test]
-#[ignore = "slow tier (3 min in release on 2 cores; 16k + 6k tets, 18.6k steps): run with --release -- --ignored"]
+#[ignore = "slow tier (over 28 min in release on 2 cores; 16k + 6k tets, ~58k steps of 2.07e-8 s): run with --release -- --ignored"]
 fn hertz_contact_duration() {
     let mut cfg = base_config();
     make_elastic(&mut cfg);
