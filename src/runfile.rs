@@ -285,6 +285,9 @@ impl RunFile {
             .with_data(&col(&|l| l.friction_dissipated))
             .create("friction_dissipated")?;
         g.new_dataset_builder()
+            .with_data(&col(&|l| l.debris_dissipated))
+            .create("debris_dissipated")?;
+        g.new_dataset_builder()
             .with_data(&col(&|l| l.dashpot_dissipated))
             .create("dashpot_dissipated")?;
         g.new_dataset_builder()

@@ -173,6 +173,25 @@ pub struct TargetConfig {
     /// `"contact"` is what keeps the momentum in the target.
     #[serde(default)]
     pub eroded_nodes: ErodedNodes,
+    /// Optional. With `eroded_nodes = "contact"`: the coefficient of
+    /// restitution of an eroded node's contacts, in (0, 1] (when absent:
+    /// 0.1). An eroded element is material crushed past full compaction or
+    /// torn apart; erosion removes its strain energy, and its nodes stand
+    /// for loose powder that pushes (it keeps its mass and momentum in the
+    /// target) but does not spring back. A node's contact spring unloads
+    /// `1 / e^2` times as steeply as it loads, so it gives back `e^2` of
+    /// the work done on it and the rest is lost
+    /// ([`crate::contact::normal_law::hysteretic_force`], booked as
+    /// `debris_dissipated`); 1 is an elastic spring, as every other contact.
+    /// With 1 (the behaviour before this key) the bead meeting its exact
+    /// sphere was thrown back out of its crater at 69 m/s: the debris it
+    /// drove into the crater floor sprang back (tank case cut to 0.45 m,
+    /// gravity, 1 ms). The default is the plastic limit: the bead's depth
+    /// at 6 ms is 5.32 cm with 0.1, 5.44 cm with 0.32 and 5.38 cm with
+    /// 0.01, at rest in all three. Used with the incremental normal law
+    /// only (the total law has no unloading branch).
+    #[serde(default = "default_debris_restitution")]
+    pub debris_restitution: f64,
     /// Optional. The deviatoric stress of a target element while its pores
     /// collapse (its strain passes the largest reached so far beyond the
     /// elastic limit, i.e. it is on the crush curve and loading):
@@ -329,6 +348,11 @@ impl CrushShear {
     }
 }
 
+/// The default `target.debris_restitution` (the plastic limit, see there).
+pub fn default_debris_restitution() -> f64 {
+    0.1
+}
+
 /// What the nodes of an eroded element do (`target.eroded_nodes`).
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq, Default)]
 #[serde(rename_all = "lowercase")]
@@ -397,6 +421,35 @@ pub struct ContactConfig {
     /// [`crate::contact::normal_law`].
     #[serde(default)]
     pub normal_law: NormalLaw,
+    /// Optional. The surface the target's contact points meet on a rigid
+    /// bead (`impactor.model = "rigid"`): `"sphere"` (when absent: the
+    /// bead's exact sphere, the depth `a - |q - c|` along the radius) or
+    /// `"mesh"` (the faces of the bead's tetrahedra, as before the sphere;
+    /// a target point past the bead's outer layer of tetrahedra meets no
+    /// face there and is not pushed back). The bead's own face points meet
+    /// the target's elements either way. See [`crate::contact::bead_sphere`].
+    /// An elastic bead has only `"mesh"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bead_surface: Option<BeadSurface>,
+}
+
+impl ContactConfig {
+    /// Does the target meet the bead's exact sphere (`bead_surface`, with
+    /// its default for `impactor`)?
+    pub fn bead_is_sphere(&self, impactor: &ImpactorConfig) -> bool {
+        impactor.model == ImpactorModel::Rigid && self.bead_surface != Some(BeadSurface::Mesh)
+    }
+}
+
+/// The surface the target's contact points meet on a rigid bead
+/// (`contact.bead_surface`).
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum BeadSurface {
+    /// The bead's exact sphere (the default for a rigid bead).
+    Sphere,
+    /// The faces of the bead's tetrahedra.
+    Mesh,
 }
 
 /// Which partner sets the penalty of an impactor-target contact pair.

@@ -229,7 +229,24 @@ impl NearFieldConfig {
                 ),
             ));
         }
+        if !(t.debris_restitution > 0.0 && t.debris_restitution <= 1.0) {
+            return Err(err(
+                "target.debris_restitution",
+                format!(
+                    "must be in (0, 1] (1: elastic debris contacts), got {}",
+                    t.debris_restitution
+                ),
+            ));
+        }
         let i = &self.impactor;
+        if self.contact.bead_surface == Some(crate::config::BeadSurface::Sphere)
+            && i.model != crate::config::ImpactorModel::Rigid
+        {
+            return Err(err(
+                "contact.bead_surface",
+                "\"sphere\" needs impactor.model = \"rigid\" (an elastic bead deforms); use \"mesh\" or leave it out",
+            ));
+        }
         positive("impactor.radius", i.radius, "m")?;
         non_negative("impactor.velocity", i.velocity, "m/s")?;
         positive("impactor.density", i.density, "kg/m^3")?;

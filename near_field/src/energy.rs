@@ -12,7 +12,9 @@
 //! crushing tangent), `dashpot_dissipated` what the absorbing walls took
 //! out, `gravity_work` the work gravity did on the moving masses. Reported
 //! beside them, not added: `friction_dissipated` (the part of `contact`
-//! lost in slip, from the slip increments) and `contact_stored` (the
+//! lost in slip, from the slip increments), `debris_dissipated` (the part
+//! lost in the plastic unloading of eroded nodes' contacts,
+//! `target.debris_restitution`) and `contact_stored` (the
 //! springs' energy now). The drift of `total` from its initial value, over
 //! the largest energy in play, is the scheme's energy error: it measures the
 //! time integration, not the constitutive models.
@@ -32,6 +34,9 @@ pub struct EnergyLedger {
     pub contact_stored: f64,
     /// Friction dissipated (part of `contact`).
     pub friction_dissipated: f64,
+    /// Lost in the hysteretic unloading of eroded nodes' contacts (part of
+    /// `contact`).
+    pub debris_dissipated: f64,
     /// Dissipated by wall dashpots.
     pub dashpot_dissipated: f64,
     /// Work done by gravity.

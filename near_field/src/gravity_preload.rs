@@ -58,7 +58,8 @@ pub struct PreloadInfo {
 /// since the attenuation is suspended during the relaxation and armed after
 /// it (it acts on the change from the preloaded state only); nor does
 /// `continuum_material` (the elastic outer continuum is armed at launch, about
-/// the relaxed state, and relaxes as the heap does); and the depth
+/// the relaxed state, and relaxes as the heap does), nor `debris_restitution`
+/// (no element erodes under gravity alone); and the depth
 /// stiffness keys (`depth_stiffness_exponent`, `depth_stiffness_reference`)
 /// enter only when the exponent is not 0 (they change the relaxed
 /// equilibrium then, and with the exponent 0 the reference depth does
@@ -73,6 +74,7 @@ pub fn preload_hash(cfg: &NearFieldConfig) -> String {
             "attenuation_band",
             "attenuation_mechanisms",
             "continuum_material",
+            "debris_restitution",
         ] {
             t.remove(k);
         }
@@ -94,6 +96,12 @@ pub fn preload_hash(cfg: &NearFieldConfig) -> String {
         "boundary": cfg.boundary,
         "safety": cfg.time.safety,
     });
+    // The bead's sphere changes the pairs and forces the state holds; a
+    // config on the bead's mesh keeps the hash it had before the sphere.
+    let mut key = key;
+    if cfg.contact.bead_is_sphere(&cfg.impactor) {
+        key["bead_sphere"] = serde_json::Value::Bool(true);
+    }
     let mut h = Sha256::new();
     h.update(key.to_string().as_bytes());
     let d = h.finalize();

@@ -188,6 +188,7 @@ impl Solver {
         let cs = contact_stage(&self.model, &mut self.contact, dt);
         self.energy.contact_stored = cs.elastic;
         self.energy.friction_dissipated += cs.friction;
+        self.energy.debris_dissipated += cs.plastic;
         self.contact_points = cs.active_points;
         let t3 = Instant::now();
         self.timers.contact += t3 - t2;

@@ -1,12 +1,15 @@
 //! Contact: broad phase, penalty forces with friction, and the bookkeeping
 //! that keeps the stick history across broad-phase rebuilds.
 
+pub mod bead_sphere;
 pub mod broad_phase;
 mod incremental_update;
 pub mod normal_law;
 pub mod penalty;
 
+pub use bead_sphere::BeadSphere;
 pub use broad_phase::{overlapping_pairs, Aabb, Grid};
+pub use normal_law::NormalHistory;
 pub use penalty::{
     contact_stage, contact_stage_list, ContactSums, CurrentNodes, NodeView, SLOTS_PER_SIDE,
 };
@@ -106,6 +109,13 @@ pub struct ContactParams {
     /// Eroded target elements' nodes are contact points
     /// (`target.eroded_nodes = "contact"`).
     pub eroded_nodes_contact: bool,
+    /// An eroded node's springs unload this many times as steeply as they
+    /// load (`target.debris_restitution`); 1 with the total law.
+    pub debris_unload: f64,
+    /// The rigid bead's sphere, when the target's points meet it
+    /// (`contact.bead_surface`, [`bead_sphere`]); `None`: the bead's
+    /// elements' faces.
+    pub bead_sphere: Option<BeadSphere>,
 }
 
 impl ContactParams {
@@ -303,6 +313,16 @@ impl ContactState {
                 dynamic_overlap: cfg.dynamic_overlap,
                 normal_law: cfg.normal_law,
                 eroded_nodes_contact: model.mat.eroded_nodes_contact,
+                debris_unload: if cfg.normal_law == normal_law::NormalLaw::Incremental {
+                    model.mat.debris_unload
+                } else {
+                    1.0
+                },
+                bead_sphere: if cfg.bead_surface == Some(crate::config::BeadSurface::Mesh) {
+                    None
+                } else {
+                    BeadSphere::of(model)
+                },
             },
             exterior,
             mirror,
@@ -367,6 +387,15 @@ impl ContactState {
             }
             vmax = vmax.max(crate::tet_geometry::norm(v[n as usize]));
         }
+        if let Some(bs) = self.params.bead_sphere.filter(|bs| bs.rep == el) {
+            // The representative searches for the whole bead: its pairs
+            // carry the target's points against the sphere.
+            let c = bs.centre(x[e.nodes[el][0] as usize]);
+            for k in 0..3 {
+                lo[k] = lo[k].min(c[k] - bs.radius);
+                hi[k] = hi[k].max(c[k] + bs.radius);
+            }
+        }
         let cap = if e.active[el] {
             FAST_BUFFER_SIZES
         } else {
@@ -412,10 +441,23 @@ impl ContactState {
             if !e.active[dst] {
                 continue;
             }
+            // Against the bead's sphere (`bead_sphere`): the target's points
+            // in the representative's pairs only.
+            let sphere = match self.params.bead_sphere {
+                Some(bs) if e.body[dst] == Body::Impactor && e.body[src] == Body::Target => {
+                    if dst != bs.rep {
+                        continue;
+                    }
+                    Some((bs, bs.centre(model.nodes.x[e.nodes[dst][0] as usize])))
+                }
+                _ => None,
+            };
             let pl = planes(dst);
-            let within = |q: [f64; 3]| {
-                !pl.iter()
-                    .any(|p| p[0] * q[0] + p[1] * q[1] + p[2] * q[2] - p[3] > reach)
+            let within = |q: [f64; 3]| match sphere {
+                Some((bs, c)) => bs.within(c, q, reach),
+                None => !pl
+                    .iter()
+                    .any(|p| p[0] * q[0] + p[1] * q[1] + p[2] * q[2] - p[3] > reach),
             };
             if !e.active[src] {
                 // An eroded source touches only through its nodes, and only

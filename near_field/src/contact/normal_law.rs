@@ -104,6 +104,55 @@ pub fn incremental_force(hist: &mut NormalHistory, k: f64, a: f64, d: f64, entry
     t * ah
 }
 
+/// The incremental law with a hysteretic unloading: as
+/// [`incremental_force`], but an unloading step (the depth falls) drops
+/// the traction `unload` (>= 1) times as steeply as the loading line
+/// rises. Returns the force (N) and the energy the step dissipated (J):
+/// a loading step stores only `1 / unload` of the work done on it
+/// (`stored_energy_unloading`), the rest is lost; an unloading step gives
+/// back what it stored. With `unload = 1` it is [`incremental_force`]
+/// exactly, with no loss.
+#[inline]
+pub fn hysteretic_force(
+    hist: &mut NormalHistory,
+    k: f64,
+    a: f64,
+    d: f64,
+    entry: f64,
+    unload: f64,
+) -> (f64, f64) {
+    if unload == 1.0 {
+        return (incremental_force(hist, k, a, d, entry), 0.0);
+    }
+    if hist[2] == 0.0 {
+        hist[1] = (d - entry).max(0.0);
+    }
+    let kh = hist[2].max(k);
+    let ah = hist[3].max(a);
+    let t0 = if ah > hist[3] && hist[3] > 0.0 {
+        hist[0] * hist[3] / ah
+    } else {
+        hist[0]
+    };
+    let dd = d - hist[1];
+    let slope = if dd < 0.0 { unload * kh } else { kh };
+    let t = (t0 + slope * dd).max(0.0);
+    let lost = if t > t0 {
+        (1.0 - 1.0 / unload) * (t * t - t0 * t0) / (2.0 * kh) * ah
+    } else {
+        0.0
+    };
+    *hist = [t, d, kh, ah];
+    (t * ah, lost)
+}
+
+/// Stored energy of a slot with the hysteretic unloading `unload` (J):
+/// `t^2 a_h / (2 unload k_h)`, what its unloading line gives back.
+#[inline]
+pub fn stored_energy_unloading(hist: &NormalHistory, unload: f64) -> f64 {
+    stored_energy(hist) / unload
+}
+
 /// Stored energy per unit area of a slot (J/m^2): `t^2 / (2 k_h)`.
 #[inline]
 pub fn stored_energy_density(hist: &NormalHistory) -> f64 {
@@ -293,6 +342,91 @@ mod tests {
                 d_prev = d;
                 t_prev = t;
             }
+        }
+    }
+
+    /// The hysteretic unloading: loaded at `k` to `d1` and unloaded, a slot
+    /// with `unload = L` gives back `1 / L` of the work done on it and
+    /// reports the rest as lost, at every step of a random path the work
+    /// done on it (trapezoid, exact on each linear branch) equals the change
+    /// of its stored energy plus what it lost (to 1e-9 of the work, steps
+    /// that cross zero traction excluded: the trapezoid is not exact
+    /// there), and with `L = 1` it is the incremental law bitwise.
+    /// Reference: a bilinear spring, loading slope `k`, unloading slope
+    /// `L k` (Walton and Braun 1986, J. Rheol. 30, 949: restitution
+    /// `1 / sqrt(L)`), integrated by hand.
+    #[test]
+    fn the_hysteretic_unloading_gives_back_a_fraction_and_books_the_rest() {
+        let (k, a, d1, l) = (2e10, 1e-6, 1e-6, 100.0);
+        let mut h = NO_CONTACT;
+        let n = 100;
+        let mut lost = 0.0;
+        let mut work = 0.0;
+        let mut f_prev = 0.0;
+        for i in 1..=n {
+            let d = d1 * i as f64 / n as f64;
+            let (f, dl) = hysteretic_force(&mut h, k, a, d, d1 / n as f64, l);
+            work += 0.5 * (f + f_prev) * d1 / n as f64;
+            f_prev = f;
+            lost += dl;
+        }
+        let e_lin = 0.5 * k * a * d1 * d1;
+        assert!((work / e_lin - 1.0).abs() < 1e-9, "{work} vs {e_lin}");
+        assert!((lost / ((1.0 - 1.0 / l) * e_lin) - 1.0).abs() < 1e-9);
+        let stored = stored_energy_unloading(&h, l);
+        assert!((stored / (e_lin / l) - 1.0).abs() < 1e-9);
+        // Unload: the force falls L times as fast and reaches zero at
+        // d1 (1 - 1 / L); what comes back is the stored triangle.
+        let mut back = 0.0;
+        let m = 1000;
+        let step = d1 / l / m as f64;
+        for i in 1..=m {
+            let d = d1 - step * i as f64;
+            let (f, dl) = hysteretic_force(&mut h, k, a, d, 0.0, l);
+            assert_eq!(dl, 0.0);
+            back += 0.5 * (f + f_prev) * step;
+            f_prev = f;
+        }
+        assert!(f_prev.abs() < 1e-6 * k * a * d1, "{f_prev}");
+        assert!(
+            (back / (e_lin / l) - 1.0).abs() < 1e-6,
+            "{back} vs {}",
+            e_lin / l
+        );
+        // Random paths: work = change of stored + lost, step by step.
+        let mut rng = Rng(0x9e3779b97f4a7c15);
+        let mut h = NO_CONTACT;
+        let (mut d_prev, mut f_prev) = (0.0f64, 0.0f64);
+        let mut checked = 0;
+        for _ in 0..20_000 {
+            let d = (d_prev + (rng.next() - 0.45) * 1e-7).max(1e-9);
+            let kk = k * (1.0 + rng.next());
+            let (e0, kh0) = (stored_energy_unloading(&h, l), h[2]);
+            let (f, dl) = hysteretic_force(&mut h, kk, a, d, 1e-7, l);
+            let w = 0.5 * (f + f_prev) * (d - d_prev);
+            let de = stored_energy_unloading(&h, l) - e0;
+            // Skip steps that cross zero, and those where the stiffness rose
+            // (a ratchet keeps the force and steepens what follows: the
+            // change is in the stored energy, not in work).
+            if f > 0.0 && f_prev > 0.0 && h[2] == kh0 {
+                let scale = w.abs().max(de.abs()).max(dl);
+                assert!(
+                    (w - de - dl).abs() <= 1e-9 * scale,
+                    "work {w:e} != stored change {de:e} + lost {dl:e}"
+                );
+                checked += 1;
+            }
+            d_prev = d;
+            f_prev = f;
+        }
+        assert!(checked > 1000, "only {checked} steps checked");
+        // L = 1 is the incremental law.
+        let (mut p, mut q) = (NO_CONTACT, NO_CONTACT);
+        for i in 0..200 {
+            let d = 1e-7 * (1.0 + (i as f64 * 0.37).sin());
+            let (f, dl) = hysteretic_force(&mut p, k, a, d, 1e-8, 1.0);
+            assert_eq!(f, incremental_force(&mut q, k, a, d, 1e-8));
+            assert_eq!(dl, 0.0);
         }
     }
 }

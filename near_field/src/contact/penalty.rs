@@ -45,7 +45,8 @@
 //! into the current tangent plane first) and capped at `mu f_n` (slip); the
 //! work lost in slip is accumulated as friction dissipation.
 
-use super::normal_law::{incremental_force, stored_energy, NormalHistory, NO_CONTACT};
+use super::bead_sphere::{add_point, point_in_sphere, BeadSphere};
+use super::normal_law::{hysteretic_force, stored_energy_unloading, NormalHistory, NO_CONTACT};
 use super::{ContactParams, ContactState};
 use crate::model::{Body, Model};
 use crate::tet_geometry::{dot, TetShape, FACE_VERTICES};
@@ -74,6 +75,9 @@ pub struct ContactSums {
     pub elastic: f64,
     /// Friction dissipated in this step, J.
     pub friction: f64,
+    /// Energy lost in the hysteretic unloading of eroded nodes' contacts
+    /// (`target.debris_restitution`), J.
+    pub plastic: f64,
     /// Active contact points (quadrature points in contact).
     pub active_points: usize,
 }
@@ -219,11 +223,11 @@ fn point_in_tet(
     area3: f64,
     k_area: f64,
     ft_hist: &mut [f64; 3],
-    mut n_hist: Option<&mut NormalHistory>,
+    n_hist: Option<&mut NormalHistory>,
     dt: f64,
     out_q: &mut [f64; 3],
     out_b: &mut [[f64; 3]; 4],
-) -> (f64, f64, bool) {
+) -> (f64, f64, f64, bool) {
     let (sb, exits, mirror) = (dst.shape, dst.exits, dst.mirror);
     let lam = sb.barycentric(dst.x[0], q);
     // Inside: strictly inside every face but the mirror faces, on whose
@@ -236,7 +240,7 @@ fn point_in_tet(
         };
         if lam[k] <= lim {
             clear_slot(ft_hist, n_hist);
-            return (0.0, 0.0, false);
+            return (0.0, 0.0, 0.0, false);
         }
     }
     // Nearest face through which the point can leave: an exterior face of B
@@ -259,7 +263,7 @@ fn point_in_tet(
     }
     if j == 4 {
         clear_slot(ft_hist, n_hist);
-        return (0.0, 0.0, false);
+        return (0.0, 0.0, 0.0, false);
     }
     let g = sb.grad[j];
     let n = [-g[0] / gn, -g[1] / gn, -g[2] / gn];
@@ -271,9 +275,8 @@ fn point_in_tet(
     };
     if a <= 0.0 {
         clear_slot(ft_hist, n_hist);
-        return (0.0, 0.0, false);
+        return (0.0, 0.0, 0.0, false);
     }
-    let k = k_area * a;
     // Weights of the projection on face j, clamped to the triangle. The
     // unclamped barycentric coordinates of `q + d n` would make the
     // reaction the exact gradient of the depth; in the collision of
@@ -300,13 +303,53 @@ fn point_in_tet(
         }
     }
     let vr = [vq[0] - vb[0], vq[1] - vb[1], vq[2] - vb[2]];
+    // A node of an eroded element: loose powder (`target.debris_restitution`).
+    let unload = if nf.is_none() { st.debris_unload } else { 1.0 };
+    let (f, elastic, friction, plastic) =
+        slot_response(st, n, d, a, k_area, vr, ft_hist, n_hist, dt, unload);
+    for c in 0..3 {
+        out_q[c] += f[c];
+    }
+    for m in 0..4 {
+        for c in 0..3 {
+            out_b[m][c] -= w[m] * f[c];
+        }
+    }
+    (elastic, friction, plastic, true)
+}
+
+/// The force on a contact point at depth `d` (m, > 0) along the outward
+/// normal `n` of the surface it is pushed out through, with projected area
+/// `a` (m^2, > 0), penalty `k_area` (Pa/m), velocity `vr` (m/s) relative to
+/// that surface and the slot's histories: the normal force (the slot's
+/// normal law) and the Coulomb stick-slip force. Returns (force on the
+/// point, N; elastic energy stored in the slot, J; friction dissipated, J;
+/// energy lost in a hysteretic unloading `unload` > 1, J: see
+/// [`super::normal_law::hysteretic_force`]).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub(super) fn slot_response(
+    st: &ContactParams,
+    n: [f64; 3],
+    d: f64,
+    a: f64,
+    k_area: f64,
+    vr: [f64; 3],
+    ft_hist: &mut [f64; 3],
+    mut n_hist: Option<&mut NormalHistory>,
+    dt: f64,
+    unload: f64,
+) -> ([f64; 3], f64, f64, f64) {
+    let k = k_area * a;
+    let mut lost = 0.0;
     let vn = dot(vr, n);
     // Normal force; a fresh incremental slot counts only the depth the point
     // can have reached in the time since the last evaluation (`-vn dt`,
     // `n` outward), not an overlap it was found in.
     let (fn_mag, k_slot) = match n_hist.as_deref_mut() {
         Some(h) => {
-            let f = incremental_force(h, k_area, a, d, (-vn).max(0.0) * dt);
+            let (f, l) = hysteretic_force(h, k_area, a, d, (-vn).max(0.0) * dt, unload);
+            lost = l;
             (f, h[2] * h[3])
         }
         None => (k * d, k),
@@ -344,27 +387,40 @@ fn point_in_tet(
         fn_mag * n[1] + ft[1],
         fn_mag * n[2] + ft[2],
     ];
-    for c in 0..3 {
-        out_q[c] += f[c];
-    }
-    for m in 0..4 {
-        for c in 0..3 {
-            out_b[m][c] -= w[m] * f[c];
-        }
-    }
     let mut elastic = match n_hist {
-        Some(h) => stored_energy(h),
+        Some(h) => stored_energy_unloading(h, unload),
         None => 0.5 * k * d * d,
     };
     if kt > 0.0 {
         elastic += 0.5 * dot(ft, ft) / kt;
     }
-    (elastic, friction, true)
+    (f, elastic, friction, lost)
+}
+
+/// Before slot `3 m` of an eroded element serves its node `m` (area share
+/// `a_node`, m^2): a history left by the face point that used the slot
+/// while the element was active is cleared. Carried over, its traction and
+/// depth would act at once at the node's depth, a force jump with no work
+/// done on it. A node slot's ratcheted area is `a_node` exactly; a face
+/// point's is at most a third of its face, which is less than `a_node`
+/// (two thirds of the mean face area: a tetrahedron's face is smaller than
+/// the sum of the other three), so the area tells them apart. A guard: on
+/// the tank case it changed nothing (a freshly eroded element searches
+/// with new boxes, so its pairs, and their slots, are new). With the total
+/// law there is no normal history, and nothing is cleared.
+#[inline]
+fn forget_face_history(ft_hist: &mut [f64; 3], n_hist: Option<&mut NormalHistory>, a_node: f64) {
+    if let Some(h) = n_hist {
+        if h[3] != 0.0 && h[3] < a_node {
+            *h = NO_CONTACT;
+            *ft_hist = [0.0; 3];
+        }
+    }
 }
 
 /// A slot out of contact: no stick force, no normal-law history.
 #[inline]
-fn clear_slot(ft_hist: &mut [f64; 3], n_hist: Option<&mut NormalHistory>) {
+pub(super) fn clear_slot(ft_hist: &mut [f64; 3], n_hist: Option<&mut NormalHistory>) {
     *ft_hist = [0.0; 3];
     if let Some(h) = n_hist {
         *h = NO_CONTACT;
@@ -440,6 +496,33 @@ fn pair_forces<V: NodeView>(
         if side_mask == 0 {
             continue;
         }
+        if let Some(bs) = &params.bead_sphere {
+            if e.body[dst] == Body::Impactor && e.body[src] == Body::Target {
+                // The target's points meet the bead's sphere, in the
+                // representative's pairs only (`contact::bead_sphere`).
+                if dst == bs.rep && e.active[dst] {
+                    sphere_side(
+                        cx,
+                        bs,
+                        &nodes,
+                        src,
+                        side,
+                        side_mask,
+                        k_area,
+                        dt,
+                        out,
+                        tang,
+                        norm.as_deref_mut(),
+                        sums,
+                    );
+                } else {
+                    for s in side * SLOTS_PER_SIDE..(side + 1) * SLOTS_PER_SIDE {
+                        clear_slot(&mut tang[s], norm.as_deref_mut().map(|nh| &mut nh[s]));
+                    }
+                }
+                continue;
+            }
+        }
         if e.active[dst] && !e.active[src] && params.eroded_touches(model, src) {
             eroded_node_points(
                 cx,
@@ -491,7 +574,7 @@ fn pair_forces<V: NodeView>(
                     face_point_position(sv, f, qk),
                 );
                 let mut fq = [0.0; 3];
-                let (el, fr, act) = point_in_tet(
+                let (el, fr, pl, act) = point_in_tet(
                     &dest,
                     params,
                     q,
@@ -516,6 +599,7 @@ fn pair_forces<V: NodeView>(
                 }
                 sums.elastic += el;
                 sums.friction += fr;
+                sums.plastic += pl;
                 sums.active_points += act as usize;
             }
         }
@@ -565,8 +649,13 @@ fn eroded_node_points<V: NodeView>(
     }
     for m in 0..4 {
         let slot = side * SLOTS_PER_SIDE + m * POINTS_PER_FACE;
+        forget_face_history(
+            &mut tang[slot],
+            norm.as_deref_mut().map(|nh| &mut nh[slot]),
+            a_node,
+        );
         let mut fq = [0.0; 3];
-        let (el, fr, act) = point_in_tet(
+        let (el, fr, pl, act) = point_in_tet(
             &dest,
             params,
             sx[m],
@@ -587,7 +676,132 @@ fn eroded_node_points<V: NodeView>(
         }
         sums.elastic += el;
         sums.friction += fr;
+        sums.plastic += pl;
         sums.active_points += act as usize;
+    }
+}
+
+/// The target element `src`'s contact points (its face points, or its
+/// nodes when eroded and touching) against the bead's sphere, pass `side`
+/// of a pair with the representative bead element
+/// ([`super::bead_sphere`]).
+#[allow(clippy::too_many_arguments)]
+fn sphere_side<V: NodeView>(
+    cx: &PairContext<V>,
+    bs: &BeadSphere,
+    nodes: &PairNodes,
+    src: usize,
+    side: usize,
+    side_mask: u32,
+    k_area: f64,
+    dt: f64,
+    out: &mut [[f64; 3]; 8],
+    tang: &mut [[f64; 3]; 2 * SLOTS_PER_SIDE],
+    mut norm: Option<&mut [NormalHistory; 2 * SLOTS_PER_SIDE]>,
+    sums: &mut ContactSums,
+) {
+    let (model, params) = (cx.model, cx.params);
+    let e = &model.elems;
+    let ((sx, sv), (dx, dv)) = nodes.side(side);
+    let (c, vc) = (bs.centre(dx[0]), dv[0]);
+    let (src_out, dst_arr) = side_outputs(out, side);
+    let base = side * SLOTS_PER_SIDE;
+    if e.active[src] {
+        for f in 0..4 {
+            let fv = FACE_VERTICES[f];
+            let (nf, area) = face_normal_area(&e.shape[src], f);
+            for qk in 0..POINTS_PER_FACE {
+                let slot = f * POINTS_PER_FACE + qk;
+                if cx.exterior[src] & (1 << f) == 0 || side_mask & (1 << slot) == 0 {
+                    continue;
+                }
+                let (q, vq) = (
+                    face_point_position(sx, f, qk),
+                    face_point_position(sv, f, qk),
+                );
+                let (fq, el, fr, pl, act) = point_in_sphere(
+                    bs,
+                    params,
+                    c,
+                    vc,
+                    q,
+                    vq,
+                    Some(nf),
+                    area / POINTS_PER_FACE as f64,
+                    k_area,
+                    &mut tang[base + slot],
+                    norm.as_deref_mut().map(|nh| &mut nh[base + slot]),
+                    dt,
+                );
+                if act {
+                    let w = FACE_POINTS[qk];
+                    for m in 0..3 {
+                        for c in 0..3 {
+                            src_out[fv[m]][c] += w[m] * fq[c];
+                        }
+                    }
+                    for b in dst_arr.iter_mut() {
+                        for c in 0..3 {
+                            b[c] -= 0.25 * fq[c];
+                        }
+                    }
+                }
+                add_point(sums, el, fr, pl, act);
+            }
+        }
+        return;
+    }
+    if !params.eroded_touches(model, src) {
+        for s in base..base + SLOTS_PER_SIDE {
+            clear_slot(&mut tang[s], norm.as_deref_mut().map(|nh| &mut nh[s]));
+        }
+        return;
+    }
+    // An eroded element's nodes, with the area share of
+    // `eroded_node_points`; node `m` uses slot `3 m`.
+    let g0 = &e.grad0[src];
+    let face_sum: f64 = g0.iter().map(|g| dot(*g, *g).sqrt()).sum();
+    let a_node = 2.0 / 3.0 * 0.75 * e.volume0[src] * face_sum;
+    for s in 0..SLOTS_PER_SIDE {
+        if s % POINTS_PER_FACE != 0 {
+            clear_slot(
+                &mut tang[base + s],
+                norm.as_deref_mut().map(|nh| &mut nh[base + s]),
+            );
+        }
+    }
+    for m in 0..4 {
+        let slot = base + m * POINTS_PER_FACE;
+        forget_face_history(
+            &mut tang[slot],
+            norm.as_deref_mut().map(|nh| &mut nh[slot]),
+            a_node,
+        );
+        let (fq, el, fr, pl, act) = point_in_sphere(
+            bs,
+            params,
+            c,
+            vc,
+            sx[m],
+            sv[m],
+            None,
+            a_node,
+            k_area,
+            &mut tang[slot],
+            norm.as_deref_mut().map(|nh| &mut nh[slot]),
+            dt,
+        );
+        if act {
+            for c in 0..3 {
+                src_out[m][c] += fq[c];
+            }
+            for b in dst_arr.iter_mut() {
+                for c in 0..3 {
+                    b[c] -= 0.25 * fq[c];
+                }
+            }
+        }
+        add_point(sums, el, fr, pl, act);
     }
 }
 
@@ -596,6 +810,7 @@ fn add_sums(parts: Vec<ContactSums>) -> ContactSums {
     for p in parts {
         s.elastic += p.elastic;
         s.friction += p.friction;
+        s.plastic += p.plastic;
         s.active_points += p.active_points;
     }
     s
@@ -715,6 +930,7 @@ pub fn contact_stage_list<V: NodeView>(
                 *el = one.elastic;
                 sums.elastic += one.elastic;
                 sums.friction += one.friction;
+                sums.plastic += one.plastic;
                 sums.active_points += one.active_points;
             }
             sums

@@ -385,6 +385,7 @@ fn evaluate_pairs(s: &mut Solver, mr: &mut MultiRate, l: usize, k: u64, t: f64) 
         &mut mr.pair_elastic,
     );
     s.energy.friction_dissipated += cs.friction;
+    s.energy.debris_dissipated += cs.plastic;
     s.contact_points = cs.active_points;
     mr.scatter_impulses(s, list, l);
     for &p in list {
@@ -517,6 +518,7 @@ fn sync(
         &mut mr.pair_elastic,
     );
     s.energy.friction_dissipated += cs.friction;
+    s.energy.debris_dissipated += cs.plastic;
     s.energy.contact_stored = cs.elastic;
     s.contact_points = cs.active_points;
     mr.stats.pair_updates += all.len() as u64;
