@@ -408,9 +408,10 @@ pub struct ContactConfig {
     /// of the 10.9 J impact at 2.5 ms) and base steps fall to 2e-9 s: the
     /// springs are stiffened while loaded. With the incremental law, stretch
     /// erosion and eroded nodes in contact (3 mm mesh, Table 1 run 1, no
-    /// gravity) the bead is 3.9 cm deep at 0.25 ms and slower than 100 m/s,
-    /// the energy error is 1.1e-2 and the base step 4-8e-8 s
-    /// (`tests/verify_bead_contact.rs`).
+    /// gravity) the bead is 2.84 cm deep at 0.25 ms and at 21.8 m/s, the
+    /// energy error is 2.7e-3 and the base step 7.8e-8 s
+    /// (`tests/verify_bead_contact.rs`; on the bead's mesh, before its
+    /// sphere and the plastic debris: 3.9 cm, below 100 m/s, 1.1e-2).
     #[serde(default)]
     pub dynamic_overlap: f64,
     /// Optional. How a slot's penetration depth becomes a traction:

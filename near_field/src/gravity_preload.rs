@@ -84,13 +84,19 @@ pub fn preload_hash(cfg: &NearFieldConfig) -> String {
             }
         }
     }
+    // The bead's surface enters as what it is in effect (below), whether
+    // the key is written or left to its default.
+    let mut contact = serde_json::to_value(&cfg.contact).unwrap_or_default();
+    if let Some(c) = contact.as_object_mut() {
+        c.remove("bead_surface");
+    }
     let key = serde_json::json!({
         // Raised when the code's relaxed state changes for the same keys
         // (3: the contact slots' ratcheted area).
         "version": 3,
         "mesh": cfg.mesh,
         "target": target,
-        "contact": cfg.contact,
+        "contact": contact,
         "gravity_g": cfg.gravity.g,
         "tolerance": cfg.gravity.relax_tolerance,
         "boundary": cfg.boundary,

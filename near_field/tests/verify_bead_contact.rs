@@ -15,11 +15,14 @@
 //!    both `C_d` and `R`, so the range's ends are the corners). The bead
 //!    must be within that range and slower than 100 m/s at the end.
 //! 2. The same criteria reject a contact that does not stop the bead: with
-//!    the default total law on this mesh the bead rebounds and plunges
-//!    again (measured 8.6 cm deep and 507 m/s at 0.25 ms), so at least one
-//!    of them fails there; asserted, so the test is seen to discriminate.
+//!    the default total law against the bead's tetrahedra
+//!    (`contact.bead_surface = "mesh"`) on this mesh the bead rebounds and
+//!    plunges again (measured 8.6 cm deep and 507 m/s at 0.25 ms), so at
+//!    least one of them fails there; asserted, so the test is seen to
+//!    discriminate.
 //! 3. The normal springs do not create energy: the work the contact forces
-//!    absorbed is at least what friction dissipated (a spring that gives
+//!    absorbed is at least what friction and the debris contacts'
+//!    unloading dissipated (a spring that gives
 //!    back more than it took shows as contact work below the friction; with
 //!    the total law and the dynamic penalty this case measured -7 J against
 //!    +18 J of friction on a 10.9 J impact). The energy balance closes to
@@ -48,6 +51,14 @@ fn bead_case(incremental: bool) -> NearFieldConfig {
     cfg.coupling.radii = vec![0.08];
     cfg.sensors
         .retain(|s| s.position[2] > -0.11 && s.position[0].hypot(s.position[1]) < 0.11);
+    if !incremental {
+        // The contact of before: the total law against the bead's
+        // tetrahedra. With the bead's sphere the total law stops the bead
+        // too (it lets no point through), and without erosion the elements
+        // it crushes reach full compaction: the step fell to 1e-11 s (the
+        // run would take hours), so the discriminating case keeps the mesh.
+        cfg.contact.bead_surface = Some(near_field::config::BeadSurface::Mesh);
+    }
     if incremental {
         cfg.contact.dynamic_overlap = 0.1;
         cfg.contact.normal_law = NormalLaw::Incremental;
@@ -106,8 +117,8 @@ fn the_bead_stops_within_poncelet_range_and_the_springs_create_no_energy() {
     let stopped = |depth: f64, speed: f64| (lo..=hi).contains(&depth) && speed < 100.0;
     let (depth, speed, en, worst) = run_bead(&cfg);
     println!(
-        "incremental law: bead {depth:.4} m deep (Poncelet {lo:.4}-{hi:.4}), {speed:.1} m/s; contact work {:.3} J, friction {:.3} J, max energy error {worst:.2e}",
-        en.contact, en.friction_dissipated
+        "incremental law: bead {depth:.4} m deep (Poncelet {lo:.4}-{hi:.4}), {speed:.1} m/s; contact work {:.3} J, friction {:.3} J, debris {:.3} J, max energy error {worst:.2e}",
+        en.contact, en.friction_dissipated, en.debris_dissipated
     );
     assert!(
         (lo..=hi).contains(&depth),
@@ -115,9 +126,9 @@ fn the_bead_stops_within_poncelet_range_and_the_springs_create_no_energy() {
     );
     assert!(speed < 100.0, "bead still at {speed:.0} m/s");
     assert!(
-        en.contact >= en.friction_dissipated,
+        en.contact >= en.friction_dissipated + en.debris_dissipated,
         "normal springs created {:.3} J",
-        en.friction_dissipated - en.contact
+        en.friction_dissipated + en.debris_dissipated - en.contact
     );
     assert!(worst < 1.5e-2, "energy error {worst:.2e}");
     let (depth_t, speed_t, _, _) = run_bead(&bead_case(false));

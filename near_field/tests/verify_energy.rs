@@ -156,3 +156,114 @@ fn frictionless_elastic_collision_conserves_energy() {
         100.0 * physical / ke0
     );
 }
+
+/// The default's bead contact conserves energy in a gentle bounce: a rigid
+/// bead (the default's contact: its exact sphere, `contact::bead_sphere`,
+/// and its own face points) dropped frictionless at 2 m/s on an elastic
+/// 30 degree sector of 3 cm (discrete tets of 4-6 mm, rollers on the
+/// symmetry planes, rigid walls), no gravity. Once the bead has left the
+/// target, the contact's net work less what its springs still store must be
+/// within 0.5 % of KE0 and kinetic + elastic + stored within 1 % of KE0
+/// (measured: +0.27 % and 99.84 %). Reference: as the test above (a
+/// frictionless penalty derived from a potential is conservative; the
+/// explicit step adds a bounded O(dt^2) error).
+///
+/// What it does not reach: at 2 m/s the contact patch is smaller than the
+/// spacing of the heap's face points, so the bead's own points carry the
+/// contact and the sphere is not touched (the same numbers with
+/// `bead_surface = "mesh"`); the sphere's own law is checked in
+/// `contact::bead_sphere`'s unit tests. Faster, the contact is not
+/// conservative: at 20 and 60 m/s it dissipated 7.7 % and 19.8 % of KE0
+/// (11.3 % and 23.3 % on the bead's mesh), the bead still touching the
+/// heap after 10 ms; the cause is not known (the ratchet of the stiffness
+/// and area, or the springs' entry rule when a point changes pair, are
+/// where to look).
+#[test]
+fn a_gentle_bead_bounce_conserves_energy() {
+    let mut cfg = base_config();
+    make_elastic(&mut cfg);
+    cfg.contact = default_contact();
+    assert!(
+        cfg.contact.bead_is_sphere(&cfg.impactor),
+        "the default's bead meets its sphere"
+    );
+    cfg.target.mode = TargetMode::Discrete;
+    cfg.contact.friction = 0.0;
+    cfg.gravity.enabled = false;
+    let spec = near_field::mesh::SectorMeshSpec {
+        radius: 0.03,
+        depth: 0.03,
+        angle_deg: 30.0,
+        h_min: 0.004,
+        h_max: 0.006,
+        growth: 0.1,
+        fine_radius: 0.0,
+        h_far: 0.0,
+    };
+    let block = near_field::mesh::generate_sector(&spec).expect("sector mesh");
+    let r = cfg.impactor.radius;
+    let bead = near_field::mesh::generate_sphere_wedge(r, 30.0, cfg.impactor.h, [0.0, 0.0, r])
+        .expect("bead mesh");
+    let speed: f64 = std::env::var("SPEED")
+        .map(|v| v.parse().unwrap())
+        .unwrap_or(2.0);
+    let mut s = solver_with(&cfg, &block, &bead, [0.0; 3], |_| {});
+    s.launch_impactor(speed, r);
+    let ke0 = s.energy.kinetic;
+    let e0 = s.energy.total();
+    let m_bead = s.model.impactor.mass;
+    assert!((ke0 - 0.5 * m_bead * speed * speed).abs() < 1e-9 * ke0);
+    let (mut touched, mut max_stored, mut worst) = (false, 0.0f64, 0.0f64);
+    let mut left = false;
+    let t_end = 1.0e-2;
+    while s.time < t_end {
+        s.step().expect("stable run");
+        max_stored = max_stored.max(s.energy.contact_stored);
+        worst = worst.max(((s.energy.total() - e0) / ke0).abs());
+        // The heap's elements touch each other throughout: the bead has
+        // left when its lowest point is above every target node.
+        let imp = &s.model.impactor;
+        let bead_low = s.model.nodes.x[imp.first_node..imp.first_node + imp.n_nodes]
+            .iter()
+            .map(|x| x[2])
+            .fold(f64::INFINITY, f64::min);
+        let top = s.model.nodes.x[..s.model.n_target_nodes]
+            .iter()
+            .map(|x| x[2])
+            .fold(f64::NEG_INFINITY, f64::max);
+        touched |= bead_low < top;
+        if touched && bead_low > top + 1e-4 && s.impactor_vz > 0.0 {
+            left = true;
+            break;
+        }
+    }
+    let e = s.energy;
+    let irreversible = e.contact - e.contact_stored;
+    let physical = e.kinetic + e.internal + e.contact_stored;
+    println!(
+        "bead {:.3e} kg at {speed} m/s: rebound {:+.3} m/s after {:.3e} s; contact work {:.4e} J, stored {:.4e} J: irreversible {:+.3} % of KE0; physical energy {:.2} % of KE0; ledger drift {:.2e}",
+        m_bead,
+        s.impactor_vz,
+        s.time,
+        e.contact,
+        e.contact_stored,
+        100.0 * irreversible / ke0,
+        100.0 * physical / ke0,
+        worst
+    );
+    assert!(
+        touched && max_stored > 1e-3 * ke0,
+        "the bead never met the target"
+    );
+    assert!(left, "the bead had not left the target after {t_end} s");
+    assert!(
+        irreversible.abs() < 0.005 * ke0,
+        "the contact's net work is {:+.3} % of KE0",
+        100.0 * irreversible / ke0
+    );
+    assert!(
+        (physical - ke0).abs() < 0.01 * ke0,
+        "the energy at the end is {:.2} % of KE0",
+        100.0 * physical / ke0
+    );
+}
