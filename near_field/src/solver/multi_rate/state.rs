@@ -405,7 +405,23 @@ impl MultiRate {
             // The heap's vertex neighbours (fixed) and the pairs in contact now
             // (the impactor, new contacts): a set that does not depend on the
             // broad phase's history.
+            //
+            // Not graded: pairs of an eroded element. Its nodes are loose
+            // debris that fly apart, and its level is that of its fastest,
+            // stiffest node, next to the bead; a node of it thrown out as
+            // ejecta and landed on the heap or the outer continuum (with the
+            // plastic debris contacts it stays there) pulled its partners down
+            // to that level, and the grading carried it on to the continuum,
+            // one level group of 15,770 elements on the embedded default:
+            // measured, the continuum at level 1-3 instead of 7 from 1.4 ms
+            // on, 14 times the element updates (3.1e9 against 2.2e8) and a
+            // time loop of 783 s against 135 s; without the debris' pairs in
+            // the grading the continuum stays at level 7 (3 ms of the
+            // default in 7.9 s against 29.5 s). A debris pair still acts at
+            // the finer of its two levels; the slower partner's nodes take
+            // its impulses at their own kicks.
             let c = &solver.contact;
+            let debris = |a: usize, b: usize| !e.active[a] || !e.active[b];
             let mut touching = std::mem::take(&mut self.touching_scratch);
             touching.clear();
             touching.extend(
@@ -413,8 +429,9 @@ impl MultiRate {
                     .iter()
                     .zip(&c.forces)
                     .zip(&c.live)
-                    .filter(|((_, f), &m)| {
+                    .filter(|((&(a, b), f), &m)| {
                         m != 0
+                            && !debris(a as usize, b as usize)
                             && (GRADE_CANDIDATES
                                 || f.iter().any(|v| v[0] != 0.0 || v[1] != 0.0 || v[2] != 0.0))
                     })
