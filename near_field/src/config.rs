@@ -174,22 +174,25 @@ pub struct TargetConfig {
     #[serde(default)]
     pub eroded_nodes: ErodedNodes,
     /// Optional. With `eroded_nodes = "contact"`: the coefficient of
-    /// restitution of an eroded node's contacts, in (0, 1] (when absent:
-    /// 0.1). An eroded element is material crushed past full compaction or
-    /// torn apart; erosion removes its strain energy, and its nodes stand
-    /// for loose powder that pushes (it keeps its mass and momentum in the
-    /// target) but does not spring back. A node's contact spring unloads
-    /// `1 / e^2` times as steeply as it loads, so it gives back `e^2` of
-    /// the work done on it and the rest is lost
+    /// restitution `e` of an eroded node's contacts, in (0, 1] (when
+    /// absent: 1, elastic springs as every other contact). An eroded
+    /// element is material crushed past full compaction or torn apart;
+    /// erosion removes its strain energy, and its nodes stand for loose
+    /// powder. With `e < 1` a node's contact spring unloads `1 / e^2` times
+    /// as steeply as it loads, so it gives back `e^2` of the work done on it
+    /// and the rest is lost
     /// ([`crate::contact::normal_law::hysteretic_force`], booked as
-    /// `debris_dissipated`); 1 is an elastic spring, as every other contact.
-    /// With 1 (the behaviour before this key) the bead meeting its exact
-    /// sphere was thrown back out of its crater at 69 m/s: the debris it
-    /// drove into the crater floor sprang back (tank case cut to 0.45 m,
-    /// gravity, 1 ms). The default is the plastic limit: the bead's depth
-    /// at 6 ms is 5.32 cm with 0.1, 5.44 cm with 0.32 and 5.38 cm with
-    /// 0.01, at rest in all three. Used with the incremental normal law
-    /// only (the total law has no unloading branch).
+    /// `debris_dissipated`). Measured (tank case cut to 0.45 m, gravity,
+    /// with `contact.bead_surface = "sphere"`): with 1 the debris the bead
+    /// drove into the crater floor sprang back and threw the bead out at
+    /// 69 m/s; with 0.32, 0.1 and 0.01 the bead came to rest at 5.44, 5.32
+    /// and 5.38 cm by 6 ms. Not the default: on the parametric studies'
+    /// base (Table 1 run 4) 0.1 moved the elastic pick from 163 to 217 m/s,
+    /// faster than the continuum's P speed (162 m/s), so it puts signal
+    /// ahead of the wave; the cause is not found (not the debris' stable
+    /// step: a step for the stiffer unloading branch gave 255 m/s). Used
+    /// with the incremental normal law only (the total law has no unloading
+    /// branch).
     #[serde(default = "default_debris_restitution")]
     pub debris_restitution: f64,
     /// Optional. The deviatoric stress of a target element while its pores
@@ -348,9 +351,10 @@ impl CrushShear {
     }
 }
 
-/// The default `target.debris_restitution` (the plastic limit, see there).
+/// The default `target.debris_restitution`: elastic debris contacts, as
+/// every other contact (see there).
 pub fn default_debris_restitution() -> f64 {
-    0.1
+    1.0
 }
 
 /// What the nodes of an eroded element do (`target.eroded_nodes`).
@@ -408,10 +412,10 @@ pub struct ContactConfig {
     /// of the 10.9 J impact at 2.5 ms) and base steps fall to 2e-9 s: the
     /// springs are stiffened while loaded. With the incremental law, stretch
     /// erosion and eroded nodes in contact (3 mm mesh, Table 1 run 1, no
-    /// gravity) the bead is 2.84 cm deep at 0.25 ms and at 21.8 m/s, the
-    /// energy error is 2.7e-3 and the base step 7.8e-8 s
-    /// (`tests/verify_bead_contact.rs`; on the bead's mesh, before its
-    /// sphere and the plastic debris: 3.9 cm, below 100 m/s, 1.1e-2).
+    /// gravity) the bead is 3.9 cm deep at 0.25 ms and slower than 100 m/s,
+    /// the energy error is 1.1e-2 and the base step 4-8e-8 s
+    /// (`tests/verify_bead_contact.rs`; with the bead's sphere and plastic
+    /// debris, 2.84 cm, 21.8 m/s and 2.7e-3).
     #[serde(default)]
     pub dynamic_overlap: f64,
     /// Optional. How a slot's penetration depth becomes a traction:
@@ -423,22 +427,23 @@ pub struct ContactConfig {
     #[serde(default)]
     pub normal_law: NormalLaw,
     /// Optional. The surface the target's contact points meet on a rigid
-    /// bead (`impactor.model = "rigid"`): `"sphere"` (when absent: the
-    /// bead's exact sphere, the depth `a - |q - c|` along the radius) or
-    /// `"mesh"` (the faces of the bead's tetrahedra, as before the sphere;
-    /// a target point past the bead's outer layer of tetrahedra meets no
-    /// face there and is not pushed back). The bead's own face points meet
-    /// the target's elements either way. See [`crate::contact::bead_sphere`].
-    /// An elastic bead has only `"mesh"`.
+    /// bead (`impactor.model = "rigid"`): `"mesh"` (when absent: the faces
+    /// of the bead's tetrahedra; a target point past the bead's outer layer
+    /// of tetrahedra meets no face there and is not pushed back) or
+    /// `"sphere"` (the bead's exact sphere, the depth `a - |q - c|` along
+    /// the radius). The bead's own face points meet the target's elements
+    /// either way. See [`crate::contact::bead_sphere`] for what each does
+    /// and why `"sphere"` is not yet the default. An elastic bead has only
+    /// `"mesh"`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bead_surface: Option<BeadSurface>,
 }
 
 impl ContactConfig {
-    /// Does the target meet the bead's exact sphere (`bead_surface`, with
-    /// its default for `impactor`)?
+    /// Does the target meet the bead's exact sphere (`bead_surface` set to
+    /// `"sphere"`, on a rigid bead)?
     pub fn bead_is_sphere(&self, impactor: &ImpactorConfig) -> bool {
-        impactor.model == ImpactorModel::Rigid && self.bead_surface != Some(BeadSurface::Mesh)
+        impactor.model == ImpactorModel::Rigid && self.bead_surface == Some(BeadSurface::Sphere)
     }
 }
 
@@ -447,9 +452,9 @@ impl ContactConfig {
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
 pub enum BeadSurface {
-    /// The bead's exact sphere (the default for a rigid bead).
+    /// The bead's exact sphere (rigid beads only).
     Sphere,
-    /// The faces of the bead's tetrahedra.
+    /// The faces of the bead's tetrahedra (the default).
     Mesh,
 }
 

@@ -157,9 +157,10 @@ fn frictionless_elastic_collision_conserves_energy() {
     );
 }
 
-/// The default's bead contact conserves energy in a gentle bounce: a rigid
-/// bead (the default's contact: its exact sphere, `contact::bead_sphere`,
-/// and its own face points) dropped frictionless at 2 m/s on an elastic
+/// The bead contact with the bead's exact sphere (`contact.bead_surface =
+/// "sphere"`, `contact::bead_sphere`; otherwise the default's contact)
+/// conserves energy in a gentle bounce: a rigid bead dropped frictionless at
+/// 2 m/s on an elastic
 /// 30 degree sector of 3 cm (discrete tets of 4-6 mm, rollers on the
 /// symmetry planes, rigid walls), no gravity. Once the bead has left the
 /// target, the contact's net work less what its springs still store must be
@@ -183,10 +184,8 @@ fn a_gentle_bead_bounce_conserves_energy() {
     let mut cfg = base_config();
     make_elastic(&mut cfg);
     cfg.contact = default_contact();
-    assert!(
-        cfg.contact.bead_is_sphere(&cfg.impactor),
-        "the default's bead meets its sphere"
-    );
+    cfg.contact.bead_surface = Some(near_field::config::BeadSurface::Sphere);
+    assert!(cfg.contact.bead_is_sphere(&cfg.impactor));
     cfg.target.mode = TargetMode::Discrete;
     cfg.contact.friction = 0.0;
     cfg.gravity.enabled = false;

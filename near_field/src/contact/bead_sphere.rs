@@ -1,5 +1,5 @@
 //! The rigid bead's exact sphere as the surface the target's contact points
-//! meet (`contact.bead_surface = "sphere"`, the default for a rigid bead).
+//! meet (`contact.bead_surface = "sphere"`; an option, not yet the default).
 //!
 //! Why. The bead is a continuous body of tetrahedra, and a point found in
 //! one of its elements is pushed out through that element's nearest exit
@@ -31,6 +31,18 @@
 //! bead's diameter, they are what the bead meets). The reaction is shared
 //! equally by the four nodes of one bead element; the bead is rigid, so
 //! only the sum acts.
+//!
+//! Why it is not the default yet. Alone, it stops the bead hard (2.5 cm by
+//! 0.2 ms on the tank case cut to 0.45 m) and the debris it drives into the
+//! crater floor, eroded nodes with elastic contacts, spring back and throw
+//! it out at 69 m/s. With plastic debris contacts
+//! (`target.debris_restitution = 0.1`) the bead comes to rest in its crater
+//! (5.32 cm at 6 ms there; on the embedded default 5.97 cm at most, 4.92 cm
+//! at 0.1 s, M0 68.7 against 77.8 N m), but those debris contacts put signal
+//! ahead of the wave on the parametric studies' base (Table 1 run 4's
+//! elastic pick at 217 m/s, above the continuum's 162 m/s; Table 1 fell from
+//! 42 to 36 of its 59 points). Until that is understood the default keeps
+//! the bead's mesh and elastic debris.
 //!
 //! One pair per target element. A point's slot history must not be lost
 //! while it is inside: with the bead's elements as partners a point moving

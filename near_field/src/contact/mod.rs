@@ -318,10 +318,10 @@ impl ContactState {
                 } else {
                     1.0
                 },
-                bead_sphere: if cfg.bead_surface == Some(crate::config::BeadSurface::Mesh) {
-                    None
-                } else {
+                bead_sphere: if cfg.bead_surface == Some(crate::config::BeadSurface::Sphere) {
                     BeadSphere::of(model)
+                } else {
+                    None
                 },
             },
             exterior,

@@ -406,7 +406,8 @@ impl MultiRate {
             // (the impactor, new contacts): a set that does not depend on the
             // broad phase's history.
             //
-            // Not graded: pairs of an eroded element. Its nodes are loose
+            // Not graded, with plastic debris contacts: pairs of an eroded
+            // element. Its nodes are loose
             // debris that fly apart, and its level is that of its fastest,
             // stiffest node, next to the bead; a node of it thrown out as
             // ejecta and landed on the heap or the outer continuum (with the
@@ -421,7 +422,11 @@ impl MultiRate {
             // the finer of its two levels; the slower partner's nodes take
             // its impulses at their own kicks.
             let c = &solver.contact;
-            let debris = |a: usize, b: usize| !e.active[a] || !e.active[b];
+            // Only with plastic debris contacts (`target.debris_restitution`
+            // < 1): elastic debris bounce off where they land, and the
+            // grading of before is kept for them bitwise.
+            let plastic = m.mat.debris_unload > 1.0;
+            let debris = |a: usize, b: usize| plastic && (!e.active[a] || !e.active[b]);
             let mut touching = std::mem::take(&mut self.touching_scratch);
             touching.clear();
             touching.extend(
