@@ -145,16 +145,7 @@ fn frictionless_elastic_collision_conserves_energy() {
         100.0 * e.kinetic / ke0,
         100.0 * physical / ke0
     );
-    assert!(
-        irreversible.abs() < 0.005 * ke0,
-        "the contact's net work is {:+.3} % of KE0",
-        100.0 * irreversible / ke0
-    );
-    assert!(
-        (physical - ke0).abs() < 0.01 * ke0,
-        "the energy at the end is {:.2} % of KE0",
-        100.0 * physical / ke0
-    );
+    assert_conserved(irreversible, physical, ke0);
 }
 
 /// The bead contact with the bead's exact sphere (`contact.bead_surface =
@@ -255,6 +246,15 @@ fn a_gentle_bead_bounce_conserves_energy() {
         "the bead never met the target"
     );
     assert!(left, "the bead had not left the target after {t_end} s");
+    assert_conserved(irreversible, physical, ke0);
+}
+
+/// What a conservative frictionless contact leaves once the bodies are
+/// apart (both conservation tests): the contact's net work less what its
+/// springs still store (`irreversible`, J) within 0.5 % of the initial
+/// kinetic energy `ke0`, and kinetic + elastic + stored (`physical`, J)
+/// within 1 % of it.
+fn assert_conserved(irreversible: f64, physical: f64, ke0: f64) {
     assert!(
         irreversible.abs() < 0.005 * ke0,
         "the contact's net work is {:+.3} % of KE0",

@@ -53,11 +53,15 @@
 //! points against the sphere; the target's points in the pairs with the
 //! bead's other elements are not tested.
 
-use super::penalty::{clear_slot, slot_response, ContactSums};
+use super::penalty::{
+    clear_slot, face_normal_area, face_point_position, node_slots, projected_area, side_outputs,
+    slot_response, ContactSums, NodeView, PairContext, PairNodes, FACE_POINTS, POINTS_PER_FACE,
+    SLOTS_PER_SIDE,
+};
 use super::ContactParams;
 use super::NormalHistory;
 use crate::model::Model;
-use crate::tet_geometry::dot;
+use crate::tet_geometry::{dot, FACE_VERTICES};
 
 /// The rigid bead's sphere: its representative element and how to find the
 /// centre from that element's first node.
@@ -149,10 +153,7 @@ pub(super) fn point_in_sphere(
     let n = [r[0] / rl, r[1] / rl, r[2] / rl];
     let d = sphere.radius - rl;
     // Projected area: only a face turned towards the bead carries load.
-    let a = match nf {
-        Some(nf) => area3 * (-dot(nf, n)).max(0.0),
-        None => area3,
-    };
+    let a = projected_area(nf, n, area3);
     if a <= 0.0 {
         clear_slot(ft_hist, n_hist);
         return ([0.0; 3], 0.0, 0.0, 0.0, false);
@@ -165,19 +166,112 @@ pub(super) fn point_in_sphere(
     (f, elastic, friction, plastic, true)
 }
 
-/// Add one point's result to the pair's sums.
-#[inline]
-pub(super) fn add_point(
+/// The target element `src`'s contact points (its face points, or its
+/// nodes when eroded and touching) against the bead's sphere, pass `side`
+/// of a pair with the representative bead element
+/// ([`super::bead_sphere`]).
+#[allow(clippy::too_many_arguments)]
+pub(super) fn sphere_side<V: NodeView>(
+    cx: &PairContext<V>,
+    bs: &BeadSphere,
+    nodes: &PairNodes,
+    src: usize,
+    side: usize,
+    side_mask: u32,
+    k_area: f64,
+    dt: f64,
+    out: &mut [[f64; 3]; 8],
+    tang: &mut [[f64; 3]; 2 * SLOTS_PER_SIDE],
+    mut norm: Option<&mut [NormalHistory; 2 * SLOTS_PER_SIDE]>,
     sums: &mut ContactSums,
-    elastic: f64,
-    friction: f64,
-    plastic: f64,
-    act: bool,
 ) {
-    sums.elastic += elastic;
-    sums.friction += friction;
-    sums.plastic += plastic;
-    sums.active_points += act as usize;
+    let (model, params) = (cx.model, cx.params);
+    let e = &model.elems;
+    let ((sx, sv), (dx, dv)) = nodes.side(side);
+    let (c, vc) = (bs.centre(dx[0]), dv[0]);
+    let (src_out, dst_arr) = side_outputs(out, side);
+    let base = side * SLOTS_PER_SIDE;
+    if e.active[src] {
+        for f in 0..4 {
+            let fv = FACE_VERTICES[f];
+            let (nf, area) = face_normal_area(&e.shape[src], f);
+            for qk in 0..POINTS_PER_FACE {
+                let slot = f * POINTS_PER_FACE + qk;
+                if cx.exterior[src] & (1 << f) == 0 || side_mask & (1 << slot) == 0 {
+                    continue;
+                }
+                let (q, vq) = (
+                    face_point_position(sx, f, qk),
+                    face_point_position(sv, f, qk),
+                );
+                let (fq, el, fr, pl, act) = point_in_sphere(
+                    bs,
+                    params,
+                    c,
+                    vc,
+                    q,
+                    vq,
+                    Some(nf),
+                    area / POINTS_PER_FACE as f64,
+                    k_area,
+                    &mut tang[base + slot],
+                    norm.as_deref_mut().map(|nh| &mut nh[base + slot]),
+                    dt,
+                );
+                if act {
+                    let w = FACE_POINTS[qk];
+                    for m in 0..3 {
+                        for c in 0..3 {
+                            src_out[fv[m]][c] += w[m] * fq[c];
+                        }
+                    }
+                    for b in dst_arr.iter_mut() {
+                        for c in 0..3 {
+                            b[c] -= 0.25 * fq[c];
+                        }
+                    }
+                }
+                sums.add_point(el, fr, pl, act);
+            }
+        }
+        return;
+    }
+    if !params.eroded_touches(model, src) {
+        for s in base..base + SLOTS_PER_SIDE {
+            clear_slot(&mut tang[s], norm.as_deref_mut().map(|nh| &mut nh[s]));
+        }
+        return;
+    }
+    // An eroded element's nodes (`penalty::node_slots`).
+    let a_node = node_slots(model, src, side, tang, norm.as_deref_mut());
+    for m in 0..4 {
+        let slot = base + m * POINTS_PER_FACE;
+        let (fq, el, fr, pl, act) = point_in_sphere(
+            bs,
+            params,
+            c,
+            vc,
+            sx[m],
+            sv[m],
+            None,
+            a_node,
+            k_area,
+            &mut tang[slot],
+            norm.as_deref_mut().map(|nh| &mut nh[slot]),
+            dt,
+        );
+        if act {
+            for c in 0..3 {
+                src_out[m][c] += fq[c];
+            }
+            for b in dst_arr.iter_mut() {
+                for c in 0..3 {
+                    b[c] -= 0.25 * fq[c];
+                }
+            }
+        }
+        sums.add_point(el, fr, pl, act);
+    }
 }
 
 #[cfg(test)]

@@ -6,6 +6,7 @@ pub mod broad_phase;
 mod incremental_update;
 pub mod normal_law;
 pub mod penalty;
+mod slot_response;
 
 pub use bead_sphere::BeadSphere;
 pub use broad_phase::{overlapping_pairs, Aabb, Grid};

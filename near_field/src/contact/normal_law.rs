@@ -83,22 +83,32 @@ pub fn incremental_traction(hist: &mut NormalHistory, k: f64, d: f64, entry: f64
     incremental_force(hist, k, 1.0, d, entry)
 }
 
-/// The incremental law for a slot of area `a` (m^2, > 0) now: as
-/// [`incremental_traction`], with the area ratcheted like the stiffness
-/// (module docs); returns the force (N).
+/// The start of an incremental step for penalty `k` (Pa/m), area `a`
+/// (m^2) and depth `d` (m): a fresh slot starts from `d - entry` (see
+/// [`incremental_traction`]); returns the ratcheted stiffness and area and
+/// the traction now, rescaled where the area rose (a larger area keeps the
+/// force now: only the slope of what follows rises).
 #[inline]
-pub fn incremental_force(hist: &mut NormalHistory, k: f64, a: f64, d: f64, entry: f64) -> f64 {
+fn ratchet(hist: &mut NormalHistory, k: f64, a: f64, d: f64, entry: f64) -> (f64, f64, f64) {
     if hist[2] == 0.0 {
         hist[1] = (d - entry).max(0.0);
     }
     let kh = hist[2].max(k);
     let ah = hist[3].max(a);
-    // A larger area keeps the force now: only the slope of what follows rises.
     let t0 = if ah > hist[3] && hist[3] > 0.0 {
         hist[0] * hist[3] / ah
     } else {
         hist[0]
     };
+    (kh, ah, t0)
+}
+
+/// The incremental law for a slot of area `a` (m^2, > 0) now: as
+/// [`incremental_traction`], with the area ratcheted like the stiffness
+/// (module docs); returns the force (N).
+#[inline]
+pub fn incremental_force(hist: &mut NormalHistory, k: f64, a: f64, d: f64, entry: f64) -> f64 {
+    let (kh, ah, t0) = ratchet(hist, k, a, d, entry);
     let t = (t0 + kh * (d - hist[1])).max(0.0);
     *hist = [t, d, kh, ah];
     t * ah
@@ -124,16 +134,7 @@ pub fn hysteretic_force(
     if unload == 1.0 {
         return (incremental_force(hist, k, a, d, entry), 0.0);
     }
-    if hist[2] == 0.0 {
-        hist[1] = (d - entry).max(0.0);
-    }
-    let kh = hist[2].max(k);
-    let ah = hist[3].max(a);
-    let t0 = if ah > hist[3] && hist[3] > 0.0 {
-        hist[0] * hist[3] / ah
-    } else {
-        hist[0]
-    };
+    let (kh, ah, t0) = ratchet(hist, k, a, d, entry);
     let dd = d - hist[1];
     let slope = if dd < 0.0 { unload * kh } else { kh };
     let t = (t0 + slope * dd).max(0.0);

@@ -45,8 +45,10 @@
 //! into the current tangent plane first) and capped at `mu f_n` (slip); the
 //! work lost in slip is accumulated as friction dissipation.
 
-use super::bead_sphere::{add_point, point_in_sphere, BeadSphere};
-use super::normal_law::{hysteretic_force, stored_energy_unloading, NormalHistory, NO_CONTACT};
+use super::bead_sphere::sphere_side;
+use super::normal_law::NormalHistory;
+use super::slot_response::forget_face_history;
+pub(super) use super::slot_response::{clear_slot, projected_area, slot_response};
 use super::{ContactParams, ContactState};
 use crate::model::{Body, Model};
 use crate::tet_geometry::{dot, TetShape, FACE_VERTICES};
@@ -80,6 +82,18 @@ pub struct ContactSums {
     pub plastic: f64,
     /// Active contact points (quadrature points in contact).
     pub active_points: usize,
+}
+
+impl ContactSums {
+    /// Add one point's result: its stored energy, friction and plastic loss
+    /// (J), and whether it is in contact.
+    #[inline]
+    pub(super) fn add_point(&mut self, elastic: f64, friction: f64, plastic: f64, act: bool) {
+        self.elastic += elastic;
+        self.friction += friction;
+        self.plastic += plastic;
+        self.active_points += act as usize;
+    }
 }
 
 /// Where the contact stage reads node positions and velocities: the
@@ -154,7 +168,7 @@ impl<'a> DestTet<'a> {
 /// The eight nodes of a pair (0-3 A's, 4-7 B's) read through the view once:
 /// every quadrature point of the pair uses them (under local stepping a
 /// read is a path extrapolation with the gathered impulses, not a load).
-struct PairNodes {
+pub(super) struct PairNodes {
     x: [[f64; 3]; 8],
     v: [[f64; 3]; 8],
 }
@@ -174,7 +188,10 @@ impl PairNodes {
     /// Positions and velocities of the source's and the destination's
     /// vertices for pass `side`.
     #[allow(clippy::type_complexity)]
-    fn side(&self, side: usize) -> ((&[[f64; 3]], &[[f64; 3]]), (&[[f64; 3]], &[[f64; 3]])) {
+    pub(super) fn side(
+        &self,
+        side: usize,
+    ) -> ((&[[f64; 3]], &[[f64; 3]]), (&[[f64; 3]], &[[f64; 3]])) {
         let (a, b) = if side == 0 { (0, 4) } else { (4, 0) };
         (
             (&self.x[a..a + 4], &self.v[a..a + 4]),
@@ -202,7 +219,7 @@ pub fn face_point_position(x: &[[f64; 3]], f: usize, k: usize) -> [f64; 3] {
 /// Outward unit normal and area of face `f` of `sh`: area = 3 V |grad N_f|,
 /// normal = -grad N_f / |grad N_f|.
 #[inline]
-fn face_normal_area(sh: &TetShape, f: usize) -> ([f64; 3], f64) {
+pub(super) fn face_normal_area(sh: &TetShape, f: usize) -> ([f64; 3], f64) {
     let g = sh.grad[f];
     let gl = dot(g, g).sqrt();
     ([-g[0] / gl, -g[1] / gl, -g[2] / gl], 3.0 * sh.volume * gl)
@@ -268,11 +285,7 @@ fn point_in_tet(
     let g = sb.grad[j];
     let n = [-g[0] / gn, -g[1] / gn, -g[2] / gn];
     // Projected area: only a face of A facing B's exit face carries load.
-    let a = match nf {
-        Some(nf) => area3 * (-dot(nf, n)).max(0.0),
-        // A node of an eroded element: no face, its whole share.
-        None => area3,
-    };
+    let a = projected_area(nf, n, area3);
     if a <= 0.0 {
         clear_slot(ft_hist, n_hist);
         return (0.0, 0.0, 0.0, false);
@@ -318,131 +331,25 @@ fn point_in_tet(
     (elastic, friction, plastic, true)
 }
 
-/// The force on a contact point at depth `d` (m, > 0) along the outward
-/// normal `n` of the surface it is pushed out through, with projected area
-/// `a` (m^2, > 0), penalty `k_area` (Pa/m), velocity `vr` (m/s) relative to
-/// that surface and the slot's histories: the normal force (the slot's
-/// normal law) and the Coulomb stick-slip force. Returns (force on the
-/// point, N; elastic energy stored in the slot, J; friction dissipated, J;
-/// energy lost in a hysteretic unloading `unload` > 1, J: see
-/// [`super::normal_law::hysteretic_force`]).
-#[allow(clippy::too_many_arguments)]
-#[inline]
-pub(super) fn slot_response(
-    st: &ContactParams,
-    n: [f64; 3],
-    d: f64,
-    a: f64,
-    k_area: f64,
-    vr: [f64; 3],
-    ft_hist: &mut [f64; 3],
-    mut n_hist: Option<&mut NormalHistory>,
-    dt: f64,
-    unload: f64,
-) -> ([f64; 3], f64, f64, f64) {
-    let k = k_area * a;
-    let mut lost = 0.0;
-    let vn = dot(vr, n);
-    // Normal force; a fresh incremental slot counts only the depth the point
-    // can have reached in the time since the last evaluation (`-vn dt`,
-    // `n` outward), not an overlap it was found in.
-    let (fn_mag, k_slot) = match n_hist.as_deref_mut() {
-        Some(h) => {
-            let (f, l) = hysteretic_force(h, k_area, a, d, (-vn).max(0.0) * dt, unload);
-            lost = l;
-            (f, h[2] * h[3])
-        }
-        None => (k * d, k),
-    };
-    let vt = [vr[0] - vn * n[0], vr[1] - vn * n[1], vr[2] - vn * n[2]];
-    // Rotate the stick force into the current tangent plane, keeping its size.
-    let old = dot(*ft_hist, *ft_hist).sqrt();
-    let fh = *ft_hist;
-    let fhn = dot(fh, n);
-    let mut ft = [fh[0] - fhn * n[0], fh[1] - fhn * n[1], fh[2] - fhn * n[2]];
-    let lt = dot(ft, ft).sqrt();
-    if lt > 0.0 {
-        let s = old / lt;
-        ft = [ft[0] * s, ft[1] * s, ft[2] * s];
-    }
-    // The stick spring follows the slot's normal spring (its ratcheted
-    // stiffness and area with the incremental law).
-    let kt = st.tangential_ratio * k_slot;
-    for c in 0..3 {
-        ft[c] -= kt * vt[c] * dt;
-    }
-    let mut friction = 0.0;
-    let fmax = st.friction * fn_mag;
-    let ftl = dot(ft, ft).sqrt();
-    if kt == 0.0 {
-        ft = [0.0; 3];
-    } else if ftl > fmax {
-        friction = (ftl - fmax) / kt * fmax;
-        let s = if ftl > 0.0 { fmax / ftl } else { 0.0 };
-        ft = [ft[0] * s, ft[1] * s, ft[2] * s];
-    }
-    *ft_hist = ft;
-    let f = [
-        fn_mag * n[0] + ft[0],
-        fn_mag * n[1] + ft[1],
-        fn_mag * n[2] + ft[2],
-    ];
-    let mut elastic = match n_hist {
-        Some(h) => stored_energy_unloading(h, unload),
-        None => 0.5 * k * d * d,
-    };
-    if kt > 0.0 {
-        elastic += 0.5 * dot(ft, ft) / kt;
-    }
-    (f, elastic, friction, lost)
-}
-
-/// Before slot `3 m` of an eroded element serves its node `m` (area share
-/// `a_node`, m^2): a history left by the face point that used the slot
-/// while the element was active is cleared. Carried over, its traction and
-/// depth would act at once at the node's depth, a force jump with no work
-/// done on it. A node slot's ratcheted area is `a_node` exactly; a face
-/// point's is at most a third of its face, which is less than `a_node`
-/// (two thirds of the mean face area: a tetrahedron's face is smaller than
-/// the sum of the other three), so the area tells them apart. A guard: on
-/// the tank case it changed nothing (a freshly eroded element searches
-/// with new boxes, so its pairs, and their slots, are new). With the total
-/// law there is no normal history, and nothing is cleared.
-#[inline]
-fn forget_face_history(ft_hist: &mut [f64; 3], n_hist: Option<&mut NormalHistory>, a_node: f64) {
-    if let Some(h) = n_hist {
-        if h[3] != 0.0 && h[3] < a_node {
-            *h = NO_CONTACT;
-            *ft_hist = [0.0; 3];
-        }
-    }
-}
-
-/// A slot out of contact: no stick force, no normal-law history.
-#[inline]
-pub(super) fn clear_slot(ft_hist: &mut [f64; 3], n_hist: Option<&mut NormalHistory>) {
-    *ft_hist = [0.0; 3];
-    if let Some(h) = n_hist {
-        *h = NO_CONTACT;
-    }
-}
-
 /// The pair's force outputs split for pass `side`: the source element's
 /// four vertices and the destination's (0-3 are A's, 4-7 B's).
 #[inline]
-fn side_outputs(out: &mut [[f64; 3]; 8], side: usize) -> (&mut [[f64; 3]], &mut [[f64; 3]; 4]) {
+pub(super) fn side_outputs(
+    out: &mut [[f64; 3]; 8],
+    side: usize,
+) -> (&mut [[f64; 3]], &mut [[f64; 3]; 4]) {
     let (lo, hi) = out.split_at_mut(4);
     let (src_out, dst_out) = if side == 0 { (lo, hi) } else { (hi, lo) };
     (src_out, dst_out.try_into().expect("4 vertices"))
 }
 
 /// The read-only part of the contact state that a pair evaluation needs.
-struct PairContext<'a, V: NodeView> {
-    model: &'a Model,
-    view: &'a V,
-    params: &'a ContactParams,
-    exterior: &'a [u8],
-    mirror: &'a [u8],
+pub(super) struct PairContext<'a, V: NodeView> {
+    pub(super) model: &'a Model,
+    pub(super) view: &'a V,
+    pub(super) params: &'a ContactParams,
+    pub(super) exterior: &'a [u8],
+    pub(super) mirror: &'a [u8],
 }
 
 /// Forces of pair `(a, b)` with live mask `mask` into `out` (0-3 on A's
@@ -597,13 +504,38 @@ fn pair_forces<V: NodeView>(
                         }
                     }
                 }
-                sums.elastic += el;
-                sums.friction += fr;
-                sums.plastic += pl;
-                sums.active_points += act as usize;
+                sums.add_point(el, fr, pl, act);
             }
         }
     }
+}
+
+/// Slots of side `side` for the four nodes of eroded element `src`: node
+/// `m` uses slot `3 m`, the other slots are cleared, and a node slot still
+/// holding a face point's history is cleared (`forget_face_history`).
+/// Returns the node's area share, m^2: `2/3` of the element's mean initial
+/// face area `3 V0 |grad N_f| / 4` (one pass at full weight where two faces
+/// would each take half).
+pub(super) fn node_slots(
+    model: &Model,
+    src: usize,
+    side: usize,
+    tang: &mut [[f64; 3]; 2 * SLOTS_PER_SIDE],
+    mut norm: Option<&mut [NormalHistory; 2 * SLOTS_PER_SIDE]>,
+) -> f64 {
+    let e = &model.elems;
+    let face_sum: f64 = e.grad0[src].iter().map(|g| dot(*g, *g).sqrt()).sum();
+    let a_node = 2.0 / 3.0 * 0.75 * e.volume0[src] * face_sum;
+    let base = side * SLOTS_PER_SIDE;
+    for s in base..base + SLOTS_PER_SIDE {
+        let n_hist = norm.as_deref_mut().map(|nh| &mut nh[s]);
+        if !(s - base).is_multiple_of(POINTS_PER_FACE) {
+            clear_slot(&mut tang[s], n_hist);
+        } else {
+            forget_face_history(&mut tang[s], n_hist, a_node);
+        }
+    }
+    a_node
 }
 
 /// The four nodes of eroded element `src` as contact points against active
@@ -628,10 +560,7 @@ fn eroded_node_points<V: NodeView>(
 ) {
     let (model, params) = (cx.model, cx.params);
     let e = &model.elems;
-    let g0 = &e.grad0[src];
-    let face_sum: f64 = g0.iter().map(|g| dot(*g, *g).sqrt()).sum();
-    // Mean face area 3 V0 |grad N_f| / 4 over the faces, times 2/3.
-    let a_node = 2.0 / 3.0 * 0.75 * e.volume0[src] * face_sum;
+    let a_node = node_slots(model, src, side, tang, norm.as_deref_mut());
     let ((sx, sv), (dx, dv)) = nodes.side(side);
     let dest = DestTet::new(
         &e.shape[dst],
@@ -641,19 +570,8 @@ fn eroded_node_points<V: NodeView>(
         cx.mirror[dst],
     );
     let (src_out, dst_arr) = side_outputs(out, side);
-    for s in 0..SLOTS_PER_SIDE {
-        if s % POINTS_PER_FACE != 0 {
-            let s = side * SLOTS_PER_SIDE + s;
-            clear_slot(&mut tang[s], norm.as_deref_mut().map(|nh| &mut nh[s]));
-        }
-    }
     for m in 0..4 {
         let slot = side * SLOTS_PER_SIDE + m * POINTS_PER_FACE;
-        forget_face_history(
-            &mut tang[slot],
-            norm.as_deref_mut().map(|nh| &mut nh[slot]),
-            a_node,
-        );
         let mut fq = [0.0; 3];
         let (el, fr, pl, act) = point_in_tet(
             &dest,
@@ -674,134 +592,7 @@ fn eroded_node_points<V: NodeView>(
                 src_out[m][c] += fq[c];
             }
         }
-        sums.elastic += el;
-        sums.friction += fr;
-        sums.plastic += pl;
-        sums.active_points += act as usize;
-    }
-}
-
-/// The target element `src`'s contact points (its face points, or its
-/// nodes when eroded and touching) against the bead's sphere, pass `side`
-/// of a pair with the representative bead element
-/// ([`super::bead_sphere`]).
-#[allow(clippy::too_many_arguments)]
-fn sphere_side<V: NodeView>(
-    cx: &PairContext<V>,
-    bs: &BeadSphere,
-    nodes: &PairNodes,
-    src: usize,
-    side: usize,
-    side_mask: u32,
-    k_area: f64,
-    dt: f64,
-    out: &mut [[f64; 3]; 8],
-    tang: &mut [[f64; 3]; 2 * SLOTS_PER_SIDE],
-    mut norm: Option<&mut [NormalHistory; 2 * SLOTS_PER_SIDE]>,
-    sums: &mut ContactSums,
-) {
-    let (model, params) = (cx.model, cx.params);
-    let e = &model.elems;
-    let ((sx, sv), (dx, dv)) = nodes.side(side);
-    let (c, vc) = (bs.centre(dx[0]), dv[0]);
-    let (src_out, dst_arr) = side_outputs(out, side);
-    let base = side * SLOTS_PER_SIDE;
-    if e.active[src] {
-        for f in 0..4 {
-            let fv = FACE_VERTICES[f];
-            let (nf, area) = face_normal_area(&e.shape[src], f);
-            for qk in 0..POINTS_PER_FACE {
-                let slot = f * POINTS_PER_FACE + qk;
-                if cx.exterior[src] & (1 << f) == 0 || side_mask & (1 << slot) == 0 {
-                    continue;
-                }
-                let (q, vq) = (
-                    face_point_position(sx, f, qk),
-                    face_point_position(sv, f, qk),
-                );
-                let (fq, el, fr, pl, act) = point_in_sphere(
-                    bs,
-                    params,
-                    c,
-                    vc,
-                    q,
-                    vq,
-                    Some(nf),
-                    area / POINTS_PER_FACE as f64,
-                    k_area,
-                    &mut tang[base + slot],
-                    norm.as_deref_mut().map(|nh| &mut nh[base + slot]),
-                    dt,
-                );
-                if act {
-                    let w = FACE_POINTS[qk];
-                    for m in 0..3 {
-                        for c in 0..3 {
-                            src_out[fv[m]][c] += w[m] * fq[c];
-                        }
-                    }
-                    for b in dst_arr.iter_mut() {
-                        for c in 0..3 {
-                            b[c] -= 0.25 * fq[c];
-                        }
-                    }
-                }
-                add_point(sums, el, fr, pl, act);
-            }
-        }
-        return;
-    }
-    if !params.eroded_touches(model, src) {
-        for s in base..base + SLOTS_PER_SIDE {
-            clear_slot(&mut tang[s], norm.as_deref_mut().map(|nh| &mut nh[s]));
-        }
-        return;
-    }
-    // An eroded element's nodes, with the area share of
-    // `eroded_node_points`; node `m` uses slot `3 m`.
-    let g0 = &e.grad0[src];
-    let face_sum: f64 = g0.iter().map(|g| dot(*g, *g).sqrt()).sum();
-    let a_node = 2.0 / 3.0 * 0.75 * e.volume0[src] * face_sum;
-    for s in 0..SLOTS_PER_SIDE {
-        if s % POINTS_PER_FACE != 0 {
-            clear_slot(
-                &mut tang[base + s],
-                norm.as_deref_mut().map(|nh| &mut nh[base + s]),
-            );
-        }
-    }
-    for m in 0..4 {
-        let slot = base + m * POINTS_PER_FACE;
-        forget_face_history(
-            &mut tang[slot],
-            norm.as_deref_mut().map(|nh| &mut nh[slot]),
-            a_node,
-        );
-        let (fq, el, fr, pl, act) = point_in_sphere(
-            bs,
-            params,
-            c,
-            vc,
-            sx[m],
-            sv[m],
-            None,
-            a_node,
-            k_area,
-            &mut tang[slot],
-            norm.as_deref_mut().map(|nh| &mut nh[slot]),
-            dt,
-        );
-        if act {
-            for c in 0..3 {
-                src_out[m][c] += fq[c];
-            }
-            for b in dst_arr.iter_mut() {
-                for c in 0..3 {
-                    b[c] -= 0.25 * fq[c];
-                }
-            }
-        }
-        add_point(sums, el, fr, pl, act);
+        sums.add_point(el, fr, pl, act);
     }
 }
 
