@@ -175,26 +175,30 @@ pub struct TargetConfig {
     pub eroded_nodes: ErodedNodes,
     /// Optional. With `eroded_nodes = "contact"`: the coefficient of
     /// restitution `e` of an eroded node's contacts, in (0, 1] (when
-    /// absent: 1, elastic springs as every other contact). An eroded
-    /// element is material crushed past full compaction or torn apart;
-    /// erosion removes its strain energy, and its nodes stand for loose
-    /// powder. With `e < 1` a node's contact spring unloads `1 / e^2` times
-    /// as steeply as it loads, so it gives back `e^2` of the work done on it
-    /// and the rest is lost
-    /// ([`crate::contact::normal_law::hysteretic_force`], booked as
-    /// `debris_dissipated`). Measured (tank case cut to 0.45 m, gravity,
-    /// with `contact.bead_surface = "sphere"`): with 1 the debris the bead
-    /// drove into the crater floor sprang back and threw the bead out at
-    /// 69 m/s; with 0.32, 0.1 and 0.01 the bead came to rest at 5.44, 5.32
-    /// and 5.38 cm by 6 ms. Not the default: on the parametric studies'
-    /// base (Table 1 run 4) 0.1 moved the elastic pick from 163 to 217 m/s,
-    /// faster than the continuum's P speed (162 m/s), so it puts signal
-    /// ahead of the wave; the cause is not found (not the debris' stable
-    /// step: a step for the stiffer unloading branch gave 255 m/s). Used
-    /// with the incremental normal law only (the total law has no unloading
-    /// branch).
+    /// absent: 1, elastic springs as every other contact; the embedded
+    /// default and the studies' configs: 0.1). An eroded element is
+    /// material crushed past full compaction or torn apart; erosion removes
+    /// its strain energy, and its nodes stand for loose powder, which does
+    /// not bounce. With `e < 1` a node's contact loses energy as
+    /// `debris_dissipation` says (a spring-dashpot by default), booked as
+    /// `debris_dissipated`. The paper does not model debris; 0.1 is a
+    /// choice (crushed powder is nearly inelastic) whose effect on the
+    /// bead is small between 0.03 and 0.3 (measured with the bead's
+    /// sphere on the embedded default, in [`crate::contact::debris_law`]).
+    /// With 1 the debris the bead drove into the crater floor sprang back
+    /// and threw the bead out (69 m/s on the tank case cut to 0.45 m, with
+    /// `contact.bead_surface = "sphere"`). Used with the incremental normal
+    /// law only.
     #[serde(default = "default_debris_restitution")]
     pub debris_restitution: f64,
+    /// Optional. How a debris contact with `debris_restitution < 1` loses
+    /// its energy: `"dashpot"` (when absent; a spring-dashpot of the damping
+    /// ratio that gives the restitution) or `"hysteretic"` (a bilinear
+    /// spring that unloads `1 / e^2` times as steeply as it loads). See
+    /// [`crate::contact::debris_law`] for the two and why the dashpot is
+    /// the default. Not written when it is the default.
+    #[serde(default, skip_serializing_if = "DebrisDissipation::is_default")]
+    pub debris_dissipation: DebrisDissipation,
     /// Optional. The deviatoric stress of a target element while its pores
     /// collapse (its strain passes the largest reached so far beyond the
     /// elastic limit, i.e. it is on the crush curve and loading):
@@ -357,6 +361,23 @@ pub fn default_debris_restitution() -> f64 {
     1.0
 }
 
+/// How a debris contact loses energy (`target.debris_dissipation`).
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum DebrisDissipation {
+    /// A linear dashpot beside the spring (the default).
+    #[default]
+    Dashpot,
+    /// A bilinear spring, steeper when unloading.
+    Hysteretic,
+}
+
+impl DebrisDissipation {
+    fn is_default(&self) -> bool {
+        *self == DebrisDissipation::Dashpot
+    }
+}
+
 /// What the nodes of an eroded element do (`target.eroded_nodes`).
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq, Default)]
 #[serde(rename_all = "lowercase")]
@@ -432,9 +453,11 @@ pub struct ContactConfig {
     /// of tetrahedra meets no face there and is not pushed back) or
     /// `"sphere"` (the bead's exact sphere, the depth `a - |q - c|` along
     /// the radius). The bead's own face points meet the target's elements
-    /// either way. See [`crate::contact::bead_sphere`] for what each does
-    /// and why `"sphere"` is not yet the default. An elastic bead has only
-    /// `"mesh"`.
+    /// either way. The embedded default and the studies' configs use
+    /// `"sphere"` (with lossy debris, `target.debris_restitution`); the key
+    /// absent keeps `"mesh"` for configs written before. See
+    /// [`crate::contact::bead_sphere`] for what each does. An elastic bead
+    /// has only `"mesh"`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bead_surface: Option<BeadSurface>,
 }

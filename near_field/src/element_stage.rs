@@ -203,6 +203,9 @@ fn element_update(
             // bead may move (debris is fast).
             let h0 = crate::tet_geometry::min_altitude(grad0);
             let factor = target_contact_factor(inp, el, &o, h0, rho0);
+            // The debris dashpot's damping shortens it
+            // (`contact::debris_law`).
+            let factor = factor * inp.mat.debris.step_factor();
             let dt = factor * h0 / (o.p_modulus.max(1e-300) / rho0).sqrt();
             kinematic_limit(dt, h0, &nodes.map(|n| inp.v[n as usize]))
         } else {

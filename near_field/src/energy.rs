@@ -13,8 +13,8 @@
 //! out, `gravity_work` the work gravity did on the moving masses. Reported
 //! beside them, not added: `friction_dissipated` (the part of `contact`
 //! lost in slip, from the slip increments), `debris_dissipated` (the part
-//! lost in the plastic unloading of eroded nodes' contacts,
-//! `target.debris_restitution`) and `contact_stored` (the
+//! lost in eroded nodes' contacts, by their dashpot or hysteretic
+//! unloading, `target.debris_restitution`) and `contact_stored` (the
 //! springs' energy now). The drift of `total` from its initial value, over
 //! the largest energy in play, is the scheme's energy error: it measures the
 //! time integration, not the constitutive models.
@@ -34,8 +34,8 @@ pub struct EnergyLedger {
     pub contact_stored: f64,
     /// Friction dissipated (part of `contact`).
     pub friction_dissipated: f64,
-    /// Lost in the hysteretic unloading of eroded nodes' contacts (part of
-    /// `contact`).
+    /// Lost in eroded nodes' contacts, their dashpot or hysteretic
+    /// unloading (part of `contact`).
     pub debris_dissipated: f64,
     /// Dissipated by wall dashpots.
     pub dashpot_dissipated: f64,

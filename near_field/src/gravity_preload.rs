@@ -59,7 +59,7 @@ pub struct PreloadInfo {
 /// it (it acts on the change from the preloaded state only); nor does
 /// `continuum_material` (the elastic outer continuum is armed at launch, about
 /// the relaxed state, and relaxes as the heap does), nor `debris_restitution`
-/// (no element erodes under gravity alone); and the depth
+/// and `debris_dissipation` (no element erodes under gravity alone); and the depth
 /// stiffness keys (`depth_stiffness_exponent`, `depth_stiffness_reference`)
 /// enter only when the exponent is not 0 (they change the relaxed
 /// equilibrium then, and with the exponent 0 the reference depth does
@@ -75,6 +75,7 @@ pub fn preload_hash(cfg: &NearFieldConfig) -> String {
             "attenuation_mechanisms",
             "continuum_material",
             "debris_restitution",
+            "debris_dissipation",
         ] {
             t.remove(k);
         }

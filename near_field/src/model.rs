@@ -204,9 +204,9 @@ pub struct MaterialSet {
     /// Eroded target elements' nodes are contact points
     /// (`target.eroded_nodes = "contact"`).
     pub eroded_nodes_contact: bool,
-    /// An eroded node's contact springs unload this many times as steeply
-    /// as they load (`1 / target.debris_restitution^2`), dimensionless.
-    pub debris_unload: f64,
+    /// How an eroded node's contacts lose energy
+    /// (`target.debris_restitution`, `target.debris_dissipation`).
+    pub debris: crate::contact::debris_law::DebrisLaw,
     /// Unloading rule of the EOS.
     pub unloading: crate::material::Unloading,
     /// Objective stress rate.
@@ -448,7 +448,10 @@ impl Model {
             erosion_volume_ratio: t.erosion_volume_ratio,
             erosion_stretch: t.erosion_stretch,
             eroded_nodes_contact: t.eroded_nodes == crate::config::ErodedNodes::Contact,
-            debris_unload: 1.0 / (t.debris_restitution * t.debris_restitution),
+            debris: crate::contact::debris_law::DebrisLaw::new(
+                t.debris_dissipation,
+                t.debris_restitution,
+            ),
             unloading: t.unloading,
             stress_rate: t.stress_rate,
             crush_shear_relaxed: t.crush_shear == crate::config::CrushShear::Relaxed,

@@ -1,6 +1,7 @@
-//! Verification of the bead-contact options (`contact.normal_law =
-//! "incremental"` with `contact.dynamic_overlap`, `target.erosion_stretch`,
-//! `target.eroded_nodes = "contact"`) on a bead impact: Table 1 run 1's
+//! Verification of the configs' bead contact (`contact.normal_law =
+//! "incremental"` with `contact.dynamic_overlap`, `contact.bead_surface =
+//! "sphere"`, `target.erosion_stretch`, `target.eroded_nodes = "contact"`
+//! with `target.debris_restitution = 0.1`) on a bead impact: Table 1 run 1's
 //! material (K_trans 7.9 MPa, m 5, no gravity) in a small sector (12 cm,
 //! 3 mm at the impact), 0.25 ms after contact.
 //!
@@ -60,10 +61,13 @@ fn bead_case(incremental: bool) -> NearFieldConfig {
         cfg.contact.bead_surface = Some(near_field::config::BeadSurface::Mesh);
     }
     if incremental {
+        // The configs' bead contact (`examples/source/cosim.toml`).
         cfg.contact.dynamic_overlap = 0.1;
         cfg.contact.normal_law = NormalLaw::Incremental;
+        cfg.contact.bead_surface = Some(near_field::config::BeadSurface::Sphere);
         cfg.target.erosion_stretch = 2.0;
         cfg.target.eroded_nodes = ErodedNodes::Contact;
+        cfg.target.debris_restitution = 0.1;
     }
     cfg.validate().expect("valid bead case");
     cfg

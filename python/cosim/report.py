@@ -78,7 +78,7 @@ ENERGY_TERMS = [
     ("viscous", "bulk viscosity", "-"),
     ("contact", "contact", "-"),
     ("friction_dissipated", "friction (part of contact)", ":"),
-    ("debris_dissipated", "debris contacts' plastic loss (part of contact)", ":"),
+    ("debris_dissipated", "debris contacts' loss (part of contact)", ":"),
     ("dashpot_dissipated", "absorbing walls (dashpots)", "-"),
     ("gravity_work", "gravity work", "--"),
     ("total", "total", "-"),

@@ -1,5 +1,5 @@
 //! The rigid bead's exact sphere as the surface the target's contact points
-//! meet (`contact.bead_surface = "sphere"`; an option, not yet the default).
+//! meet (`contact.bead_surface = "sphere"`, the embedded default's).
 //!
 //! Why. The bead is a continuous body of tetrahedra, and a point found in
 //! one of its elements is pushed out through that element's nearest exit
@@ -32,18 +32,21 @@
 //! equally by the four nodes of one bead element; the bead is rigid, so
 //! only the sum acts.
 //!
-//! Why it is not the default yet. Alone, it stops the bead hard (2.5 cm by
-//! 0.2 ms on the tank case cut to 0.45 m) and the debris it drives into the
-//! crater floor, eroded nodes with elastic contacts, spring back and throw
-//! it out at 69 m/s. With plastic debris contacts
-//! (`target.debris_restitution = 0.1`) the bead comes to rest in its crater
-//! (5.32 cm at 6 ms there; on the embedded default 5.97 cm at most, 4.92 cm
-//! at 0.1 s, M0 68.7 against 77.8 N m), but those debris contacts put signal
-//! ahead of the wave on the parametric studies' base (Table 1 run 4's
-//! elastic pick at 217 m/s, above the continuum's 162 m/s; Table 1 fell from
-//! 42 to 36 of its 59 points). Until that is understood the default keeps
-//! the bead's mesh and elastic debris.
-//!
+//! Why the configs use it (with lossy debris). Alone, it stops the bead
+//! hard (2.5 cm by 0.2 ms on the tank case cut to 0.45 m) and the debris it
+//! drives into the crater floor, eroded nodes with elastic contacts, spring
+//! back and throw it out at 69 m/s. With lossy debris contacts
+//! (`target.debris_restitution = 0.1`, a spring-dashpot,
+//! [`super::debris_law`]) the bead comes to rest in its crater: on the
+//! embedded default 5.79 cm at most and 5.26 cm at 0.1 s, moving at
+//! 0.03 m/s, against 6.61 cm and out of the crater at 1.35 m/s on the mesh
+//! with elastic debris. A bilinear lossy spring in place of the dashpot
+//! stopped the bead too but put signal ahead of the wave (Table 1 run 4's
+//! elastic pick at 217 m/s against the continuum's 162 m/s); with the
+//! dashpot it is 164 m/s. The code's default (the key absent) stays
+//! `"mesh"`, so that configs written before keep their results; the
+//! embedded default and the studies' configs set `"sphere"`.
+
 //! One pair per target element. A point's slot history must not be lost
 //! while it is inside: with the bead's elements as partners a point moving
 //! through the bead would change pairs (and lose its spring's force) each
@@ -58,6 +61,7 @@ use super::penalty::{
     slot_response, ContactSums, NodeView, PairContext, PairNodes, FACE_POINTS, POINTS_PER_FACE,
     SLOTS_PER_SIDE,
 };
+use super::slot_response::PointKind;
 use super::ContactParams;
 use super::NormalHistory;
 use crate::model::Model;
@@ -122,12 +126,11 @@ impl BeadSphere {
     }
 }
 
-/// One target contact point `q` (velocity `vq`; outward normal `nf` of its
-/// face, `None` for a node of an eroded element; weight `area3`, m^2)
-/// against the sphere centred at `c` moving at `vc`. Returns the force on
-/// the point (the bead takes the opposite), the elastic energy, the
-/// friction, the loss of a hysteretic unloading and whether it is in
-/// contact.
+/// One target contact point `q` (velocity `vq`; a face point or an eroded
+/// node, `kind`; weight `area3`, m^2) against the sphere centred at `c`
+/// moving at `vc`. Returns the force on the point (the bead takes the
+/// opposite), the elastic energy, the friction, the debris law's loss and
+/// whether it is in contact.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 pub(super) fn point_in_sphere(
@@ -137,7 +140,7 @@ pub(super) fn point_in_sphere(
     vc: [f64; 3],
     q: [f64; 3],
     vq: [f64; 3],
-    nf: Option<[f64; 3]>,
+    kind: PointKind,
     area3: f64,
     k_area: f64,
     ft_hist: &mut [f64; 3],
@@ -153,16 +156,14 @@ pub(super) fn point_in_sphere(
     let n = [r[0] / rl, r[1] / rl, r[2] / rl];
     let d = sphere.radius - rl;
     // Projected area: only a face turned towards the bead carries load.
-    let a = projected_area(nf, n, area3);
+    let a = projected_area(kind, n, area3);
     if a <= 0.0 {
         clear_slot(ft_hist, n_hist);
         return ([0.0; 3], 0.0, 0.0, 0.0, false);
     }
     let vr = [vq[0] - vc[0], vq[1] - vc[1], vq[2] - vc[2]];
-    // A node of an eroded element: loose powder (`target.debris_restitution`).
-    let unload = if nf.is_none() { st.debris_unload } else { 1.0 };
     let (f, elastic, friction, plastic) =
-        slot_response(st, n, d, a, k_area, vr, ft_hist, n_hist, dt, unload);
+        slot_response(st, n, d, a, k_area, vr, ft_hist, n_hist, dt, kind);
     (f, elastic, friction, plastic, true)
 }
 
@@ -211,7 +212,7 @@ pub(super) fn sphere_side<V: NodeView>(
                     vc,
                     q,
                     vq,
-                    Some(nf),
+                    PointKind::Face(nf),
                     area / POINTS_PER_FACE as f64,
                     k_area,
                     &mut tang[base + slot],
@@ -253,7 +254,9 @@ pub(super) fn sphere_side<V: NodeView>(
             vc,
             sx[m],
             sv[m],
-            None,
+            PointKind::Node {
+                mass: model.nodes.mass[e.nodes[src][m] as usize],
+            },
             a_node,
             k_area,
             &mut tang[slot],
@@ -277,6 +280,7 @@ pub(super) fn sphere_side<V: NodeView>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::contact::debris_law::DebrisLaw;
     use crate::contact::normal_law::{NormalLaw, NO_CONTACT};
 
     fn params() -> ContactParams {
@@ -289,7 +293,7 @@ mod tests {
             dynamic_overlap: 0.0,
             normal_law: NormalLaw::Incremental,
             eroded_nodes_contact: true,
-            debris_unload: 1.0,
+            debris: DebrisLaw::Elastic,
             bead_sphere: None,
         }
     }
@@ -342,7 +346,7 @@ mod tests {
                 [0.0; 3],
                 q,
                 vq,
-                None,
+                PointKind::Node { mass: 1e-6 },
                 area,
                 k,
                 &mut ft,
@@ -375,6 +379,68 @@ mod tests {
         );
     }
 
+    /// A debris node of mass `m` dropped radially on the resting bead with
+    /// the dashpot of restitution `e` (`contact::debris_law`) leaves at `e`
+    /// times its impact speed, and the energy it lost is what the law
+    /// booked. Reference: the clamped spring-dashpot's closed form
+    /// (`debris_law::restitution_of_damping_ratio`, checked there against a
+    /// direct integration); here the contact is integrated as the solver
+    /// does, a kick-drift step at 1/2000 of the contact's period
+    /// (`omega dt` = 0.3 %). The booked loss takes the velocity at the start
+    /// of each step, a first-order error (measured: 2.0 % of the initial
+    /// energy at 1/400 of the period, 1.0 % at 1/800, at `e = 0.1`);
+    /// tolerance 1 % on both the rebound and the balance.
+    #[test]
+    fn a_debris_node_rebounds_with_its_restitution() {
+        use crate::config::DebrisDissipation;
+        let bs = sphere();
+        for e in [0.8, 0.3, 0.1] {
+            let mut st = params();
+            st.debris = DebrisLaw::new(DebrisDissipation::Dashpot, e);
+            let (m, k, area): (f64, f64, f64) = (2e-7, 1e12, 1e-6);
+            let omega = (k * area / m).sqrt();
+            let dt = 2.0 * std::f64::consts::PI / omega / 2000.0;
+            let v0 = 3.0;
+            let mut q = [0.0, 0.0, -bs.radius - 1e-9];
+            let mut v = [0.0, 0.0, v0];
+            let (mut ft, mut nh) = ([0.0; 3], NO_CONTACT);
+            let (mut lost, mut touched) = (0.0, false);
+            for _ in 0..100_000 {
+                let (f, _, _, pl, act) = point_in_sphere(
+                    &bs,
+                    &st,
+                    [0.0; 3],
+                    [0.0; 3],
+                    q,
+                    v,
+                    PointKind::Node { mass: m },
+                    area,
+                    k,
+                    &mut ft,
+                    Some(&mut nh),
+                    dt,
+                );
+                lost += pl;
+                touched |= act;
+                for d in 0..3 {
+                    v[d] += f[d] / m * dt;
+                    q[d] += v[d] * dt;
+                }
+                if touched && !act && v[2] < 0.0 {
+                    break;
+                }
+            }
+            let ratio = -v[2] / v0;
+            assert!((ratio - e).abs() < 0.01 * e, "e {e}: rebound {ratio}");
+            let (e0, e1) = (0.5 * m * v0 * v0, 0.5 * m * v[2] * v[2]);
+            assert!(
+                (e0 - e1 - lost).abs() < 0.01 * e0,
+                "e {e}: lost {} of {e0:e} J, booked {lost:e} J",
+                e0 - e1
+            );
+        }
+    }
+
     /// A face turned away from the bead carries no load; a point on the
     /// sphere's centre or outside it is not in contact and its history is
     /// cleared. Reference: the definitions in the module docs.
@@ -393,7 +459,7 @@ mod tests {
             [0.0; 3],
             [0.0, 0.0, -2.0 * bs.radius],
             [0.0; 3],
-            None,
+            PointKind::Node { mass: 1e-6 },
             1e-6,
             1e10,
             &mut ft,
@@ -409,7 +475,7 @@ mod tests {
             [0.0; 3],
             q,
             [0.0; 3],
-            Some([0.0, 0.0, -1.0]),
+            PointKind::Face([0.0, 0.0, -1.0]),
             1e-6,
             1e10,
             &mut ft,
@@ -426,7 +492,7 @@ mod tests {
             [0.0, 0.0, -1.0],
             q,
             [0.0; 3],
-            Some([0.0, 0.0, 1.0]),
+            PointKind::Face([0.0, 0.0, 1.0]),
             1e-6,
             1e10,
             &mut ft,

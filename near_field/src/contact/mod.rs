@@ -3,6 +3,7 @@
 
 pub mod bead_sphere;
 pub mod broad_phase;
+pub mod debris_law;
 mod incremental_update;
 pub mod normal_law;
 pub mod penalty;
@@ -10,6 +11,7 @@ mod slot_response;
 
 pub use bead_sphere::BeadSphere;
 pub use broad_phase::{overlapping_pairs, Aabb, Grid};
+pub use debris_law::DebrisLaw;
 pub use normal_law::NormalHistory;
 pub use penalty::{
     contact_stage, contact_stage_list, ContactSums, CurrentNodes, NodeView, SLOTS_PER_SIDE,
@@ -110,9 +112,9 @@ pub struct ContactParams {
     /// Eroded target elements' nodes are contact points
     /// (`target.eroded_nodes = "contact"`).
     pub eroded_nodes_contact: bool,
-    /// An eroded node's springs unload this many times as steeply as they
-    /// load (`target.debris_restitution`); 1 with the total law.
-    pub debris_unload: f64,
+    /// How an eroded node's contacts lose energy ([`debris_law`]); elastic
+    /// with the total law.
+    pub debris: DebrisLaw,
     /// The rigid bead's sphere, when the target's points meet it
     /// (`contact.bead_surface`, [`bead_sphere`]); `None`: the bead's
     /// elements' faces.
@@ -314,10 +316,10 @@ impl ContactState {
                 dynamic_overlap: cfg.dynamic_overlap,
                 normal_law: cfg.normal_law,
                 eroded_nodes_contact: model.mat.eroded_nodes_contact,
-                debris_unload: if cfg.normal_law == normal_law::NormalLaw::Incremental {
-                    model.mat.debris_unload
+                debris: if cfg.normal_law == normal_law::NormalLaw::Incremental {
+                    model.mat.debris
                 } else {
-                    1.0
+                    DebrisLaw::Elastic
                 },
                 bead_sphere: if cfg.bead_surface == Some(crate::config::BeadSurface::Sphere) {
                     BeadSphere::of(model)

@@ -47,8 +47,8 @@
 
 use super::bead_sphere::sphere_side;
 use super::normal_law::NormalHistory;
-use super::slot_response::forget_face_history;
 pub(super) use super::slot_response::{clear_slot, projected_area, slot_response};
+use super::slot_response::{forget_face_history, PointKind};
 use super::{ContactParams, ContactState};
 use crate::model::{Body, Model};
 use crate::tet_geometry::{dot, TetShape, FACE_VERTICES};
@@ -77,8 +77,8 @@ pub struct ContactSums {
     pub elastic: f64,
     /// Friction dissipated in this step, J.
     pub friction: f64,
-    /// Energy lost in the hysteretic unloading of eroded nodes' contacts
-    /// (`target.debris_restitution`), J.
+    /// Energy lost in eroded nodes' contacts (their dashpot or hysteretic
+    /// unloading, `target.debris_restitution`), J.
     pub plastic: f64,
     /// Active contact points (quadrature points in contact).
     pub active_points: usize,
@@ -225,8 +225,8 @@ pub(super) fn face_normal_area(sh: &TetShape, f: usize) -> ([f64; 3], f64) {
     ([-g[0] / gl, -g[1] / gl, -g[2] / gl], 3.0 * sh.volume * gl)
 }
 
-/// One quadrature point `q` of a face of A (outward normal `nf`, weight
-/// `area3`) against the destination element `dst`. Adds the force on the
+/// One contact point `q` of A (a face point or an eroded node, `kind`;
+/// weight `area3`) against the destination element `dst`. Adds the force on the
 /// point into `out_q` and the reactions into `out_b`; returns (elastic
 /// energy, friction, in contact).
 #[allow(clippy::too_many_arguments)]
@@ -236,7 +236,7 @@ fn point_in_tet(
     st: &ContactParams,
     q: [f64; 3],
     vq: [f64; 3],
-    nf: Option<[f64; 3]>,
+    kind: PointKind,
     area3: f64,
     k_area: f64,
     ft_hist: &mut [f64; 3],
@@ -285,7 +285,7 @@ fn point_in_tet(
     let g = sb.grad[j];
     let n = [-g[0] / gn, -g[1] / gn, -g[2] / gn];
     // Projected area: only a face of A facing B's exit face carries load.
-    let a = projected_area(nf, n, area3);
+    let a = projected_area(kind, n, area3);
     if a <= 0.0 {
         clear_slot(ft_hist, n_hist);
         return (0.0, 0.0, 0.0, false);
@@ -316,10 +316,8 @@ fn point_in_tet(
         }
     }
     let vr = [vq[0] - vb[0], vq[1] - vb[1], vq[2] - vb[2]];
-    // A node of an eroded element: loose powder (`target.debris_restitution`).
-    let unload = if nf.is_none() { st.debris_unload } else { 1.0 };
     let (f, elastic, friction, plastic) =
-        slot_response(st, n, d, a, k_area, vr, ft_hist, n_hist, dt, unload);
+        slot_response(st, n, d, a, k_area, vr, ft_hist, n_hist, dt, kind);
     for c in 0..3 {
         out_q[c] += f[c];
     }
@@ -486,7 +484,7 @@ fn pair_forces<V: NodeView>(
                     params,
                     q,
                     vq,
-                    Some(nf),
+                    PointKind::Face(nf),
                     area / POINTS_PER_FACE as f64,
                     k_area,
                     &mut tang[side * SLOTS_PER_SIDE + slot],
@@ -578,7 +576,9 @@ fn eroded_node_points<V: NodeView>(
             params,
             sx[m],
             sv[m],
-            None,
+            PointKind::Node {
+                mass: model.nodes.mass[e.nodes[src][m] as usize],
+            },
             a_node,
             k_area,
             &mut tang[slot],

@@ -1,24 +1,39 @@
 //! The response of one contact slot: how a point at depth `d` under a
 //! surface of outward normal `n` becomes a force, the normal law of the slot
-//! ([`super::normal_law`], with the hysteretic unloading of eroded nodes'
-//! contacts) and the Coulomb stick-slip, shared by the points against an
+//! ([`super::normal_law`], with the losses of eroded nodes' contacts,
+//! [`super::debris_law`]) and the Coulomb stick-slip, shared by the points against an
 //! element's faces ([`super::penalty`]) and against the bead's sphere
 //! ([`super::bead_sphere`]); and the bookkeeping of a slot's histories.
 
+use super::debris_law::DebrisLaw;
 use super::normal_law::{hysteretic_force, stored_energy_unloading, NormalHistory, NO_CONTACT};
 use super::ContactParams;
 use crate::tet_geometry::dot;
 
-/// The load-bearing share of a contact point of weight `area3` (m^2) whose
-/// face has the outward normal `nf`, against a surface of outward normal
-/// `n`: `area3 max(0, -nf . n)` (only a face turned towards the surface
-/// carries load); a node of an eroded element (`None`, no face) carries its
+/// What a contact point is.
+#[derive(Clone, Copy, Debug)]
+pub(super) enum PointKind {
+    /// A quadrature point of an active element's face of outward normal
+    /// `0` (unit).
+    Face([f64; 3]),
+    /// A node of an eroded element, of lumped mass `mass` (kg): loose
+    /// powder, its contacts lossy by [`super::debris_law`].
+    Node {
+        /// The node's lumped mass, kg.
+        mass: f64,
+    },
+}
+
+/// The load-bearing share of a contact point of weight `area3` (m^2)
+/// against a surface of outward normal `n`: a face point of outward normal
+/// `nf` carries `area3 max(0, -nf . n)` (only a face turned towards the
+/// surface carries load); a node of an eroded element (no face) carries its
 /// whole share.
 #[inline]
-pub(super) fn projected_area(nf: Option<[f64; 3]>, n: [f64; 3], area3: f64) -> f64 {
-    match nf {
-        Some(nf) => area3 * (-dot(nf, n)).max(0.0),
-        None => area3,
+pub(super) fn projected_area(kind: PointKind, n: [f64; 3], area3: f64) -> f64 {
+    match kind {
+        PointKind::Face(nf) => area3 * (-dot(nf, n)).max(0.0),
+        PointKind::Node { .. } => area3,
     }
 }
 
@@ -26,10 +41,10 @@ pub(super) fn projected_area(nf: Option<[f64; 3]>, n: [f64; 3], area3: f64) -> f
 /// normal `n` of the surface it is pushed out through, with projected area
 /// `a` (m^2, > 0), penalty `k_area` (Pa/m), velocity `vr` (m/s) relative to
 /// that surface and the slot's histories: the normal force (the slot's
-/// normal law) and the Coulomb stick-slip force. Returns (force on the
-/// point, N; elastic energy stored in the slot, J; friction dissipated, J;
-/// energy lost in a hysteretic unloading `unload` > 1, J: see
-/// [`super::normal_law::hysteretic_force`]).
+/// normal law) and the Coulomb stick-slip force; a node of an eroded
+/// element (`kind`) loses energy by the params' [`DebrisLaw`]. Returns
+/// (force on the point, N; elastic energy stored in the slot, J; friction
+/// dissipated, J; energy the debris law took, J).
 #[allow(clippy::too_many_arguments)]
 #[inline]
 pub(super) fn slot_response(
@@ -42,15 +57,20 @@ pub(super) fn slot_response(
     ft_hist: &mut [f64; 3],
     mut n_hist: Option<&mut NormalHistory>,
     dt: f64,
-    unload: f64,
+    kind: PointKind,
 ) -> ([f64; 3], f64, f64, f64) {
     let k = k_area * a;
     let mut lost = 0.0;
     let vn = dot(vr, n);
+    let law = match kind {
+        PointKind::Node { .. } => st.debris,
+        PointKind::Face(_) => DebrisLaw::Elastic,
+    };
+    let unload = law.unload();
     // Normal force; a fresh incremental slot counts only the depth the point
     // can have reached in the time since the last evaluation (`-vn dt`,
     // `n` outward), not an overlap it was found in.
-    let (fn_mag, k_slot) = match n_hist.as_deref_mut() {
+    let (mut fn_mag, k_slot) = match n_hist.as_deref_mut() {
         Some(h) => {
             let (f, l) = hysteretic_force(h, k_area, a, d, (-vn).max(0.0) * dt, unload);
             lost = l;
@@ -58,6 +78,14 @@ pub(super) fn slot_response(
         }
         None => (k * d, k),
     };
+    // The debris dashpot beside the spring (never pulling); it takes
+    // `(f_s - f) v_n` per unit time.
+    if let (DebrisLaw::Dashpot { damping_ratio }, PointKind::Node { mass }) = (law, kind) {
+        let c = 2.0 * damping_ratio * (k_slot * mass).sqrt();
+        let damped = (fn_mag - c * vn).max(0.0);
+        lost += (fn_mag - damped) * vn * dt;
+        fn_mag = damped;
+    }
     let vt = [vr[0] - vn * n[0], vr[1] - vn * n[1], vr[2] - vn * n[2]];
     // Rotate the stick force into the current tangent plane, keeping its size.
     let old = dot(*ft_hist, *ft_hist).sqrt();

@@ -422,10 +422,10 @@ impl MultiRate {
             // the finer of its two levels; the slower partner's nodes take
             // its impulses at their own kicks.
             let c = &solver.contact;
-            // Only with plastic debris contacts (`target.debris_restitution`
+            // Only with lossy debris contacts (`target.debris_restitution`
             // < 1): elastic debris bounce off where they land, and the
             // grading of before is kept for them bitwise.
-            let plastic = m.mat.debris_unload > 1.0;
+            let plastic = m.mat.debris.dissipative();
             let debris = |a: usize, b: usize| plastic && (!e.active[a] || !e.active[b]);
             let mut touching = std::mem::take(&mut self.touching_scratch);
             touching.clear();
