@@ -182,9 +182,10 @@ pub struct TargetConfig {
     /// not bounce. With `e < 1` a node's contact loses energy as
     /// `debris_dissipation` says (a spring-dashpot by default), booked as
     /// `debris_dissipated`. The paper does not model debris; 0.1 is a
-    /// choice (crushed powder is nearly inelastic) whose effect on the
-    /// bead is small between 0.03 and 0.3 (measured with the bead's
-    /// sphere on the embedded default, in [`crate::contact::debris_law`]).
+    /// choice (crushed powder is nearly inelastic); between 0.03 and 0.3
+    /// the bead's largest depth on the embedded default moves by 0.1 cm and
+    /// M0 by 4 % (measured, [`crate::contact::debris_law`]), the cost by a
+    /// factor 2.7.
     /// With 1 the debris the bead drove into the crater floor sprang back
     /// and threw the bead out (69 m/s on the tank case cut to 0.45 m, with
     /// `contact.bead_surface = "sphere"`). Used with the incremental normal
@@ -435,8 +436,8 @@ pub struct ContactConfig {
     /// erosion and eroded nodes in contact (3 mm mesh, Table 1 run 1, no
     /// gravity) the bead is 3.9 cm deep at 0.25 ms and slower than 100 m/s,
     /// the energy error is 1.1e-2 and the base step 4-8e-8 s
-    /// (`tests/verify_bead_contact.rs`; with the bead's sphere and plastic
-    /// debris, 2.84 cm, 21.8 m/s and 2.7e-3).
+    /// (`tests/verify_bead_contact.rs`, before the bead's sphere; with it and
+    /// the configs' debris dashpot, 2.82 cm, 25.2 m/s and 3.3e-3).
     #[serde(default)]
     pub dynamic_overlap: f64,
     /// Optional. How a slot's penetration depth becomes a traction:

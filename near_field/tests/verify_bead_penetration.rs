@@ -6,9 +6,9 @@
 //! preloaded into a temporary state folder), run to its 5 ms. The embedded
 //! default (`examples/source/cosim.toml`) is the same impact in a larger
 //! domain (1 m, absorbing walls, elastic beyond 0.4 m); there the bead's
-//! largest depth is 6.61 cm, 3 % beyond this range's upper end, about the
-//! 0.4 cm by which the time step alone moves it (`docs/local_stepping.md`);
-//! it is not asserted here. Before
+//! largest depth is 5.79 cm and it rests at 5.26 cm at 0.1 s (a 0.1 s run,
+//! not asserted here; on the bead's tetrahedra with elastic debris it went
+//! 6.61 cm deep and left the crater at 1.35 m/s). Before
 //! the default took the bead contact of the studies, its bead tunnelled: it
 //! was still moving at 6.8 m/s after 5 ms and the 15 cm sensor recorded
 //! -5.6 m/s.
@@ -29,8 +29,9 @@
 //!
 //! What is asserted: the bead has stopped (below 2 % of its launch speed),
 //! never came within two bead radii of the 10 cm sensor, and its largest
-//! depth lies in Poncelet's range. Measured: 6.25 cm, near the range's upper
-//! end; the depth is not converged in the element size (with the mesh
+//! depth lies in Poncelet's range. Measured: 5.82 cm at 5 ms, moving at
+//! 0.24 m/s (6.25 cm, -3.3 m/s on the bead's tetrahedra with elastic
+//! debris); the depth is not converged in the element size (with the mesh
 //! growth 0.15 instead of 0.25, 7.6 cm; with 0.1, 9.8 cm; the same 3 mm at
 //! the impact), which the README says.
 

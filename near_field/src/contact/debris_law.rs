@@ -35,6 +35,19 @@
 //! carries that factor ([`DebrisLaw::step_factor`]). The energy the damping
 //! takes, `(f_s - f) v_n dt` per evaluation, is booked as
 //! `debris_dissipated`.
+//!
+//! The restitution. The paper does not model debris, and no measured value
+//! exists for lumps of crushed pumice; loose crushed powder is nearly
+//! inelastic, and the configs take `e = 0.1` (`zeta` = 1.24). Measured on
+//! the embedded default (1 m domain, gravity, 0.1 s), `e` = 0.3 / 0.1 /
+//! 0.03: the bead's largest depth 5.78 / 5.79 / 5.88 cm, at 0.1 s 4.83 /
+//! 5.26 / 4.91 cm moving at +0.13 / +0.03 / +0.12 m/s, M0 67.8 / 70.2 /
+//! 70.8 N m, energy error 4.1 / 3.8 / 5.9e-3, time loop 85 / 138 / 227 s
+//! (the step factor above: 0.62 / 0.35 / 0.18). With `e = 1` (elastic
+//! debris) on the bead's sphere the bead was thrown out of its crater.
+//! On Table 1's base the elastic picks move with `e` by more than their
+//! error bars (run 4: 164 m/s at 0.1, 184 at 0.3), a property of the 10 %
+//! pick (`examples/paper_table1/README.md`).
 
 use crate::config::DebrisDissipation;
 
