@@ -5,7 +5,7 @@
 # summarize.py writes reference/ (summary.json with provenance,
 # sensitivity.md, source.png).
 #
-#   bash examples/source/run.sh                 # about 3 min on 2 cores (+71 s for the preload once)
+#   bash examples/source/run.sh                 # about 3 min on 2 cores (+26 s for the preload once)
 #   SENSITIVITY=1 bash examples/source/run.sh   # six more runs, two at a time (about 15 min)
 #   CUT=2e-3 bash examples/source/run.sh        # a cut record: runs, but no valid band
 set -euo pipefail
