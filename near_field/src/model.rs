@@ -205,7 +205,9 @@ pub struct MaterialSet {
     /// (`target.eroded_nodes = "contact"`).
     pub eroded_nodes_contact: bool,
     /// How an eroded node's contacts lose energy
-    /// (`target.debris_restitution`, `target.debris_dissipation`).
+    /// (`target.debris_restitution`, `target.debris_dissipation`); elastic
+    /// with the total normal law. The contact, the eroded elements' step and
+    /// the level grading all read it here.
     pub debris: crate::contact::debris_law::DebrisLaw,
     /// Unloading rule of the EOS.
     pub unloading: crate::material::Unloading,
@@ -448,10 +450,15 @@ impl Model {
             erosion_volume_ratio: t.erosion_volume_ratio,
             erosion_stretch: t.erosion_stretch,
             eroded_nodes_contact: t.eroded_nodes == crate::config::ErodedNodes::Contact,
-            debris: crate::contact::debris_law::DebrisLaw::new(
-                t.debris_dissipation,
-                t.debris_restitution,
-            ),
+            // The total normal law has no history for either loss to act on.
+            debris: if cfg.contact.normal_law == crate::config::NormalLaw::Incremental {
+                crate::contact::debris_law::DebrisLaw::new(
+                    t.debris_dissipation,
+                    t.debris_restitution,
+                )
+            } else {
+                crate::contact::debris_law::DebrisLaw::Elastic
+            },
             unloading: t.unloading,
             stress_rate: t.stress_rate,
             crush_shear_relaxed: t.crush_shear == crate::config::CrushShear::Relaxed,

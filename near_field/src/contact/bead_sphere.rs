@@ -58,14 +58,14 @@
 
 use super::penalty::{
     clear_slot, face_normal_area, face_point_position, node_slots, projected_area, side_outputs,
-    slot_response, ContactSums, NodeView, PairContext, PairNodes, FACE_POINTS, POINTS_PER_FACE,
+    slot_response, spread_to_face, ContactSums, NodeView, PairContext, PairNodes, POINTS_PER_FACE,
     SLOTS_PER_SIDE,
 };
 use super::slot_response::PointKind;
 use super::ContactParams;
 use super::NormalHistory;
 use crate::model::Model;
-use crate::tet_geometry::{dot, FACE_VERTICES};
+use crate::tet_geometry::dot;
 
 /// The rigid bead's sphere: its representative element and how to find the
 /// centre from that element's first node.
@@ -167,6 +167,18 @@ pub(super) fn point_in_sphere(
     (f, elastic, friction, plastic, true)
 }
 
+/// The reaction of a target point's force `fq` (N) on the representative
+/// bead element's four nodes, shared equally (the bead is rigid: only the
+/// sum acts).
+#[inline]
+fn share_on_bead(bead: &mut [[f64; 3]; 4], fq: [f64; 3]) {
+    for b in bead.iter_mut() {
+        for c in 0..3 {
+            b[c] -= 0.25 * fq[c];
+        }
+    }
+}
+
 /// The target element `src`'s contact points (its face points, or its
 /// nodes when eroded and touching) against the bead's sphere, pass `side`
 /// of a pair with the representative bead element
@@ -194,7 +206,6 @@ pub(super) fn sphere_side<V: NodeView>(
     let base = side * SLOTS_PER_SIDE;
     if e.active[src] {
         for f in 0..4 {
-            let fv = FACE_VERTICES[f];
             let (nf, area) = face_normal_area(&e.shape[src], f);
             for qk in 0..POINTS_PER_FACE {
                 let slot = f * POINTS_PER_FACE + qk;
@@ -220,17 +231,8 @@ pub(super) fn sphere_side<V: NodeView>(
                     dt,
                 );
                 if act {
-                    let w = FACE_POINTS[qk];
-                    for m in 0..3 {
-                        for c in 0..3 {
-                            src_out[fv[m]][c] += w[m] * fq[c];
-                        }
-                    }
-                    for b in dst_arr.iter_mut() {
-                        for c in 0..3 {
-                            b[c] -= 0.25 * fq[c];
-                        }
-                    }
+                    spread_to_face(src_out, f, qk, fq);
+                    share_on_bead(dst_arr, fq);
                 }
                 sums.add_point(el, fr, pl, act);
             }
@@ -254,9 +256,7 @@ pub(super) fn sphere_side<V: NodeView>(
             vc,
             sx[m],
             sv[m],
-            PointKind::Node {
-                mass: model.nodes.mass[e.nodes[src][m] as usize],
-            },
+            PointKind::node(model, src, m),
             a_node,
             k_area,
             &mut tang[slot],
@@ -267,11 +267,7 @@ pub(super) fn sphere_side<V: NodeView>(
             for c in 0..3 {
                 src_out[m][c] += fq[c];
             }
-            for b in dst_arr.iter_mut() {
-                for c in 0..3 {
-                    b[c] -= 0.25 * fq[c];
-                }
-            }
+            share_on_bead(dst_arr, fq);
         }
         sums.add_point(el, fr, pl, act);
     }

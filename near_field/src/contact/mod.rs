@@ -112,8 +112,8 @@ pub struct ContactParams {
     /// Eroded target elements' nodes are contact points
     /// (`target.eroded_nodes = "contact"`).
     pub eroded_nodes_contact: bool,
-    /// How an eroded node's contacts lose energy ([`debris_law`]); elastic
-    /// with the total law.
+    /// How an eroded node's contacts lose energy ([`debris_law`]; the
+    /// model's, elastic with the total law).
     pub debris: DebrisLaw,
     /// The rigid bead's sphere, when the target's points meet it
     /// (`contact.bead_surface`, [`bead_sphere`]); `None`: the bead's
@@ -316,11 +316,7 @@ impl ContactState {
                 dynamic_overlap: cfg.dynamic_overlap,
                 normal_law: cfg.normal_law,
                 eroded_nodes_contact: model.mat.eroded_nodes_contact,
-                debris: if cfg.normal_law == normal_law::NormalLaw::Incremental {
-                    model.mat.debris
-                } else {
-                    DebrisLaw::Elastic
-                },
+                debris: model.mat.debris,
                 bead_sphere: if cfg.bead_surface == Some(crate::config::BeadSurface::Sphere) {
                     BeadSphere::of(model)
                 } else {

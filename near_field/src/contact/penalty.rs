@@ -216,6 +216,20 @@ pub fn face_point_position(x: &[[f64; 3]], f: usize, k: usize) -> [f64; 3] {
     q
 }
 
+/// The force `fq` (N) on quadrature point `k` of face `f`, shared by the
+/// face's three vertices of `out` with the point's weights (the transpose
+/// of [`face_point_position`]).
+#[inline]
+pub(super) fn spread_to_face(out: &mut [[f64; 3]], f: usize, k: usize, fq: [f64; 3]) {
+    let fv = FACE_VERTICES[f];
+    let w = FACE_POINTS[k];
+    for m in 0..3 {
+        for c in 0..3 {
+            out[fv[m]][c] += w[m] * fq[c];
+        }
+    }
+}
+
 /// Outward unit normal and area of face `f` of `sh`: area = 3 V |grad N_f|,
 /// normal = -grad N_f / |grad N_f|.
 #[inline]
@@ -467,7 +481,6 @@ fn pair_forces<V: NodeView>(
             if face_slots == 0 {
                 continue;
             }
-            let fv = FACE_VERTICES[f];
             let (nf, area) = face_normal_area(&e.shape[src], f);
             for qk in 0..POINTS_PER_FACE {
                 let slot = f * POINTS_PER_FACE + qk;
@@ -495,12 +508,7 @@ fn pair_forces<V: NodeView>(
                     dst_arr,
                 );
                 if act {
-                    let w = FACE_POINTS[qk];
-                    for m in 0..3 {
-                        for c in 0..3 {
-                            src_out[fv[m]][c] += w[m] * fq[c];
-                        }
-                    }
+                    spread_to_face(src_out, f, qk, fq);
                 }
                 sums.add_point(el, fr, pl, act);
             }
@@ -576,9 +584,7 @@ fn eroded_node_points<V: NodeView>(
             params,
             sx[m],
             sv[m],
-            PointKind::Node {
-                mass: model.nodes.mass[e.nodes[src][m] as usize],
-            },
+            PointKind::node(model, src, m),
             a_node,
             k_area,
             &mut tang[slot],

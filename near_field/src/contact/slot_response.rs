@@ -8,6 +8,7 @@
 use super::debris_law::DebrisLaw;
 use super::normal_law::{hysteretic_force, stored_energy_unloading, NormalHistory, NO_CONTACT};
 use super::ContactParams;
+use crate::model::Model;
 use crate::tet_geometry::dot;
 
 /// What a contact point is.
@@ -22,6 +23,16 @@ pub(super) enum PointKind {
         /// The node's lumped mass, kg.
         mass: f64,
     },
+}
+
+impl PointKind {
+    /// Node `m` of eroded element `el`, with its lumped mass.
+    #[inline]
+    pub(super) fn node(model: &Model, el: usize, m: usize) -> Self {
+        PointKind::Node {
+            mass: model.nodes.mass[model.elems.nodes[el][m] as usize],
+        }
+    }
 }
 
 /// The load-bearing share of a contact point of weight `area3` (m^2)
