@@ -372,7 +372,9 @@ pub fn run(a: BenchNearArgs) -> anyhow::Result<()> {
             let meshes = build_meshes(&cfg, std::path::Path::new("."))
                 .map_err(|e| anyhow::anyhow!("{e}"))?;
             let t = Instant::now();
-            let out = run_near(&cfg, &meshes, &mut Quiet).map_err(|e| anyhow::anyhow!("{e}"))?;
+            let mut states = crate::preload_files::PreloadFiles::new(&cfg.gravity.state_dir);
+            let out = run_near(&cfg, &meshes, &mut states, &mut Quiet)
+                .map_err(|e| anyhow::anyhow!("{e}"))?;
             let wall = t.elapsed().as_secs_f64();
             println!(
                 "example run, {stepping:?} step: time loop {:.1} s ({:.1} s in all), {} element updates, max energy error {:.2e}",

@@ -17,6 +17,7 @@
 //! the workspace crates `near_field`, `coupler`, `far_field` and
 //! `seismic_io`.
 
+pub mod atomic_file;
 pub mod bench_coupler;
 pub mod bench_near;
 pub mod cli;
@@ -28,6 +29,7 @@ pub mod far_live;
 pub mod far_stage;
 pub mod live_stream;
 pub mod near_stage;
+pub mod preload_files;
 pub mod run_cmd;
 pub mod runfile;
 pub mod scale_cmd;

@@ -250,7 +250,8 @@ pub fn run_near(
         medium,
     };
     obs.log(&mesh_line);
-    let result = near_field::run::run(c, &meshes, &mut obs);
+    let mut states = crate::preload_files::PreloadFiles::new(&c.gravity.state_dir);
+    let result = near_field::run::run(c, &meshes, &mut states, &mut obs);
     let begun = obs.begun;
     let out_run = match result {
         Ok(r) => r,

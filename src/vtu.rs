@@ -66,11 +66,11 @@
 //! final name. A crash leaves the previous version (or nothing) and at
 //! worst a stray temporary file, never a truncated `.vtu` or `.pvd`.
 
+use crate::atomic_file::write_atomic;
 use near_field::model::Body;
 use near_field::solver::Solver;
 use rayon::prelude::*;
 use std::fmt::Write as _;
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 /// Uncompressed size of a compression block, bytes (VTK's default).
@@ -302,28 +302,6 @@ fn xml_escape(s: &str) -> String {
         }
     }
     o
-}
-
-/// Write `bytes` to `path` atomically: into `.<name>.tmp<pid>` beside it,
-/// flushed to disk, then renamed over `path`. On an error the temporary
-/// file is removed and `path` is left as it was.
-fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().to_string())
-        .unwrap_or_default();
-    let tmp = path.with_file_name(format!(".{name}.tmp{}", std::process::id()));
-    let attempt = || -> std::io::Result<()> {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        drop(f);
-        std::fs::rename(&tmp, path)
-    };
-    attempt().map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        std::io::Error::new(e.kind(), format!("cannot write {}: {e}", path.display()))
-    })
 }
 
 #[cfg(test)]

@@ -562,7 +562,9 @@ pub struct GravityConfig {
     /// Hard cap on relaxation steps.
     pub relax_max_steps: usize,
     /// Folder of relaxed-state files (keyed by a hash of the target config),
-    /// relative to the working directory.
+    /// relative to the working directory. Read by the application, which
+    /// keeps the states there (`cosim::preload_files`); the solver hands its
+    /// states to whatever `preload_store::PreloadStore` it is given.
     pub state_dir: String,
 }
 

@@ -12,17 +12,17 @@
 //! the column, the kinetic energy is below `relax_tolerance` times its peak
 //! during relaxation. Then the velocities are zeroed, the true masses
 //! restored, and the relaxed state (positions, stresses, crushed state,
-//! contact histories) is written to `<state_dir>/preload-<hash>.bin`, the hash
-//! being over every config key that changes the relaxed target, with how the
-//! relaxation ended (converged or stopped at `relax_max_steps`). A run with a
-//! larger `relax_max_steps` does not reuse an unconverged file: it relaxes
-//! again.
+//! contact histories) is encoded with how the relaxation ended (converged or
+//! stopped at `relax_max_steps`) and handed to a [`PreloadStore`] under the
+//! config hash, a hash over every config key that changes the relaxed
+//! target. Where the store keeps it is the caller's (the application: a file
+//! `<gravity.state_dir>/preload-<hash>.bin`). A run with a larger
+//! `relax_max_steps` does not reuse an unconverged state: it relaxes again.
 
 use crate::config::{NearFieldConfig, TargetMode};
+use crate::preload_store::PreloadStore;
 use crate::solver::{BlowUp, Solver};
 use sha2::{Digest, Sha256};
-use std::io::{Read, Write};
-use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// What the preload did.
@@ -32,7 +32,7 @@ pub struct PreloadInfo {
     pub enabled: bool,
     /// Loaded from a state file instead of relaxed.
     pub from_cache: bool,
-    /// The state file.
+    /// Where the state is kept (`PreloadStore::location`).
     pub file: String,
     /// The config hash.
     pub hash: String,
@@ -314,32 +314,13 @@ fn decode(
     Ok(())
 }
 
-/// Write `bytes` to `path` atomically (temporary file, then rename). The
-/// temporary name is unique to the process and the call, so that two
-/// writers of the same state file (two runs of one target in one process,
-/// or in two processes) never write into each other's temporary file; the
-/// last rename wins with a whole file either way.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    use std::sync::atomic::{AtomicU64, Ordering};
-    static CALLS: AtomicU64 = AtomicU64::new(0);
-    if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir)?;
-    }
-    let call = CALLS.fetch_add(1, Ordering::Relaxed);
-    let tmp = path.with_extension(format!("tmp{}-{call}", std::process::id()));
-    {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-    }
-    std::fs::rename(&tmp, path)
-}
-
-/// Relax the target under gravity (or load the relaxed state). On return the
-/// solver is at rest at t = 0 with its energy ledger reset.
+/// Relax the target under gravity, or load the relaxed state from `store`
+/// (and give it a fresh relaxation to keep). On return the solver is at
+/// rest at t = 0 with its energy ledger reset.
 pub fn preload<F: FnMut(&str)>(
     s: &mut Solver,
     cfg: &NearFieldConfig,
+    store: &mut dyn PreloadStore,
     mut log: F,
 ) -> Result<PreloadInfo, BlowUp> {
     let mut info = PreloadInfo {
@@ -354,20 +335,17 @@ pub fn preload<F: FnMut(&str)>(
     s.model.suspend_attenuation();
     let speed_at_build = s.model.impactor_speed;
     let hash = preload_hash(cfg);
-    let file: PathBuf = Path::new(&cfg.gravity.state_dir).join(format!("preload-{hash}.bin"));
+    let file = store.location(&hash);
     info.hash = hash.clone();
-    info.file = file.display().to_string();
+    info.file = file.clone();
     let t0 = Instant::now();
-    if let Ok(mut f) = std::fs::File::open(&file) {
-        let mut bytes = Vec::new();
-        if f.read_to_end(&mut bytes).is_ok() {
-            match decode(s, &bytes, &hash, cfg.gravity.relax_max_steps, &mut info) {
-                Ok(()) => {
-                    info.from_cache = true;
-                    finish(s, speed_at_build);
-                    log(&format!(
-                        "gravity preload: loaded relaxed state {} ({} after {} steps, KE/peak = {:.2e})",
-                        file.display(),
+    match store.load(&hash) {
+        Ok(Some(bytes)) => match decode(s, &bytes, &hash, cfg.gravity.relax_max_steps, &mut info) {
+            Ok(()) => {
+                info.from_cache = true;
+                finish(s, speed_at_build);
+                log(&format!(
+                        "gravity preload: loaded relaxed state {file} ({} after {} steps, KE/peak = {:.2e})",
                         if info.converged {
                             "converged"
                         } else {
@@ -376,14 +354,16 @@ pub fn preload<F: FnMut(&str)>(
                         info.steps,
                         info.ke_ratio
                     ));
-                    return Ok(info);
-                }
-                Err(why) => log(&format!(
-                    "gravity preload: ignoring {} ({why}); relaxing again",
-                    file.display()
-                )),
+                return Ok(info);
             }
-        }
+            Err(why) => log(&format!(
+                "gravity preload: ignoring {file} ({why}); relaxing again"
+            )),
+        },
+        Ok(None) => {}
+        Err(why) => log(&format!(
+            "gravity preload: cannot read {file} ({why}); relaxing again"
+        )),
     }
     // The bead is held still, so its nodes are at rest and the dynamic
     // bead-target penalty (`contact.dynamic_overlap`, which scales with the
@@ -486,11 +466,8 @@ pub fn preload<F: FnMut(&str)>(
     s.model.elems.density0 = rho_saved;
     s.model.nodes.inertia = s.model.nodes.mass.clone();
     s.damping = 0.0;
-    if let Err(e) = write_atomic(&file, &encode(s, &hash, &info)) {
-        log(&format!(
-            "gravity preload: could not write {}: {e}",
-            file.display()
-        ));
+    if let Err(e) = store.store(&hash, &encode(s, &hash, &info)) {
+        log(&format!("gravity preload: could not keep {file}: {e}"));
     }
     log(&format!(
         "gravity preload: {} after {} steps ({:.3} s pseudo-time, {:.1} s wall), KE/peak = {:.2e}",
@@ -564,40 +541,4 @@ fn finish(s: &mut Solver, speed_at_build: f64) {
     // The bead's speed as recorded when the model was built, for the
     // launch's first step (the dynamic penalty of its first contact).
     s.model.impactor_speed = speed_at_build;
-}
-
-#[cfg(test)]
-mod tests {
-    use super::write_atomic;
-
-    /// Writers racing on one state file: every write succeeds and the file
-    /// is always one writer's whole content. With a temporary name per
-    /// process only, the writers shared one temporary file: a rename found
-    /// it gone (an error) or moved another writer's half-written bytes.
-    #[test]
-    fn concurrent_writers_of_one_state_file_each_write_a_whole_file() {
-        let dir = std::env::temp_dir().join(format!("cosim-atomic-{}", std::process::id()));
-        let path = dir.join("preload-test.bin");
-        let len = 1 << 16;
-        std::thread::scope(|sc| {
-            for k in 0..8u8 {
-                let path = &path;
-                sc.spawn(move || {
-                    for _ in 0..20 {
-                        write_atomic(path, &vec![k; len]).expect("every write succeeds");
-                    }
-                });
-            }
-        });
-        let bytes = std::fs::read(&path).unwrap();
-        assert_eq!(bytes.len(), len);
-        assert!(bytes.iter().all(|&b| b == bytes[0]), "mixed content");
-        let leftovers: Vec<_> = std::fs::read_dir(&dir)
-            .unwrap()
-            .filter_map(|e| e.ok())
-            .filter(|e| e.file_name() != "preload-test.bin")
-            .collect();
-        assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
-        std::fs::remove_dir_all(&dir).unwrap();
-    }
 }

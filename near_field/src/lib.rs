@@ -22,6 +22,7 @@ pub mod mesh;
 pub mod model;
 pub mod outer_continuum;
 pub mod preload_balance;
+pub mod preload_store;
 pub mod probes;
 pub mod run;
 pub mod sensors;

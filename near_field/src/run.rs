@@ -13,6 +13,7 @@ use crate::mesh::{
     SectorMeshSpec, TetMesh,
 };
 use crate::model::Model;
+use crate::preload_store::PreloadStore;
 use crate::probes::{probe_values, Locator, Probe, ProbeValues};
 use crate::sensors::{Sampler, SensorSeries};
 use crate::solver::{BlowUp, Solver, StageTimers};
@@ -276,15 +277,18 @@ fn timers_map(t: &StageTimers) -> std::collections::BTreeMap<String, f64> {
     m
 }
 
-/// Run the near field to `cfg.time.end`.
+/// Run the near field to `cfg.time.end`; a gravity preload is taken from
+/// `store` when it holds this target's relaxed state, and kept there when
+/// it is relaxed anew.
 pub fn run(
     cfg: &NearFieldConfig,
     meshes: &Meshes,
+    store: &mut dyn PreloadStore,
     obs: &mut dyn RunObserver,
 ) -> Result<RunOutput, NearFieldError> {
     let mut solver = build_solver(cfg, meshes);
     // Preload under gravity (impactor held still), then launch.
-    let pre = match preload(&mut solver, cfg, |l| obs.log(l)) {
+    let pre = match preload(&mut solver, cfg, store, |l| obs.log(l)) {
         Ok(p) => p,
         Err(b) => {
             return Err(NearFieldError::Setup(format!(

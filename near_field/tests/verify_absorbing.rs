@@ -110,13 +110,17 @@ fn absorbing_walls_hold_the_preloaded_heap() {
     cfg.boundary.walls = WallKind::Absorbing;
     cfg.gravity.enabled = true;
     cfg.gravity.relax_max_steps = 20000;
-    let dir = temp_dir("absorbing_gravity");
-    cfg.gravity.state_dir = dir.to_string_lossy().into_owned();
     let mesh = column(a, n, TargetMode::Continuum);
     let g = cfg.gravity.g;
     let mut s = solver(&cfg, &mesh, &no_impactor(), [0.0, 0.0, -g]);
     assert!(s.model.dashpots.is_empty(), "held walls: no dashpots yet");
-    let info = near_field::gravity_preload::preload(&mut s, &cfg, |_| {}).expect("preload");
+    let info = near_field::gravity_preload::preload(
+        &mut s,
+        &cfg,
+        &mut near_field::preload_store::NoStore,
+        |_| {},
+    )
+    .expect("preload");
     assert!(info.converged, "{info:?}");
     let residual = (0..s.model.n_target_nodes)
         .map(|k| near_field::tet_geometry::norm(s.model.nodes.v[k]))
@@ -135,5 +139,4 @@ fn absorbing_walls_hold_the_preloaded_heap() {
     let sink = g * t_end;
     eprintln!("residual after preload {residual:.3e} m/s, largest speed after release {vmax:.3e} m/s, unheld sinking speed {sink:.3e} m/s");
     assert!(vmax < 1e-3 * sink, "{vmax} vs {sink}");
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -57,6 +57,7 @@ mod common;
 
 use common::*;
 use near_field::config::{NearFieldConfig, Stepping, TargetMode, WallKind};
+use near_field::preload_store::NoStore;
 use near_field::run::{build_meshes, run, RunObserver};
 use near_field::solver::Solver;
 use std::f64::consts::PI;
@@ -303,8 +304,8 @@ fn defaults_change_nothing() {
     c.target.depth_stiffness_exponent = 1.0 / 3.0;
     assert_ne!(preload_hash(&c), h0, "depth stiffness changes the preload");
     let meshes = build_meshes(&plain, std::path::Path::new(".")).expect("meshes");
-    let a = run(&plain, &meshes, &mut Quiet).expect("run");
-    let b = run(&with_keys, &meshes, &mut Quiet).expect("run");
+    let a = run(&plain, &meshes, &mut NoStore, &mut Quiet).expect("run");
+    let b = run(&with_keys, &meshes, &mut NoStore, &mut Quiet).expect("run");
     assert!(a.complete && b.complete);
     let e = &b.solver.model.elems;
     assert!(
@@ -400,7 +401,7 @@ fn attenuated_impact_keeps_the_energy_balance() {
     for q in [0.0, 0.05] {
         cfg.target.inverse_q = q;
         cfg.validate().expect("valid");
-        let out = run(&cfg, &meshes, &mut Quiet).expect("run");
+        let out = run(&cfg, &meshes, &mut NoStore, &mut Quiet).expect("run");
         let last = out.energy.values.last().copied().unwrap_or_default();
         println!(
             "1/Q = {q}: complete {}, {} cycles, max energy error {:.2e}, internal work {:.4e} J, kinetic {:.4e} J",
@@ -431,18 +432,16 @@ fn attenuated_impact_keeps_the_energy_balance() {
 #[test]
 fn preloaded_column_stays_at_rest_with_attenuation() {
     let (a, n) = (0.05, 10);
-    let run_case = |q: f64, wrong_reference: bool, name: &str| -> (Vec<[f64; 3]>, f64) {
+    let run_case = |q: f64, wrong_reference: bool| -> (Vec<[f64; 3]>, f64) {
         let mut cfg = column_config(TargetMode::Continuum, a, n, false);
         cfg.gravity.enabled = true;
         cfg.gravity.relax_max_steps = 5000;
         cfg.target.inverse_q = q;
-        let dir = temp_dir(name);
-        cfg.gravity.state_dir = dir.to_string_lossy().into_owned();
         let g = cfg.gravity.g;
         let mesh = column(a, n, TargetMode::Continuum);
         let mut s = solver(&cfg, &mesh, &no_impactor(), [0.0, 0.0, -g]);
-        near_field::gravity_preload::preload(&mut s, &cfg, |_| {}).expect("preload");
-        let _ = std::fs::remove_dir_all(&dir);
+        let mut states = near_field::preload_store::NoStore;
+        near_field::gravity_preload::preload(&mut s, &cfg, &mut states, |_| {}).expect("preload");
         let relaxed = s.model.nodes.x.clone();
         s.launch_impactor(0.0, cfg.impactor.radius);
         let e = &s.model.elems;
@@ -469,9 +468,9 @@ fn preloaded_column_stays_at_rest_with_attenuation() {
         }
         (relaxed, ke_max)
     };
-    let (x0, ke0) = run_case(0.0, false, "atten-q0");
-    let (x1, ke1) = run_case(0.1, false, "atten-q1");
-    let (_, ke_wrong) = run_case(0.1, true, "atten-wrong");
+    let (x0, ke0) = run_case(0.0, false);
+    let (x1, ke1) = run_case(0.1, false);
+    let (_, ke_wrong) = run_case(0.1, true);
     // The weight of the column over its height, for scale: the elastic
     // energy of the lithostatic state is ~ (rho g)^2 H^3 A / (6 M).
     println!(

@@ -3,7 +3,7 @@
 //! and not the bead.
 //!
 //! The case: the tank case (`examples/avgr_pumice/cosim.toml`, gravity
-//! preloaded into a temporary state folder), run to its 5 ms. The embedded
+//! preloaded, the relaxed state kept nowhere), run to its 5 ms. The embedded
 //! default (`examples/source/cosim.toml`) is the same impact in a larger
 //! domain (1 m, absorbing walls, elastic beyond 0.4 m); there the bead's
 //! largest depth is 5.79 cm and it rests at 5.26 cm at 0.1 s (a 0.1 s run,
@@ -39,6 +39,7 @@ mod common;
 
 use common::*;
 use near_field::config::NearFieldConfig;
+use near_field::preload_store::NoStore;
 use near_field::run::{build_meshes, run, RunObserver};
 
 struct Quiet;
@@ -52,7 +53,6 @@ fn poncelet_depth(m: f64, a: f64, rho: f64, v0: f64, cd: f64, r: f64) -> f64 {
 
 fn the_default() -> NearFieldConfig {
     let mut cfg = example_config("avgr_pumice");
-    cfg.gravity.state_dir = temp_dir("bead_penetration").to_string_lossy().into_owned();
     cfg.output.snapshots.clear();
     cfg.validate().expect("valid config");
     cfg
@@ -68,7 +68,7 @@ fn the_default_bead_stops_within_poncelets_range() {
     let shallow = poncelet_depth(m, a, rho, v0, 2.0, 10.0e6);
     let deep = poncelet_depth(m, a, rho, v0, 1.0, 1.0e6);
     let meshes = build_meshes(&cfg, std::path::Path::new(".")).expect("meshes");
-    let out = run(&cfg, &meshes, &mut Quiet).expect("run");
+    let out = run(&cfg, &meshes, &mut NoStore, &mut Quiet).expect("run");
     assert!(out.complete, "run did not complete: {:?}", out.blow_up);
     let o = &out.stats.outcome;
     println!(

@@ -23,22 +23,20 @@ mod common;
 use common::*;
 use near_field::config::TargetMode;
 use near_field::gravity_preload::preload;
+use near_field::preload_store::MemoryStore;
 
-/// A column config with gravity on, `relax_max_steps` set and its own state
-/// folder `name`: the set-up of every test here.
+/// A column config with gravity on and `relax_max_steps` set, with an empty
+/// store of relaxed states of its own: the set-up of every test here.
 fn gravity_column(
     mode: TargetMode,
     a: f64,
     n: usize,
     max_steps: usize,
-    name: &str,
-) -> (near_field::config::NearFieldConfig, std::path::PathBuf) {
+) -> (near_field::config::NearFieldConfig, MemoryStore) {
     let mut cfg = column_config(mode, a, n, false);
     cfg.gravity.enabled = true;
     cfg.gravity.relax_max_steps = max_steps;
-    let dir = temp_dir(name);
-    cfg.gravity.state_dir = dir.to_string_lossy().into_owned();
-    (cfg, dir)
+    (cfg, MemoryStore::default())
 }
 
 fn relaxed_column(mode: TargetMode, name: &str) -> bool {
@@ -49,11 +47,11 @@ fn relaxed_column(mode: TargetMode, name: &str) -> bool {
     // e-foldings) are ample; `info.converged` is not asserted here because
     // the preload's kinetic-energy criterion cannot be met on rigid walls
     // (see `preload_converges_with_reactions_on_walls` and the report).
-    let (cfg, dir) = gravity_column(mode, a, n, 5000, name);
+    let (cfg, mut store) = gravity_column(mode, a, n, 5000);
     let g = cfg.gravity.g;
     let mesh = column(a, n, mode);
     let mut s = solver(&cfg, &mesh, &no_impactor(), [0.0, 0.0, -g]);
-    let info = preload(&mut s, &cfg, |line| println!("{line}")).expect("preload");
+    let info = preload(&mut s, &cfg, &mut store, |line| println!("{line}")).expect("preload");
     let rho = cfg.target.density;
     let mut rows = Vec::new();
     let mut worst_mid = 0.0f64;
@@ -95,7 +93,6 @@ fn relaxed_column(mode: TargetMode, name: &str) -> bool {
         &format!("verify_gravity_{name}"),
         &serde_json::json!({"steps": info.steps, "layers": rows, "worst_mid_rel_error": worst_mid}),
     );
-    let _ = std::fs::remove_dir_all(&dir);
     let converged = info.converged;
     assert!(
         worst_mid < 0.02,
@@ -128,15 +125,15 @@ fn relaxed_discrete_column_has_lithostatic_stress() {
 #[test]
 fn preload_cache_keeps_the_incremental_law_histories() {
     let (a, n) = (0.05, 6);
-    let (mut cfg, dir) = gravity_column(TargetMode::Discrete, a, n, 400, "preload_incremental");
+    let (mut cfg, mut store) = gravity_column(TargetMode::Discrete, a, n, 400);
     cfg.contact.normal_law = near_field::contact::normal_law::NormalLaw::Incremental;
     let g = cfg.gravity.g;
     let mesh = column(a, n, TargetMode::Discrete);
     let mut first = solver(&cfg, &mesh, &no_impactor(), [0.0, 0.0, -g]);
-    let info1 = preload(&mut first, &cfg, |line| println!("{line}")).expect("preload");
+    let info1 = preload(&mut first, &cfg, &mut store, |line| println!("{line}")).expect("preload");
     assert!(!info1.from_cache);
     let mut second = solver(&cfg, &mesh, &no_impactor(), [0.0, 0.0, -g]);
-    let info2 = preload(&mut second, &cfg, |line| println!("{line}")).expect("reload");
+    let info2 = preload(&mut second, &cfg, &mut store, |line| println!("{line}")).expect("reload");
     assert!(info2.from_cache, "the cached state was not used");
     let (c1, c2) = (&first.contact, &second.contact);
     assert_eq!(c1.pairs, c2.pairs);
@@ -165,7 +162,6 @@ fn preload_cache_keeps_the_incremental_law_histories() {
         "normal histories differ after stepping"
     );
     assert_eq!(first.model.nodes.x, second.model.nodes.x);
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// A state file records how its relaxation ended: an unconverged one is
@@ -178,14 +174,14 @@ fn preload_cache_records_how_the_relaxation_ended() {
     let (a, n) = (0.05, 4);
     // Far too few steps to converge (four transits of the column alone
     // take longer).
-    let (mut cfg, dir) = gravity_column(TargetMode::Continuum, a, n, 50, "preload_ended");
+    let (mut cfg, mut store) = gravity_column(TargetMode::Continuum, a, n, 50);
     let g = [0.0, 0.0, -cfg.gravity.g];
     let mesh = column(a, n, TargetMode::Continuum);
     let mut first = solver(&cfg, &mesh, &no_impactor(), g);
-    let info1 = preload(&mut first, &cfg, |line| println!("{line}")).expect("preload");
+    let info1 = preload(&mut first, &cfg, &mut store, |line| println!("{line}")).expect("preload");
     assert!(!info1.from_cache && !info1.converged && info1.steps == 50);
     let mut again = solver(&cfg, &mesh, &no_impactor(), g);
-    let info2 = preload(&mut again, &cfg, |line| println!("{line}")).expect("reload");
+    let info2 = preload(&mut again, &cfg, &mut store, |line| println!("{line}")).expect("reload");
     assert!(info2.from_cache, "the same config did not reuse its file");
     assert!(
         !info2.converged,
@@ -195,13 +191,12 @@ fn preload_cache_records_how_the_relaxation_ended() {
     assert_eq!(first.model.nodes.x, again.model.nodes.x);
     cfg.gravity.relax_max_steps = 80;
     let mut longer = solver(&cfg, &mesh, &no_impactor(), g);
-    let info3 = preload(&mut longer, &cfg, |line| println!("{line}")).expect("longer");
+    let info3 = preload(&mut longer, &cfg, &mut store, |line| println!("{line}")).expect("longer");
     assert!(
         !info3.from_cache,
         "a larger relax_max_steps reused the unconverged file"
     );
     assert_eq!(info3.steps, 80);
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// Sensors on the rollers report the motion, not the wall's reaction. In
@@ -213,11 +208,11 @@ fn preload_cache_records_how_the_relaxation_ended() {
 #[test]
 fn sensors_on_the_rollers_report_the_motion_not_the_reaction() {
     let (a, n) = (0.05, 4);
-    let (cfg, dir) = gravity_column(TargetMode::Continuum, a, n, 400, "preload_rollers");
+    let (cfg, mut store) = gravity_column(TargetMode::Continuum, a, n, 400);
     let g = cfg.gravity.g;
     let mesh = column(a, n, TargetMode::Continuum);
     let mut s = solver(&cfg, &mesh, &no_impactor(), [0.0, 0.0, -g]);
-    preload(&mut s, &cfg, |line| println!("{line}")).expect("preload");
+    preload(&mut s, &cfg, &mut store, |line| println!("{line}")).expect("preload");
     let m = &s.model;
     let (mut raw, mut kept) = (0.0f64, 0.0f64);
     for k in 0..m.n_target_nodes {
@@ -241,7 +236,6 @@ fn sensors_on_the_rollers_report_the_motion_not_the_reaction() {
         acc[0].abs().max(acc[1].abs()) < 1e-9 * raw,
         "probe lateral acceleration {acc:?}"
     );
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// A config from `examples/<example>/cosim.toml` cut to a 6 cm sector (3 mm
@@ -300,17 +294,15 @@ fn preload_step_is_not_set_by_the_frozen_beads_dynamic_penalty() {
     use near_field::contact::normal_law::NormalLaw;
     // The default example (its 1.6 mm bead mesh), cut to a small sector.
     let (base, target, bead) = small_sector_with_bead("avgr_pumice");
-    let relax = |dynamic: f64, name: &str| {
+    let relax = |dynamic: f64| {
         let mut cfg = base.clone();
         cfg.contact.normal_law = NormalLaw::Incremental;
         cfg.contact.dynamic_overlap = dynamic;
-        let dir = temp_dir(name);
-        cfg.gravity.state_dir = dir.to_string_lossy().into_owned();
+        let mut store = MemoryStore::default();
         let r = cfg.impactor.radius;
         let mut s = solver(&cfg, &target, &bead, [0.0, 0.0, -cfg.gravity.g]);
         let speed = s.model.impactor_speed;
-        let info = preload(&mut s, &cfg, |line| println!("{line}")).expect("preload");
-        let _ = std::fs::remove_dir_all(&dir);
+        let info = preload(&mut s, &cfg, &mut store, |line| println!("{line}")).expect("preload");
         s.launch_impactor(cfg.impactor.velocity, r);
         assert_eq!(
             s.model.impactor_speed, speed,
@@ -318,8 +310,8 @@ fn preload_step_is_not_set_by_the_frozen_beads_dynamic_penalty() {
         );
         info.pseudo_time / info.steps as f64
     };
-    let plain = relax(0.0, "preload_dynamic_off");
-    let dynamic = relax(0.1, "preload_dynamic_on");
+    let plain = relax(0.0);
+    let dynamic = relax(0.1);
     println!("mean relaxation step: dynamic penalty off {plain:.3e} s, on {dynamic:.3e} s");
     assert!(
         (dynamic / plain - 1.0).abs() < 0.1,
@@ -340,17 +332,16 @@ fn preload_step_is_not_set_by_the_frozen_beads_dynamic_penalty() {
 /// first comparison after the preload (the pairs).
 #[test]
 fn a_run_from_the_state_file_is_the_run_from_a_fresh_relaxation() {
-    let (mut cfg, target, bead) = small_sector_with_bead("paper_gravity");
-    let dir = temp_dir("preload_same_run");
-    cfg.gravity.state_dir = dir.to_string_lossy().into_owned();
+    let (cfg, target, bead) = small_sector_with_bead("paper_gravity");
+    let mut store = MemoryStore::default();
     let r = cfg.impactor.radius;
     let g = [0.0, 0.0, -cfg.gravity.g];
     let built = solver(&cfg, &target, &bead, g);
     let mut fresh = built.clone();
-    let info = preload(&mut fresh, &cfg, |line| println!("{line}")).expect("preload");
+    let info = preload(&mut fresh, &cfg, &mut store, |line| println!("{line}")).expect("preload");
     assert!(!info.from_cache);
     let mut loaded = solver(&cfg, &target, &bead, g);
-    let info = preload(&mut loaded, &cfg, |line| println!("{line}")).expect("reload");
+    let info = preload(&mut loaded, &cfg, &mut store, |line| println!("{line}")).expect("reload");
     assert!(info.from_cache, "the state file was not used");
     println!(
         "pairs as built {}, relaxed {}; live masks differ: {}",
@@ -397,5 +388,4 @@ fn a_run_from_the_state_file_is_the_run_from_a_fresh_relaxation() {
         }
     }
     same(&fresh, &loaded, "after the launch and 30 cycles");
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -29,6 +29,7 @@ mod common;
 use common::*;
 use near_field::config::{Stepping, TargetMode};
 use near_field::mesh::TetMesh;
+use near_field::preload_store::NoStore;
 use near_field::run::{build_meshes, run, RunObserver};
 
 struct Quiet;
@@ -147,7 +148,7 @@ fn local_against_global(far: Option<f64>) {
     let mut outs = Vec::new();
     for st in [Stepping::Global, Stepping::Local] {
         cfg.time.stepping = st;
-        let out = run(&cfg, &meshes, &mut Quiet).expect("run");
+        let out = run(&cfg, &meshes, &mut NoStore, &mut Quiet).expect("run");
         assert!(
             out.complete,
             "{st:?} run did not complete: {:?}",

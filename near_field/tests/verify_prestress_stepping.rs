@@ -29,20 +29,20 @@ mod common;
 
 use common::*;
 use near_field::config::{NearFieldConfig, SensorConfig, Stepping};
+use near_field::preload_store::MemoryStore;
 use near_field::run::{build_meshes, run, RunObserver};
 
 struct Quiet;
 impl RunObserver for Quiet {}
 
 /// The gravity study's base on a 20 cm sector with five sensors.
-fn small_case(max_level: usize, stepping: Stepping, speed: f64, name: &str) -> NearFieldConfig {
+fn small_case(max_level: usize, stepping: Stepping, speed: f64) -> NearFieldConfig {
     let mut cfg = example_config("paper_gravity");
     cfg.mesh.radius = 0.2;
     cfg.mesh.depth = 0.2;
     cfg.mesh.h_min = 0.006;
     cfg.mesh.h_max = 0.03;
     cfg.gravity.relax_max_steps = 20000;
-    cfg.gravity.state_dir = temp_dir(name).to_string_lossy().into_owned();
     // At rest, 5 ms (nothing should ever move); launched, 0.6 ms (the
     // pre-arrival windows end by 0.2 ms).
     cfg.time.end = if speed == 0.0 { 5.0e-3 } else { 0.6e-3 };
@@ -78,9 +78,9 @@ fn small_case(max_level: usize, stepping: Stepping, speed: f64, name: &str) -> N
 /// through the relaxation and its weight then settles it (about 3 m/s^2 at
 /// 5 cm over 5 ms, with either scheme), so it too is judged before its
 /// signal can arrive.
-fn pre_arrival(cfg: &NearFieldConfig) -> Vec<(String, f64, f64)> {
+fn pre_arrival(cfg: &NearFieldConfig, states: &mut MemoryStore) -> Vec<(String, f64, f64)> {
     let meshes = build_meshes(cfg, std::path::Path::new(".")).expect("meshes");
-    let out = run(cfg, &meshes, &mut Quiet).expect("run");
+    let out = run(cfg, &meshes, states, &mut Quiet).expect("run");
     assert!(out.complete, "run did not complete: {:?}", out.blow_up);
     out.sensors
         .iter()
@@ -104,9 +104,11 @@ fn pre_arrival(cfg: &NearFieldConfig) -> Vec<(String, f64, f64)> {
 }
 
 fn check(speed: f64, label: &str) {
-    let global = pre_arrival(&small_case(8, Stepping::Global, speed, label));
+    // One relaxation for the three runs: the same preload side by side.
+    let mut states = MemoryStore::default();
+    let global = pre_arrival(&small_case(8, Stepping::Global, speed), &mut states);
     for levels in [8usize, 14] {
-        let local = pre_arrival(&small_case(levels, Stepping::Local, speed, label));
+        let local = pre_arrival(&small_case(levels, Stepping::Local, speed), &mut states);
         for (g, l) in global.iter().zip(&local) {
             println!(
                 "{label}, {levels} levels, {}: before range/1000 m/s local {:.3e} global {:.3e} m/s^2; peak local {:.3e} global {:.3e}",

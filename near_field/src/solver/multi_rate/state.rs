@@ -23,14 +23,9 @@ pub const GRADE_CONTACT: bool = true;
 ///
 /// The candidates are what the broad phase's search buffers reach, so with
 /// this the levels, and therefore the discretization, depend on those
-/// buffers. Measured on the quick example: 200 steps of fast motion in the
-/// buffer instead of 300 (`contact::FAST_BUFFER_STEPS`) moves the velocity
-/// traces by 15 % relative L2 at V05, 7 % at H10 and 4 % at V21 (and the
-/// energy error from 5.7e-3 to 7.8e-3), while summing the contact impulses in
-/// reverse order moves them by 4e-6 at most: the change is the levels', not
-/// round-off. No pair was already in contact at its first evaluation, with
-/// these buffers or with every fast buffer capped at one element size (the
-/// search stays conservative; the contacts are the same).
+/// buffers (deterministic, and the same for any thread count); how much,
+/// measured, is in `docs/local_stepping.md` ("Grading and the search
+/// buffers").
 pub const GRADE_CANDIDATES: bool = true;
 
 /// An element climbs a level only if it would qualify with this fraction
@@ -406,19 +401,13 @@ impl MultiRate {
             // (the impactor, new contacts): a set that does not depend on the
             // broad phase's history.
             //
-            // Not graded, with plastic debris contacts: pairs of an eroded
-            // element. Its nodes are loose
-            // debris that fly apart, and its level is that of its fastest,
-            // stiffest node, next to the bead; a node of it thrown out as
-            // ejecta and landed on the heap or the outer continuum (with the
-            // plastic debris contacts it stays there) pulled its partners down
-            // to that level, and the grading carried it on to the continuum,
-            // one level group of 15,770 elements on the embedded default:
-            // measured, the continuum at level 1-3 instead of 7 from 1.4 ms
-            // on, 14 times the element updates (3.1e9 against 2.2e8) and a
-            // time loop of 783 s against 135 s; without the debris' pairs in
-            // the grading the continuum stays at level 7 (3 ms of the
-            // default in 7.9 s against 29.5 s). A debris pair still acts at
+            // Not graded, with lossy debris contacts: pairs of an eroded
+            // element. Its nodes are loose debris that fly apart, at the
+            // level of its fastest, stiffest node; one landed on the heap
+            // stays there and would pull its partners, and through the
+            // grading the whole outer continuum, down to that level (what it
+            // cost on the default, measured: `docs/local_stepping.md`,
+            // "Debris pairs and the grading"). A debris pair still acts at
             // the finer of its two levels; the slower partner's nodes take
             // its impulses at their own kicks.
             let c = &solver.contact;
