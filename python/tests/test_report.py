@@ -241,7 +241,8 @@ def test_a_failure_half_way_leaves_no_report(cosim_run, tmp_path, monkeypatch):
     def boom(*args, **kwargs):
         raise RuntimeError("drawing failed")
 
-    monkeypatch.setattr(rp, "plot_energy", boom)
+    # write_report draws through the names its module imported
+    monkeypatch.setattr(rp.document, "plot_energy", boom)
     with pytest.raises(RuntimeError, match="drawing failed"):
         rp.write_report(d)
     assert not os.path.exists(os.path.join(d, "report.md"))
