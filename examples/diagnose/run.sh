@@ -9,6 +9,7 @@
 #   OUT=/tmp/d bash run.sh                   # elsewhere
 #   HIDDEN="depth_stiffness=0.3" bash run.sh # another effect
 #   MODEL=../avgr_pumice/cosim.toml bash run.sh  # the default model (about an hour: README)
+#   COSIM_BIN=../../target/release/cosim bash run.sh  # a binary built already
 #
 # The hidden effect is known here only to this script; the diagnosis sees
 # MiniSEED files and a station file. Timings of the last run are in
@@ -18,7 +19,13 @@ cd "$(dirname "$0")"
 OUT="${OUT:-reference}"
 HIDDEN="${HIDDEN:-attenuation=0.05}"
 MODEL="${MODEL:-../avgr_pumice/quick.toml}"
-COSIM=(cargo run --release --quiet --manifest-path ../../Cargo.toml --)
+# COSIM_BIN=/path/to/cosim runs a binary built already (a checkout being
+# edited meanwhile does not change the run half-way).
+if [ -n "${COSIM_BIN:-}" ]; then
+  COSIM=("$COSIM_BIN")
+else
+  COSIM=(cargo run --release --quiet --manifest-path ../../Cargo.toml --)
+fi
 "${COSIM[@]}" --version >/dev/null
 start=$(date +%s)
 rm -rf observed

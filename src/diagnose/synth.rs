@@ -16,8 +16,11 @@
 //!   sensor's specified range;
 //! - noise: Gaussian, through the same band, of one level for every channel
 //!   (a property of the recorder, not of the signal): its RMS is the median
-//!   of the channels' peaks times `10^(-SNR/20)` (`--noise-snr`, dB), then
-//!   rounded to counts. Seeded (`--seed`): the same arguments give the same
+//!   of the peaks of the channels that record the impact (a channel whose
+//!   model signal is below `SILENT` of the largest peak, such as the
+//!   horizontal channels of a station on the axis, does not count) times
+//!   `10^(-SNR/20)` (`--noise-snr`, dB), then rounded to counts; a level
+//!   below one count is refused (the records would be constant). Seeded (`--seed`): the same arguments give the same
 //!   files.
 //!
 //! Besides the catalog effects, two perturbations that the catalog lacks
@@ -65,6 +68,10 @@ pub struct SynthArgs {
 
 /// Counts per m/s^2.
 pub const SENSITIVITY: f64 = 855.0;
+/// A channel whose peak is below this fraction of the largest channel's
+/// records nothing (round-off at most) and does not set the noise level.
+pub const SILENT: f64 = 1e-12;
+
 /// Full scale, counts.
 pub const FULL_SCALE: f64 = 8_388_607.0;
 /// Origin time of synthetic events.
@@ -197,16 +204,36 @@ pub fn run(a: SynthArgs) -> anyhow::Result<()> {
             .collect();
         clean.push((s.name.clone(), chans));
     }
-    let mut peaks: Vec<f64> = clean
+    // The median over the channels that record the impact: the axis
+    // stations lie on the sector's apex edge, whose rollers leave them
+    // vertical motion only, so their horizontal channels are exactly zero,
+    // and a median that counted them fell on them when they were many
+    // (measured on the quick example, 14 of 45 channels with the shallow
+    // line's far end nearly silent: 6.2e-3 m/s^2, the noise below one count
+    // and every record constant before the impact).
+    let all: Vec<f64> = clean
         .iter()
         .flat_map(|(_, c)| {
             c.iter()
                 .map(|x| x.iter().fold(0.0f64, |m, v| m.max(v.abs())))
         })
         .collect();
+    let largest = all.iter().copied().fold(0.0f64, f64::max);
+    let mut peaks: Vec<f64> = all.into_iter().filter(|&p| p > SILENT * largest).collect();
+    if peaks.is_empty() {
+        bail!("--config: the model records no motion at any sensor: no noise level can be set from it");
+    }
     peaks.sort_by(f64::total_cmp);
     let median = peaks[peaks.len() / 2];
     let rms = median * 10f64.powf(-a.noise_snr / 20.0);
+    if rms * SENSITIVITY < 1.0 {
+        bail!(
+            "--noise-snr {}: the noise would be {:.2e} m/s^2 RMS, below one count ({:.2e} m/s^2) of the digitiser: every record would be constant before the impact; give a lower SNR (the median channel peak is {median:.3e} m/s^2)",
+            a.noise_snr,
+            rms,
+            1.0 / SENSITIVITY
+        );
+    }
     let mut g = Gauss::new(a.seed);
     let origin = seismic_io::parse_utc(ORIGIN)?;
     let start_ns = origin - (n_pre as f64 * dt * 1e9).round() as i64;
