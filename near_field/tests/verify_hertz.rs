@@ -1,6 +1,7 @@
 //! Verification, issue item 8: Hertz impact of the bead on an elastic
 //! half-space (slow tier: `cargo test --release -p near_field --test
-//! verify_hertz -- --ignored --nocapture`).
+//! verify_hertz -- --ignored --nocapture`; about 60 s in release on 2
+//! cores, 18,446 steps).
 //!
 //! The 30 degree wedge of the 6.3 mm Pyrex bead (rigid: its compliance is
 //! 1/E_Pyrex against 1/E_sand, 0.04 % of the total, and it is included in
@@ -18,16 +19,24 @@
 //! duration by under 1 %), h_min = 0.1 mm (a/6.5) growing slowly; the penalty
 //! factor is raised to 10 so that the penalty's own compliance (traction
 //! over k_n = p M / h) stays a few % of the Hertz approach. Tolerance 10 %
-//! (issue).
+//! (issue). Measured: 3.930e-4 s against 3.988e-4 s (-1.5 %), rebound at
+//! 0.990 of the impact speed.
+//!
+//! The target meets the bead's exact sphere (`contact.bead_surface =
+//! "sphere"`, as in the example configs): Hertz's problem is a sphere's. On
+//! the faces of the bead's tetrahedra (the code default) the run did not
+//! end: as the bead rose, at 0.26 ms, a target element next to the contact
+//! was crushed and the stable step fell from 1.6e-8 to 1.3e-11 s (the
+//! test ran for over 28 minutes without finishing).
 
 mod common;
 
 use common::*;
-use near_field::config::{ImpactorModel, TargetMode, WallKind};
+use near_field::config::{BeadSurface, ImpactorModel, TargetMode, WallKind};
 use near_field::mesh::{generate_sector, generate_sphere_wedge, SectorMeshSpec};
 
 #[test]
-#[ignore = "slow tier (over 28 min in release on 2 cores; 16k + 6k tets, ~58k steps of 2.07e-8 s): run with --release -- --ignored"]
+#[ignore = "slow tier (about 60 s in release on 2 cores; 16k + 6k tets, 18k steps of 2.1e-8 s): run with --release -- --ignored"]
 fn hertz_contact_duration() {
     let mut cfg = base_config();
     make_elastic(&mut cfg);
@@ -37,6 +46,7 @@ fn hertz_contact_duration() {
     cfg.impactor.h = 0.3e-3;
     cfg.contact.penalty_factor = 10.0;
     cfg.contact.friction = 0.0;
+    cfg.contact.bead_surface = Some(BeadSurface::Sphere);
     cfg.gravity.enabled = false;
     cfg.boundary.walls = WallKind::Rigid;
     let spec = SectorMeshSpec {
