@@ -55,7 +55,11 @@
 //! (it goes away when levels never climb, at 26-70 % more element
 //! updates: `time.levels_never_climb = true`, off by default). The axis
 //! sensors from 15 cm are as close as the global step's own step error
-//! there.
+//! there. The delay is the price of exactness at rest: of the three
+//! orderings of a node's forces tried (both on the node's clock, as here;
+//! each on its own clock; the element's held over the faster sub-steps),
+//! only this one is both symplectic for the node's own mode and exact under
+//! a static prestress (the analysis is in `docs/local_stepping.md`).
 //!
 //! Levels are graded: across every candidate contact pair and every pair of
 //! elements sharing a vertex in the initial heap, levels differ by one at
