@@ -17,7 +17,7 @@
 set -euo pipefail
 cd "$(dirname "$0")"
 OUT="${OUT:-reference}"
-HIDDEN="${HIDDEN:-attenuation=0.05}"
+HIDDEN="${HIDDEN:-attenuation=0.07}"
 MODEL="${MODEL:-../avgr_pumice/quick.toml}"
 # COSIM_BIN=/path/to/cosim runs a binary built already (a checkout being
 # edited meanwhile does not change the run half-way).
