@@ -4,9 +4,9 @@
 use std::io::Write;
 use std::path::Path;
 
-/// Write `bytes` to `path` atomically: into a hidden temporary file beside
-/// it (`.<name>.tmp<pid>-<call>`), flushed to disk, then renamed over
-/// `path`. The temporary name is unique to the process and the call, so two
+/// Write `bytes` to `path` atomically: into a temporary file beside it
+/// (`<name>.<pid>-<call>.partial`, the project's `.partial` convention),
+/// flushed to disk, then renamed over `path`. The temporary name is unique to the process and the call, so two
 /// writers of one path (two runs of one target in one process, or in two
 /// processes) never write into each other's temporary file; the last
 /// rename wins with a whole file either way. On an error the temporary file
@@ -19,7 +19,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
         .map(|n| n.to_string_lossy().to_string())
         .unwrap_or_default();
     let call = CALLS.fetch_add(1, Ordering::Relaxed);
-    let tmp = path.with_file_name(format!(".{name}.tmp{}-{call}", std::process::id()));
+    let tmp = path.with_file_name(format!("{name}.{}-{call}.partial", std::process::id()));
     let attempt = || -> std::io::Result<()> {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(bytes)?;

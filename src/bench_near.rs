@@ -421,10 +421,7 @@ pub fn run(a: BenchNearArgs) -> anyhow::Result<()> {
         sensor_rel_l2: diffs,
     };
     if let Some(p) = &a.json {
-        let tmp = p.with_extension("json.partial");
-        std::fs::write(&tmp, serde_json::to_string_pretty(&report)?)
-            .with_context(|| format!("writing {}", tmp.display()))?;
-        std::fs::rename(&tmp, p).with_context(|| format!("writing {}", p.display()))?;
+        crate::study::report::write_json(p, &report)?;
         println!("wrote {}", p.display());
     }
     Ok(())

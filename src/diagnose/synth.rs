@@ -20,8 +20,8 @@
 //!   model signal is below `SILENT` of the largest peak, such as the
 //!   horizontal channels of a station on the axis, does not count) times
 //!   `10^(-SNR/20)` (`--noise-snr`, dB), then rounded to counts; a level
-//!   below one count is refused (the records would be constant). Seeded (`--seed`): the same arguments give the same
-//!   files.
+//!   below one count is refused (the records would be constant). Seeded
+//!   (`--seed`): the same arguments give the same files.
 //!
 //! Besides the catalog effects, two perturbations that the catalog lacks
 //! (for testing that the diagnosis does not misname them):

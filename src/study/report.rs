@@ -146,14 +146,10 @@ pub fn provenance(study: &str, base: &LoadedConfig, quick: bool) -> Provenance {
     }
 }
 
-/// Write `bytes` to `path` whole: to `path.partial`, then renamed.
+/// Write `bytes` to `path` whole ([`crate::atomic_file::write_atomic`]: to
+/// a `.partial` name, flushed, then renamed).
 pub fn write_whole(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    let tmp = path.with_extension(format!(
-        "{}.partial",
-        path.extension().and_then(|e| e.to_str()).unwrap_or("")
-    ));
-    std::fs::write(&tmp, bytes).with_context(|| format!("cannot write {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot rename to {}", path.display()))
+    Ok(crate::atomic_file::write_atomic(path, bytes)?)
 }
 
 /// Write a value as pretty JSON, whole.
@@ -193,6 +189,10 @@ mod tests {
         let p = d.path().join("a.json");
         write_json(&p, &[1, 2]).unwrap();
         assert!(p.exists());
-        assert!(!d.path().join("a.json.partial").exists());
+        let names: Vec<_> = std::fs::read_dir(d.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(names, ["a.json"], "a partial file is left");
     }
 }
