@@ -61,9 +61,9 @@
 //!
 //! # Writing
 //!
-//! Both files are written atomically: to a hidden temporary file in the
-//! same folder (`.<name>.tmp<pid>`), flushed to disk, then renamed over the
-//! final name. A crash leaves the previous version (or nothing) and at
+//! Both files are written atomically ([`crate::atomic_file::write_atomic`]):
+//! to a temporary file in the same folder (`<name>.<pid>-<call>.partial`),
+//! flushed to disk, then renamed over the final name. A crash leaves the previous version (or nothing) and at
 //! worst a stray temporary file, never a truncated `.vtu` or `.pvd`.
 
 use crate::atomic_file::write_atomic;
