@@ -14,6 +14,10 @@
 //! - out of catalog: one sensor's gain off by 1.6 (not in the station
 //!   file): nothing is named, and the report finds the sensor and calls the
 //!   disagreement gain-like;
+//! - real-data imperfections: every channel's gain jittered by 5 % and one
+//!   channel's off by 30 % with attenuation hidden (named, recovered, the
+//!   channel reported); a dead and a reversed channel (found, left out or
+//!   corrected, nothing named);
 //! - bad observed data: a station without a position, an unknown quantity,
 //!   a trace missing from the station file and a run file without a noise
 //!   level are refused with messages naming what is wrong; a channel with a
@@ -216,6 +220,74 @@ fn a_sensor_gain_error_is_not_misnamed() {
     let g = top["gain_ratio"].as_f64().unwrap();
     assert!((g - 1.6).abs() < 0.1, "gain ratio {g}");
     assert!(report.contains("gain (calibration) error"), "{report}");
+}
+
+#[test]
+fn jittered_gains_and_one_bad_channel_do_not_hide_the_effect() {
+    // Every channel's gain off by 5 % RMS and V21's vertical by 30 % more,
+    // none of it in the station file: the hidden attenuation is still named
+    // and recovered, and the bad channel is reported with its gain.
+    let _g = shared().0.lock().unwrap_or_else(|e| e.into_inner());
+    let obs = synth_with(
+        "gains",
+        &["attenuation=0.08", "sensor_gain.V21.HNZ=1.3"],
+        &["--gain-jitter", "0.05"],
+    );
+    let (j, report) = diagnose("gains", &obs);
+    let named = j["named"].as_array().unwrap();
+    assert!(!named.is_empty(), "nothing named ({})", j["stop"]);
+    assert_eq!(named[0]["effect"], "attenuation", "named {}", named[0]);
+    let (v, s) = (
+        named[0]["value"].as_f64().unwrap(),
+        named[0]["sigma"].as_f64().unwrap(),
+    );
+    assert!((v - 0.08).abs() <= 2.0 * s, "recovered {v} +- {s}");
+    let suspects = j["gain_suspects"].as_array().unwrap();
+    let ids: Vec<&str> = suspects.iter().map(|g| g["id"].as_str().unwrap()).collect();
+    // 1.3 times a 5 % jitter: within three jitter deviations of 1.3; no
+    // other channel is 3 prior deviations (15 %) off.
+    assert_eq!(ids, ["XX.V21..HNZ"], "{suspects:?}");
+    let g = suspects[0]["gain"].as_f64().unwrap();
+    assert!((g - 1.3).abs() < 3.0 * 0.05 * 1.3, "V21 gain {g}");
+    assert!(report.contains("Calibration suspects"), "{report}");
+}
+
+#[test]
+fn dead_and_reversed_channels_are_found() {
+    // D20's radial channel records nothing, H10's radial one is reversed:
+    // the first is flagged and left out, the second used negated, and the
+    // baseline data then fit within the noise with nothing named.
+    let _g = shared().0.lock().unwrap_or_else(|e| e.into_inner());
+    let obs = synth_with(
+        "wired",
+        &["sensor_gain.D20.HN1=0", "sensor_gain.H10.HN1=-1"],
+        &[],
+    );
+    let (j, report) = diagnose("wired", &obs);
+    assert!(j["named"].as_array().unwrap().is_empty(), "{}", j["named"]);
+    let flagged = j["flagged"].to_string();
+    assert!(
+        flagged.contains("XX.D20..HN1") && flagged.contains("dead"),
+        "{flagged}"
+    );
+    let corrected = j["corrected"].to_string();
+    assert!(
+        corrected.contains("XX.H10..HN1") && corrected.contains("polarity reversed"),
+        "{corrected}"
+    );
+    let checks = j["channel_checks"].as_array().unwrap();
+    let verdict = |id: &str| {
+        checks
+            .iter()
+            .find(|c| c["id"] == id)
+            .map(|c| c["verdict"].as_str().unwrap().to_string())
+    };
+    assert_eq!(verdict("XX.D20..HN1").as_deref(), Some("dead"));
+    assert_eq!(verdict("XX.H10..HN1").as_deref(), Some("reversed"));
+    assert_eq!(verdict("XX.D20..HN2").as_deref(), Some("ok"));
+    let r = j["reduced_chi2_before"].as_f64().unwrap();
+    assert!(r < 1.2, "reduced chi-square {r} after the corrections");
+    assert!(report.contains("Corrected and used"), "{report}");
 }
 
 #[test]

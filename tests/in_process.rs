@@ -123,6 +123,7 @@ fn synth_and_diagnose_in_process() {
         out: Some(out.clone()),
         max_rounds: 1,
         model_error: 0.01,
+        gain_sigma: 0.05,
         cache: None,
     })
     .unwrap();

@@ -1,5 +1,6 @@
 //! `cosim diagnose`: the command line of the workflow.
 
+use super::channel_checks;
 use super::effects;
 use super::forward::Forward;
 use super::observed;
@@ -41,6 +42,11 @@ pub struct DiagnoseArgs {
     /// `diagnose::compare`).
     #[arg(long, default_value_t = 0.01)]
     pub model_error: f64,
+    /// Prior standard deviation of each channel's gain, a fraction: every
+    /// channel's model is scaled by a fitted gain with this prior (see
+    /// `diagnose::gains`); 0 fixes the gains at 1.
+    #[arg(long, default_value_t = super::gains::DEFAULT_GAIN_SIGMA)]
+    pub gain_sigma: f64,
     /// Cache of forward runs (default OUT/runs); runs are keyed by their config.
     #[arg(long)]
     pub cache: Option<PathBuf>,
@@ -76,6 +82,12 @@ pub fn run(a: DiagnoseArgs) -> anyhow::Result<()> {
             a.model_error
         );
     }
+    if !(a.gain_sigma >= 0.0 && a.gain_sigma < 1.0) {
+        bail!(
+            "--gain-sigma {} must be a fraction in [0, 1) (0 fixes every gain at 1)",
+            a.gain_sigma
+        );
+    }
     let obs = observed::load(obs_path, stations.as_deref(), a.noise_level)?;
     if obs.usable().count() == 0 {
         let why: Vec<String> = obs
@@ -95,6 +107,19 @@ pub fn run(a: DiagnoseArgs) -> anyhow::Result<()> {
     std::fs::create_dir_all(&cache)
         .with_context(|| format!("cannot create {}", cache.display()))?;
     let cache = std::fs::canonicalize(&cache).unwrap_or(cache);
+    // Dead and reversed channels, against the model as given.
+    let checks = {
+        let fwd = Forward::new(&base, &obs, &cache);
+        let m0 = fwd.run(&super::forward::base_values(&base.config))?;
+        channel_checks::check(&obs, &m0)
+    };
+    let obs = channel_checks::apply(&obs, &checks);
+    if obs.usable().count() == 0 {
+        bail!(
+            "observed data {}: every channel is dead against the model (see the flags)",
+            obs.source
+        );
+    }
     let fwd = Forward::new(&base, &obs, &cache);
     let tty = std::io::stderr().is_terminal();
     let start = Instant::now();
@@ -111,9 +136,12 @@ pub fn run(a: DiagnoseArgs) -> anyhow::Result<()> {
     for c in obs.channels.iter().filter(|c| !c.usable()) {
         eprintln!("flagged {}: {}", c.id, c.flags.join("; "));
     }
-    let d = workflow::diagnose(&fwd, a.max_rounds, a.model_error, &say)?;
+    for c in obs.channels.iter().filter(|c| !c.notes.is_empty()) {
+        eprintln!("corrected {}: {}", c.id, c.notes.join("; "));
+    }
+    let d = workflow::diagnose(&fwd, a.max_rounds, a.model_error, a.gain_sigma, &say)?;
     let command = std::env::args().collect::<Vec<_>>().join(" ");
-    report::write_all(out, &fwd, &d, &command)?;
+    report::write_all(out, &fwd, &d, &checks, &command)?;
     let named: Vec<String> = d
         .rounds
         .iter()

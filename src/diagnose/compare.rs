@@ -7,7 +7,10 @@
 //! model-error floor), and `n_c = n / corr` independent samples. A model
 //! right to within noise and model error has `chi2 ~ n` (reduced
 //! chi-square ~ 1), so the *excess* `chi2 - n` is what a missing effect
-//! must explain.
+//! must explain. Each channel's model is first scaled by its fitted gain
+//! ([`super::gains`]: a nuisance parameter with a prior), whose prior term
+//! is part of the channel's chi-square; everything below (windows,
+//! features, time-frequency misfits) is measured on the scaled model.
 //!
 //! Besides the total: per channel the relative L2 misfit, the chi-square in
 //! three time windows (before the observed arrival, the main pulse up to
@@ -19,6 +22,7 @@
 
 use super::features::{measure, z, Features, Measured};
 use super::forward::Modelled;
+use super::gains::{self, Sums};
 use super::observed::Observed;
 use super::spectral::{log_freqs, tf_misfits};
 use super::weights::Weights;
@@ -44,9 +48,15 @@ pub struct ChannelMisfit {
     pub chi2: f64,
     /// Independent samples.
     pub n: f64,
-    /// `||d - m|| / ||d||`.
+    /// The fitted gain (data over model, with its prior).
+    pub gain: f64,
+    /// Its standard deviation.
+    pub gain_sigma: f64,
+    /// The gain prior's term in `chi2`.
+    pub gain_penalty: f64,
+    /// `||d - g m|| / ||d||`.
     pub rel_l2: f64,
-    /// Chi-square per window ([`WINDOWS`]).
+    /// Chi-square per window ([`WINDOWS`]), without the gain's prior term.
     pub windows: [f64; 3],
     /// Independent samples per window.
     pub windows_n: [f64; 3],
@@ -139,13 +149,23 @@ pub fn compare(obs: &Observed, wt: &Weights, m: &Modelled) -> Comparison {
         if !c.usable() {
             continue;
         }
-        let mx = &m.channels[k];
+        if wt.w[k].is_empty() {
+            continue;
+        }
+        let raw = &m.channels[k];
         let idx: Vec<usize> = (0..c.data.len())
-            .filter(|&i| c.time(i) >= 0.0 && mx[i].is_finite())
+            .filter(|&i| c.time(i) >= 0.0 && raw[i].is_finite())
             .collect();
         if idx.is_empty() {
             continue;
         }
+        let mut sums = Sums::default();
+        for &i in &idx {
+            sums.add(wt.w[k][i], c.data[i], raw[i]);
+        }
+        let gain = gains::fit(&sums, wt.gain_sigma);
+        let scaled: Vec<f64> = raw.iter().map(|v| gain.value * v).collect();
+        let mx = &scaled;
         let mut fo = measure(c, &c.data);
         let mut fm = measure(c, mx);
         // The peak's uncertainty includes the model's jitter and error floor
@@ -183,8 +203,11 @@ pub fn compare(obs: &Observed, wt: &Weights, m: &Modelled) -> Comparison {
         channels.push(ChannelMisfit {
             id: c.id.clone(),
             station: c.station.clone(),
-            chi2,
+            chi2: chi2 + gain.penalty,
             n: idx.len() as f64 / c.corr,
+            gain: gain.value,
+            gain_sigma: gain.sigma,
+            gain_penalty: gain.penalty,
             rel_l2: (num / den.max(1e-300)).sqrt(),
             windows: win,
             windows_n: win_n,

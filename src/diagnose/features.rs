@@ -201,6 +201,7 @@ mod tests {
             noise,
             corr: 1.0,
             flags: vec![],
+            notes: vec![],
         }
     }
 

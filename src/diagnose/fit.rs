@@ -25,6 +25,7 @@
 //! is reported with the curvature of the inner side.
 
 use super::effects::{Effect, Kind};
+use super::gains::{profiled_chi2, Sums};
 
 /// A point of a one-dimensional fit.
 #[derive(Clone, Copy, Debug, serde::Serialize)]
@@ -38,8 +39,9 @@ pub struct Point {
 /// Minimise the chi-square of the quadratic (or linear) interpolation of
 /// the modelled waveforms through `runs` (parameter, waveforms per channel)
 /// over `[lo, hi]` against `data` with weights `w[c][i]` per sample;
-/// `mask[c][i]` marks the samples compared. Returns the best
-/// parameter and its predicted chi-square.
+/// `mask[c][i]` marks the samples compared, each channel's gain profiled
+/// under the prior `gain_sigma`. Returns the best parameter and its
+/// predicted chi-square.
 pub fn surrogate_min(
     runs: &[(f64, &Vec<Vec<f64>>)],
     data: &[&[f64]],
@@ -47,18 +49,20 @@ pub fn surrogate_min(
     mask: &[Vec<bool>],
     lo: f64,
     hi: f64,
+    gain_sigma: f64,
 ) -> Point {
+    // Each channel's chi-square at its profiled gain, as the comparison
+    // counts it ([`super::gains`]).
     let eval = |p: f64| -> f64 {
         let mut chi2 = 0.0;
         for c in 0..data.len() {
+            let mut s = Sums::default();
             for i in 0..data[c].len() {
-                if !mask[c][i] {
-                    continue;
+                if mask[c][i] {
+                    s.add(w[c][i], data[c][i], interpolate(runs, c, i, p));
                 }
-                let y = interpolate(runs, c, i, p);
-                let r = data[c][i] - y;
-                chi2 += w[c][i] * r * r;
             }
+            chi2 += profiled_chi2(&s, gain_sigma);
         }
         chi2
     };
@@ -442,14 +446,15 @@ mod tests {
 
     #[test]
     fn surrogate_recovers_a_quadratic_response() {
-        // Waveforms y = p^2 t: three runs at 0, 0.3, 0.6 interpolate exactly.
+        // Waveforms y = p^2 t: three runs at 0, 0.3, 0.6 interpolate exactly
+        // (gains fixed: a gain would be degenerate with p here).
         let t: Vec<f64> = (0..50).map(|i| i as f64 * 0.1).collect();
         let wave = |p: f64| vec![t.iter().map(|x| p * p * x).collect::<Vec<f64>>()];
         let (w0, w1, w2) = (wave(0.0), wave(0.3), wave(0.6));
         let data = wave(0.45);
         let mask = vec![vec![true; 50]];
         let runs = [(0.0, &w0), (0.3, &w1), (0.6, &w2)];
-        let p = surrogate_min(&runs, &[&data[0]], &[vec![1.0; 50]], &mask, 0.0, 0.6);
+        let p = surrogate_min(&runs, &[&data[0]], &[vec![1.0; 50]], &mask, 0.0, 0.6, 0.0);
         assert!((p.p - 0.45).abs() < 1e-4, "{}", p.p);
     }
 }

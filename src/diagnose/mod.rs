@@ -6,18 +6,23 @@
 //! - [`effects`]: the catalog (`--list-effects`);
 //! - [`stations`], [`response`], [`observed`]: the observed data;
 //! - [`forward`]: cached forward runs seen through the observed channels;
-//! - [`weights`], [`features`], [`spectral`], [`compare`]: the misfit, by
-//!   sensor, feature, line and window;
+//! - [`channel_checks`]: dead and reversed channels, found against the
+//!   model as given;
+//! - [`weights`], [`gains`], [`features`], [`spectral`], [`compare`]: the
+//!   misfit, by sensor, feature, line and window, with a fitted gain per
+//!   channel;
 //! - [`fit`], [`workflow`]: screening, refinement, naming;
 //! - [`report`]: `report.md`, `diagnosis.json`, `updated.toml`, PNGs;
 //! - [`command`]: the two commands; [`synth`]: the data maker.
 
+pub mod channel_checks;
 pub mod command;
 pub mod compare;
 pub mod effects;
 pub mod features;
 pub mod fit;
 pub mod forward;
+pub mod gains;
 pub mod observed;
 pub mod report;
 pub mod response;

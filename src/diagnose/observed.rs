@@ -57,6 +57,9 @@ pub struct ObservedChannel {
     pub corr: f64,
     /// Why the channel is not used (empty: used).
     pub flags: Vec<String>,
+    /// Corrections applied to a used channel (see
+    /// [`super::channel_checks`]), for the report.
+    pub notes: Vec<String>,
 }
 
 impl ObservedChannel {
@@ -195,6 +198,7 @@ pub fn load(
                 noise: 0.0,
                 corr: 1.0,
                 flags: Vec::new(),
+                notes: Vec::new(),
             };
             if segs.is_empty() {
                 c.flags.push("no data for this channel".into());
@@ -392,6 +396,7 @@ fn load_run_file(path: &Path, noise_level: Option<f64>) -> anyhow::Result<Observ
                 noise: level,
                 corr: 1.0,
                 flags: Vec::new(),
+                notes: Vec::new(),
             });
         }
     }

@@ -1,6 +1,7 @@
 //! The diagnosis's outputs: `report.md` with its PNG plots,
 //! `diagnosis.json` and `updated.toml`, each written whole.
 
+use super::channel_checks::ChannelCheck;
 use super::compare::{Comparison, WINDOWS};
 use super::effects::CATALOG;
 use super::forward::{Forward, Modelled, RunLog};
@@ -64,7 +65,55 @@ struct DiagnosisJson<'a> {
     per_channel_after: &'a Comparison,
     rounds: &'a [Round],
     flagged: Vec<(String, Vec<String>)>,
+    corrected: Vec<(String, Vec<String>)>,
+    channel_checks: &'a [ChannelCheck],
+    gain_prior_sigma: f64,
+    gain_suspects: Vec<GainSuspect>,
     forward_runs: RunLog,
+}
+
+/// A channel whose fitted gain is off ([`super::gains::suspect`]).
+#[derive(Clone, Debug, Serialize)]
+pub struct GainSuspect {
+    /// `NET.STA.LOC.CHA`.
+    pub id: String,
+    /// Fitted gain against the model at the end, data over model.
+    pub gain: f64,
+    /// Its standard deviation.
+    pub sigma: f64,
+    /// Against the model as given.
+    pub gain_before: f64,
+}
+
+/// Channels whose fitted gain against the model at the end is a
+/// calibration suspect.
+pub fn gain_suspects(d: &Diagnosis) -> Vec<GainSuspect> {
+    let sg = d.weights_before.gain_sigma;
+    d.after
+        .channels
+        .iter()
+        .filter(|c| {
+            super::gains::suspect(
+                &super::gains::Gain {
+                    value: c.gain,
+                    sigma: c.gain_sigma,
+                    penalty: c.gain_penalty,
+                },
+                sg,
+            )
+        })
+        .map(|c| GainSuspect {
+            id: c.id.clone(),
+            gain: c.gain,
+            sigma: c.gain_sigma,
+            gain_before: d
+                .before
+                .channels
+                .iter()
+                .find(|b| b.id == c.id)
+                .map_or(f64::NAN, |b| b.gain),
+        })
+        .collect()
 }
 
 /// Per-station misfit, before and after.
@@ -136,7 +185,13 @@ fn gain_check(
 }
 
 /// Write everything into `out`.
-pub fn write_all(out: &Path, fwd: &Forward, d: &Diagnosis, command: &str) -> anyhow::Result<()> {
+pub fn write_all(
+    out: &Path,
+    fwd: &Forward,
+    d: &Diagnosis,
+    checks: &[ChannelCheck],
+    command: &str,
+) -> anyhow::Result<()> {
     let obs = fwd.observed;
     let stations = station_misfits(obs, d);
     // updated.toml: the config as given with the named effects.
@@ -176,6 +231,13 @@ pub fn write_all(out: &Path, fwd: &Forward, d: &Diagnosis, command: &str) -> any
         .filter(|c| !c.usable())
         .map(|c| (c.id.clone(), c.flags.clone()))
         .collect();
+    let corrected: Vec<(String, Vec<String>)> = obs
+        .channels
+        .iter()
+        .filter(|c| !c.notes.is_empty())
+        .map(|c| (c.id.clone(), c.notes.clone()))
+        .collect();
+    let suspects = gain_suspects(d);
     let json = DiagnosisJson {
         generated_by: command.to_string(),
         cosim_version: env!("CARGO_PKG_VERSION"),
@@ -207,13 +269,19 @@ pub fn write_all(out: &Path, fwd: &Forward, d: &Diagnosis, command: &str) -> any
         per_channel_after: &d.after,
         rounds: &d.rounds,
         flagged: flagged.clone(),
+        corrected: corrected.clone(),
+        channel_checks: checks,
+        gain_prior_sigma: d.weights_before.gain_sigma,
+        gain_suspects: suspects.clone(),
         forward_runs: fwd.log.borrow().clone(),
     };
     write_json(&out.join("diagnosis.json"), &json)?;
     waveforms_png(out, obs, d)?;
     misfit_png(out, &stations)?;
     ranking_png(out, &d.rounds)?;
-    let md = report_md(fwd, d, &stations, &named, &flagged, command, &sha);
+    let md = report_md(
+        fwd, d, &stations, &named, &flagged, &corrected, &suspects, command, &sha,
+    );
     write_whole(&out.join("report.md"), md.as_bytes())
 }
 
@@ -223,6 +291,8 @@ fn report_md(
     stations: &[StationMisfit],
     named: &[&Named],
     flagged: &[(String, Vec<String>)],
+    corrected: &[(String, Vec<String>)],
+    suspects: &[GainSuspect],
     command: &str,
     sha: &str,
 ) -> String {
@@ -284,6 +354,50 @@ fn report_md(
     }
     if !flagged.is_empty() {
         s.push('\n');
+    }
+    if !corrected.is_empty() {
+        let _ = writeln!(s, "Corrected and used:\n");
+        for (id, f) in corrected {
+            let _ = writeln!(s, "- {id}: {}", f.join("; "));
+        }
+        s.push('\n');
+    }
+    let sg = d.weights_before.gain_sigma;
+    if sg > 0.0 {
+        let _ = writeln!(
+            s,
+            "Each channel's model is scaled by a fitted gain with a prior of 1 +- {} (`--gain-sigma`).",
+            sig(sg, 2)
+        );
+        if suspects.is_empty() {
+            let _ = writeln!(
+                s,
+                "No channel's gain is more than {} prior deviations from 1.\n",
+                super::gains::SUSPECT_SIGMAS
+            );
+        } else {
+            let _ = writeln!(
+                s,
+                " Calibration suspects (fitted gain more than {} prior deviations from 1; no physical effect of the catalog changes one channel's amplitude alone):\n\n| channel | gain (model at the end) | sigma | gain (model as given) |\n|---|---|---|---|",
+                super::gains::SUSPECT_SIGMAS
+            );
+            for g in suspects {
+                let _ = writeln!(
+                    s,
+                    "| {} | {} | {} | {} |",
+                    g.id,
+                    sig(g.gain, 3),
+                    sig(g.sigma, 2),
+                    sig(g.gain_before, 3)
+                );
+            }
+            s.push('\n');
+        }
+    } else {
+        let _ = writeln!(
+            s,
+            "Every channel's gain is fixed at 1 (`--gain-sigma 0`).\n"
+        );
     }
     let _ = writeln!(s, "## Where model and data disagree (the model as given)\n");
     let mut by_share: Vec<&StationMisfit> = stations.iter().collect();
@@ -538,7 +652,7 @@ fn report_md(
         log.cached,
         fwd.cache.display()
     );
-    let _ = writeln!(s, "## Method\n\nMisfit: waveform chi-square over independent samples, against the noise (level and correlation measured before the impact), the model's own jitter (two runs with K_trans moved by 0.1 %) and a model-error floor, the model passed through each channel's response (`src/diagnose/weights.rs`). Each catalog effect is screened on a grid of forward runs over its range, the promising ones (at most three) refined by a bounded search (parabolic steps with Brent's guard) with forward runs; the uncertainty is the chi-square's curvature at the minimum, inflated by the remaining misfit, combined with the search's resolution and the chi-square's jitter about a parabola; an effect is named when it explains at least {:.0} % of the excess misfit and its chi-square gain exceeds the one-parameter BIC penalty by {}. `updated.toml` is the model config with the named effects.", 100.0 * super::workflow::MIN_EXPLAINED, super::workflow::MIN_DELTA_BIC);
+    let _ = writeln!(s, "## Method\n\nMisfit: waveform chi-square over independent samples, against the noise (level and correlation measured before the impact), the model's own jitter (two runs with K_trans moved by 0.1 %) and a model-error floor, the model passed through each channel's response (`src/diagnose/weights.rs`) and scaled by a gain fitted per channel with a Gaussian prior about 1 (`src/diagnose/gains.rs`); channels that record nothing where the model is strong are left out and reversed ones negated, both found against the model as given (`src/diagnose/channel_checks.rs`). Each catalog effect is screened on a grid of forward runs over its range, the promising ones (at most three) refined by a bounded search (parabolic steps with Brent's guard) with forward runs; the uncertainty is the chi-square's curvature at the minimum, inflated by the remaining misfit, combined with the search's resolution and the chi-square's jitter about a parabola; an effect is named when it explains at least {:.0} % of the excess misfit and its chi-square gain exceeds the one-parameter BIC penalty by {}. `updated.toml` is the model config with the named effects.", 100.0 * super::workflow::MIN_EXPLAINED, super::workflow::MIN_DELTA_BIC);
     s
 }
 

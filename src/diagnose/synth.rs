@@ -23,10 +23,18 @@
 //!   below one count is refused (the records would be constant). Seeded
 //!   (`--seed`): the same arguments give the same files.
 //!
-//! Besides the catalog effects, two perturbations that the catalog lacks
-//! (for testing that the diagnosis does not misname them):
-//! `sensor_gain.NAME=F` (station NAME's gain off by the factor F, not
-//! stated in the station file) and `impact_velocity=V` (m/s).
+//! Besides the catalog effects, perturbations that the catalog lacks (for
+//! testing that the diagnosis does not misname them), none stated in the
+//! station file:
+//! - `sensor_gain.NAME=F`: station NAME's gain off by the factor F > 0 on
+//!   its three channels;
+//! - `sensor_gain.NAME.CHA=F`: one channel's (CHA: HNZ, HN1 or HN2) gain
+//!   off by F, any finite factor: 0 makes a dead channel (noise only), a
+//!   negative one a reversed channel;
+//! - `--gain-jitter S`: every channel's gain times `1 + S z`, `z` a
+//!   standard normal drawn from its own seeded stream (the noise's stream
+//!   is the same with or without it);
+//! - `impact_velocity=V` (m/s).
 
 use super::effects;
 use super::stations::{Channel, Event, Quantity, Station, StationFile};
@@ -61,10 +69,22 @@ pub struct SynthArgs {
     /// `int32`, `float32` or `float64`.
     #[arg(long, default_value = "steim2", value_parser = ["steim2", "int32", "float32", "float64"])]
     pub encoding: String,
+    /// Each channel's gain off by `1 + S z`, `z` standard normal (seeded;
+    /// not stated in the station file), a fraction.
+    #[arg(long, default_value_t = 0.0)]
+    pub gain_jitter: f64,
     /// Output folder (waveform files and stations.toml).
     #[arg(long)]
     pub out: PathBuf,
 }
+
+/// The three channels of a station: code, direction, and the index of
+/// the model's component.
+pub const COMPONENTS: [(&str, [f64; 3], usize); 3] = [
+    ("HNZ", [0.0, 0.0, 1.0], 2),
+    ("HN1", [1.0, 0.0, 0.0], 0),
+    ("HN2", [0.0, 1.0, 0.0], 1),
+];
 
 /// Counts per m/s^2.
 pub const SENSITIVITY: f64 = 855.0;
@@ -119,14 +139,27 @@ pub fn run(a: SynthArgs) -> anyhow::Result<()> {
     let mut gains: Vec<(String, f64)> = Vec::new();
     for s in &a.effects {
         let (name, value) = effects::parse_assignment(s)?;
-        if let Some(st) = name.strip_prefix("sensor_gain.") {
+        if let Some(target) = name.strip_prefix("sensor_gain.") {
+            let (st, cha) = match target.split_once('.') {
+                Some((st, cha)) => (st, Some(cha)),
+                None => (target, None),
+            };
             if !cfg.sensors.iter().any(|x| x.name == st) {
                 bail!("--effect {s}: no sensor {st:?} in the config");
             }
-            if !(value.is_finite() && value > 0.0) {
-                bail!("--effect {s}: a gain factor must be positive");
+            match cha {
+                None if !(value.is_finite() && value > 0.0) => {
+                    bail!("--effect {s}: a station's gain factor must be positive (give sensor_gain.{st}.CHA=F for one channel, where 0 or a negative factor is allowed)")
+                }
+                Some(c) if !COMPONENTS.iter().any(|(code, _, _)| *code == c) => {
+                    bail!("--effect {s}: no channel {c:?} (HNZ, HN1 or HN2)")
+                }
+                Some(_) if !value.is_finite() => {
+                    bail!("--effect {s}: the gain factor must be a finite number")
+                }
+                _ => {}
             }
-            gains.push((st.to_string(), value));
+            gains.push((target.to_string(), value));
         } else if name == "impact_velocity" {
             cfg.impactor.velocity = value;
         } else {
@@ -139,6 +172,12 @@ pub fn run(a: SynthArgs) -> anyhow::Result<()> {
         bail!(
             "--noise-snr {} must be a positive number of dB",
             a.noise_snr
+        );
+    }
+    if !(a.gain_jitter >= 0.0 && a.gain_jitter < 0.5) {
+        bail!(
+            "--gain-jitter {} must be a fraction in [0, 0.5)",
+            a.gain_jitter
         );
     }
     if a.pre_event.is_nan() || a.pre_event < 0.0 {
@@ -185,11 +224,7 @@ pub fn run(a: SynthArgs) -> anyhow::Result<()> {
         lowpass_order: 2,
         clip_counts: Some(FULL_SCALE),
     };
-    let comps = [
-        ("HNZ", [0.0, 0.0, 1.0], 2usize),
-        ("HN1", [1.0, 0.0, 0.0], 0),
-        ("HN2", [0.0, 1.0, 0.0], 1),
-    ];
+    let comps = COMPONENTS;
     // Clean signals through the instrument, physical units.
     let mut clean: Vec<(String, Vec<Vec<f64>>)> = Vec::new();
     for s in &o.sensors {
@@ -235,13 +270,20 @@ pub fn run(a: SynthArgs) -> anyhow::Result<()> {
         );
     }
     let mut g = Gauss::new(a.seed);
+    // The gains' own stream: the noise is the same with or without them.
+    let mut gj = Gauss::new(a.seed ^ 0x5eed_6a19_0000_0001);
     let origin = seismic_io::parse_utc(ORIGIN)?;
     let start_ns = origin - (n_pre as f64 * dt * 1e9).round() as i64;
     let mut stations = Vec::new();
     for (k, (name, chans)) in clean.iter().enumerate() {
-        let gain = gains.iter().find(|(n, _)| n == name).map_or(1.0, |g| g.1);
+        let station_gain = gains.iter().find(|(n, _)| n == name).map_or(1.0, |g| g.1);
         let mut traces = Vec::new();
         for (c, (code, _, _)) in comps.iter().enumerate() {
+            let channel_gain = gains
+                .iter()
+                .find(|(n, _)| *n == format!("{name}.{code}"))
+                .map_or(1.0, |g| g.1);
+            let gain = station_gain * channel_gain * (1.0 + a.gain_jitter * gj.normal());
             let resp = channel(code, [0.0; 3]).response();
             let white: Vec<f64> = (0..chans[c].len()).map(|_| g.normal()).collect();
             let shaped = resp.shape(&white, fs);

@@ -21,7 +21,8 @@
 //!   differ by 0.2-0.8 % relative L2) times the data's envelope `e`.
 //!
 //! The weights depend on the data and on the current model's jitter, not
-//! on the model being compared, so each round's chi-square is a
+//! on the model being compared (the per-channel gains that the comparison
+//! fits, [`super::gains`], are profiled out with their prior), so each round's chi-square is a
 //! least-squares objective; they are recomputed when an effect is added.
 
 use super::observed::Observed;
@@ -42,6 +43,9 @@ pub struct Weights {
     pub jitter: Vec<Vec<Vec<f64>>>,
     /// The model-error floor, a fraction.
     pub eps: f64,
+    /// The prior standard deviation of each channel's gain
+    /// ([`super::gains`]); 0 fixes the gains at 1.
+    pub gain_sigma: f64,
 }
 
 fn running_max(x: &[f64], half: usize) -> Vec<f64> {
@@ -58,8 +62,8 @@ fn running_max(x: &[f64], half: usize) -> Vec<f64> {
 impl Weights {
     /// Weights from the noise, the model-error floor `eps` and, when given,
     /// the jitter realisations (per run, per channel: the modelled samples
-    /// minus the current model's).
-    pub fn new(obs: &Observed, eps: f64, jitter: &[Vec<Vec<f64>>]) -> Weights {
+    /// minus the current model's), and the gains' prior `gain_sigma`.
+    pub fn new(obs: &Observed, eps: f64, jitter: &[Vec<Vec<f64>>], gain_sigma: f64) -> Weights {
         let mut w = Vec::with_capacity(obs.channels.len());
         let mut ratio = Vec::with_capacity(obs.channels.len());
         for (k, c) in obs.channels.iter().enumerate() {
@@ -102,6 +106,7 @@ impl Weights {
             jitter_ratio: ratio,
             jitter: jitter.to_vec(),
             eps,
+            gain_sigma,
         }
     }
 }

@@ -160,6 +160,7 @@ fn weights_at(
     values: &Values,
     m: &Modelled,
     eps: f64,
+    gain_sigma: f64,
     say: &dyn Fn(&str),
 ) -> anyhow::Result<Weights> {
     let runs = jittered(values);
@@ -176,14 +177,17 @@ fn weights_at(
                 .collect(),
         );
     }
-    Ok(Weights::new(fwd.observed, eps, &diffs))
+    Ok(Weights::new(fwd.observed, eps, &diffs, gain_sigma))
 }
 
-/// Run the diagnosis.
+/// Run the diagnosis: at most `max_rounds` effects named, the model-error
+/// floor `eps` ([`super::weights`]) and the gains' prior `gain_sigma`
+/// ([`super::gains`]).
 pub fn diagnose(
     fwd: &Forward,
     max_rounds: usize,
     eps: f64,
+    gain_sigma: f64,
     say: &dyn Fn(&str),
 ) -> anyhow::Result<Diagnosis> {
     let obs = fwd.observed;
@@ -193,7 +197,7 @@ pub fn diagnose(
     let [up, down] = jittered(&values);
     fwd.prefetch(&[values, up, down]);
     let m0 = fwd.run(&values)?;
-    let w0 = weights_at(fwd, &values, &m0, eps, say)?;
+    let w0 = weights_at(fwd, &values, &m0, eps, gain_sigma, say)?;
     let before = compare(obs, &w0, &m0);
     let mut wt = w0.clone();
     let mut current = (m0.clone(), before.clone());
@@ -309,7 +313,7 @@ pub fn diagnose(
                     runs[kb.saturating_sub(1)].0,
                     runs[(kb + 1).min(runs.len() - 1)].0,
                 );
-                surrogate_min(&three, &data, &w, &mask, lo, hi)
+                surrogate_min(&three, &data, &w, &mask, lo, hi, gain_sigma)
             };
             // A probe run may beat the prediction: take the better.
             let best_probe = probes
@@ -470,7 +474,7 @@ pub fn diagnose(
                 values[k] = v;
                 named_set.push(k);
                 // New weights around the new model (its own jitter).
-                wt = weights_at(fwd, &values, &m, eps, say)?;
+                wt = weights_at(fwd, &values, &m, eps, gain_sigma, say)?;
                 let c = compare(obs, &wt, &m);
                 current = (m, c);
             }
