@@ -23,6 +23,11 @@
 //!   level are refused with messages naming what is wrong; a channel with a
 //!   gap and clipped channels are flagged and left out.
 //!
+//! - data from a finer mesh than the model's, nothing hidden: far from the
+//!   model against the noise alone; nothing named with the resolution
+//!   check, which reports the model's mesh error (the cases above are made
+//!   on the model's own mesh and run without it).
+//!
 //! The cases share one forward-run cache (runs are keyed by their config
 //! and the solver is deterministic), and run one at a time.
 
@@ -65,18 +70,13 @@ fn synth(name: &str, effects: &[&str]) -> PathBuf {
 }
 
 fn synth_with(name: &str, effects: &[&str], extra: &[&str]) -> PathBuf {
+    synth_from(&config(), name, effects, extra)
+}
+
+fn synth_from(cfg: &Path, name: &str, effects: &[&str], extra: &[&str]) -> PathBuf {
     let out = shared().1.join(format!("obs-{name}"));
-    let cfg = config();
     let _ = std::fs::remove_dir_all(&out);
-    let mut a = vec![
-        "synth",
-        "--config",
-        p(&cfg),
-        "--seed",
-        "7",
-        "--out",
-        p(&out),
-    ];
+    let mut a = vec!["synth", "--config", p(cfg), "--seed", "7", "--out", p(&out)];
     for e in effects {
         a.push("--effect");
         a.push(e);
@@ -91,20 +91,32 @@ fn synth_with(name: &str, effects: &[&str], extra: &[&str]) -> PathBuf {
     out
 }
 
+/// `cosim diagnose` on data made from the model's own mesh: such data carry
+/// none of the mesh's error, so the resolution check is off
+/// (`--resolution-check 0`); with it, the CI model's resolution error
+/// (30-130 % of the records between meshes 1.5 times apart) would rightly
+/// leave nothing nameable ([`finer_mesh_data_are_not_blamed_on_an_effect`]).
 fn diagnose(name: &str, obs: &Path) -> (serde_json::Value, String) {
+    diagnose_with(name, obs, &["--resolution-check", "0"])
+}
+
+fn diagnose_with(name: &str, obs: &Path, extra: &[&str]) -> (serde_json::Value, String) {
     let out = shared().1.join(format!("diag-{name}"));
     let cache = shared().1.join("cache");
-    let o = cosim(&[
+    let model = config();
+    let mut args = vec![
         "diagnose",
         "--observed",
         p(obs),
         "--config",
-        p(&config()),
+        p(&model),
         "--out",
         p(&out),
         "--cache",
         p(&cache),
-    ]);
+    ];
+    args.extend_from_slice(extra);
+    let o = cosim(&args);
     let err = String::from_utf8_lossy(&o.stderr).to_string();
     assert!(o.status.success(), "diagnose {name}: {err}");
     for f in ["report.md", "diagnosis.json", "updated.toml"] {
@@ -288,6 +300,48 @@ fn dead_and_reversed_channels_are_found() {
     let r = j["reduced_chi2_before"].as_f64().unwrap();
     assert!(r < 1.2, "reduced chi-square {r} after the corrections");
     assert!(report.contains("Corrected and used"), "{report}");
+}
+
+#[test]
+fn finer_mesh_data_are_not_blamed_on_an_effect() {
+    // Data from the CI model on a mesh two-thirds its size (every edge
+    // length, as `--resolution-check` scales them), nothing hidden. Against
+    // the noise alone the model misses them by far (the check off, compared
+    // only); with the resolution check (the default) the misfit is the
+    // model's own mesh error, nothing is named, and the report says so.
+    let _g = shared().0.lock().unwrap_or_else(|e| e.into_inner());
+    let text = std::fs::read_to_string(config()).unwrap();
+    let scaled = |t: &str, key: &str, from: &str, to: &str| {
+        let old = format!("{key} = {from} ");
+        assert!(t.contains(&old), "{key} in the CI config");
+        t.replacen(&old, &format!("{key} = {to} "), 1)
+    };
+    let fine = scaled(&text, "h_min", "0.012", "0.008");
+    let fine = scaled(&fine, "h_max", "0.05", "0.03333");
+    let fine = scaled(&fine, "growth", "0.15", "0.1");
+    let cfg = shared().1.join("diagnose_small_fine.toml");
+    std::fs::write(&cfg, fine).unwrap();
+    let obs = synth_from(&cfg, "finer-mesh", &[], &[]);
+    let (j, _) = diagnose_with(
+        "finer-mesh-unchecked",
+        &obs,
+        &["--resolution-check", "0", "--max-rounds", "0"],
+    );
+    let unchecked = j["reduced_chi2_before"].as_f64().unwrap();
+    assert!(
+        unchecked > 10.0,
+        "reduced chi-square {unchecked} against the noise alone"
+    );
+    let (j, report) = diagnose_with("finer-mesh", &obs, &[]);
+    assert!(j["named"].as_array().unwrap().is_empty(), "{}", j["named"]);
+    let r = j["reduced_chi2_before"].as_f64().unwrap();
+    assert!(r < 1.2, "reduced chi-square {r} with the resolution error");
+    let median = j["resolution_error"]["median_ratio"].as_f64().unwrap();
+    assert!(median > 0.3, "resolution error {median} of the data");
+    assert!(
+        report.contains("the model is not resolved at these sensors"),
+        "{report}"
+    );
 }
 
 #[test]

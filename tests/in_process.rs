@@ -124,6 +124,8 @@ fn synth_and_diagnose_in_process() {
         max_rounds: 1,
         model_error: 0.01,
         gain_sigma: 0.05,
+        resolution_check: 1.5,
+        resolution_order: 1.0,
         cache: None,
     })
     .unwrap();

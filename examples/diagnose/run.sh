@@ -31,7 +31,12 @@ start=$(date +%s)
 rm -rf observed
 "${COSIM[@]}" synth --config "$MODEL" --effect "$HIDDEN" --noise-snr 40 --seed 1 --out observed
 t1=$(date +%s)
-"${COSIM[@]}" diagnose --observed observed --config "$MODEL" --out "$OUT" --cache runs "$@"
+# The observed data come from the model's own mesh, so they carry none of
+# its resolution error: the check that estimates it is off here
+# (--resolution-check 0). On real data keep it on (the default); on these
+# data it says that the quick model's mesh error is as large as the records
+# and names nothing (README, "The resolution check").
+"${COSIM[@]}" diagnose --observed observed --config "$MODEL" --out "$OUT" --cache runs --resolution-check 0 "$@"
 t2=$(date +%s)
 {
   echo "synth: $((t1 - start)) s"

@@ -33,7 +33,8 @@ pub struct DiagnoseArgs {
     /// Output folder.
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Most rounds (effects named).
+    /// Most rounds (effects named); 0 compares the model as given and fits
+    /// nothing.
     #[arg(long, default_value_t = 3)]
     pub max_rounds: usize,
     /// Model error, as a fraction of the data's envelope, added in quadrature
@@ -47,6 +48,15 @@ pub struct DiagnoseArgs {
     /// `diagnose::gains`); 0 fixes the gains at 1.
     #[arg(long, default_value_t = super::gains::DEFAULT_GAIN_SIGMA)]
     pub gain_sigma: f64,
+    /// Estimate the model's resolution error from a run on a target mesh
+    /// this many times coarser (edge lengths), added to the model error (see
+    /// `diagnose::weights`); 0 turns it off.
+    #[arg(long, default_value_t = super::weights::DEFAULT_RESOLUTION_FACTOR)]
+    pub resolution_check: f64,
+    /// Convergence order assumed in scaling the resolution difference to the
+    /// model's error (1/(F^p - 1)).
+    #[arg(long, default_value_t = 1.0)]
+    pub resolution_order: f64,
     /// Cache of forward runs (default OUT/runs); runs are keyed by their config.
     #[arg(long)]
     pub cache: Option<PathBuf>,
@@ -63,9 +73,6 @@ pub fn run(a: DiagnoseArgs) -> anyhow::Result<()> {
     let (Some(obs_path), Some(out)) = (&a.observed, &a.out) else {
         bail!("cosim diagnose needs --observed PATH and --out DIR (or --list-effects)");
     };
-    if a.max_rounds == 0 {
-        bail!("--max-rounds must be at least 1");
-    }
     let t0 = Instant::now();
     let stations = a.stations.clone().or_else(|| {
         let dir = if obs_path.is_dir() {
@@ -86,6 +93,18 @@ pub fn run(a: DiagnoseArgs) -> anyhow::Result<()> {
         bail!(
             "--gain-sigma {} must be a fraction in [0, 1) (0 fixes every gain at 1)",
             a.gain_sigma
+        );
+    }
+    if !(a.resolution_check == 0.0 || (a.resolution_check >= 1.2 && a.resolution_check <= 3.0)) {
+        bail!(
+            "--resolution-check {} must be 0 (off) or a coarsening factor in [1.2, 3]",
+            a.resolution_check
+        );
+    }
+    if !(a.resolution_order > 0.0 && a.resolution_order <= 4.0) {
+        bail!(
+            "--resolution-order {} must be in (0, 4]",
+            a.resolution_order
         );
     }
     let obs = observed::load(obs_path, stations.as_deref(), a.noise_level)?;
@@ -139,7 +158,14 @@ pub fn run(a: DiagnoseArgs) -> anyhow::Result<()> {
     for c in obs.channels.iter().filter(|c| !c.notes.is_empty()) {
         eprintln!("corrected {}: {}", c.id, c.notes.join("; "));
     }
-    let d = workflow::diagnose(&fwd, a.max_rounds, a.model_error, a.gain_sigma, &say)?;
+    let settings = workflow::Settings {
+        max_rounds: a.max_rounds,
+        eps: a.model_error,
+        gain_sigma: a.gain_sigma,
+        resolution_factor: (a.resolution_check > 0.0).then_some(a.resolution_check),
+        resolution_order: a.resolution_order,
+    };
+    let d = workflow::diagnose(&fwd, &settings, &say)?;
     let command = std::env::args().collect::<Vec<_>>().join(" ");
     report::write_all(out, &fwd, &d, &checks, &command)?;
     let named: Vec<String> = d

@@ -120,11 +120,25 @@ impl<'a> Forward<'a> {
         c
     }
 
-    /// The config of the run with `values`, parsed as a run would read it,
-    /// and its cache key (the SHA-256 of the version and the resolved TOML).
-    fn keyed(&self, values: &Values) -> anyhow::Result<(String, LoadedConfig)> {
-        let cfg = self.config_for(values);
-        let text = toml::to_string(&cfg).context("serialising a forward config")?;
+    /// The config with effect strengths `values` on a target mesh whose
+    /// edge lengths are all `factor` times the model's (`h_min`, `h_max`,
+    /// `h_far` and `growth` scaled alike), or `None` when the model's mesh
+    /// is read from a file (it cannot be remeshed here).
+    pub fn config_at_resolution(&self, values: &Values, factor: f64) -> Option<NearFieldConfig> {
+        let mut c = self.config_for(values);
+        if c.mesh.source != near_field::config::MeshSource::Generated {
+            return None;
+        }
+        c.mesh.h_min *= factor;
+        c.mesh.h_max *= factor;
+        c.mesh.h_far *= factor;
+        c.mesh.growth *= factor;
+        Some(c)
+    }
+
+    /// A config parsed as a run would read it, and its cache key.
+    fn keyed_config(&self, cfg: &NearFieldConfig) -> anyhow::Result<(String, LoadedConfig)> {
+        let text = toml::to_string(cfg).context("serialising a forward config")?;
         let loaded = config_file::parse(
             &text,
             &format!("{} (diagnosis run)", self.base.origin),
@@ -152,9 +166,16 @@ impl<'a> Forward<'a> {
     /// as its failure; an error that is not the solver's (a folder that
     /// cannot be written) is left for [`Forward::run`] to meet and report.
     pub fn prefetch(&self, list: &[Values]) {
+        let configs: Vec<NearFieldConfig> = list.iter().map(|v| self.config_for(v)).collect();
+        self.prefetch_configs(&configs);
+    }
+
+    /// [`Forward::prefetch`] for configs made by the caller (from
+    /// [`Forward::config_for`] or [`Forward::config_at_resolution`]).
+    pub fn prefetch_configs(&self, list: &[NearFieldConfig]) {
         let mut todo: Vec<(String, LoadedConfig)> = Vec::new();
-        for v in list {
-            let Ok((key, loaded)) = self.keyed(v) else {
+        for cfg in list {
+            let Ok((key, loaded)) = self.keyed_config(cfg) else {
                 continue;
             };
             let dir = self.cache.join(&key);
@@ -187,7 +208,13 @@ impl<'a> Forward<'a> {
 
     /// Run (or fetch from the cache) the model with `values`.
     pub fn run(&self, values: &Values) -> anyhow::Result<Modelled> {
-        let (key, loaded) = self.keyed(values)?;
+        self.run_config(&self.config_for(values))
+    }
+
+    /// Run (or fetch from the cache) a config made by the caller (see
+    /// [`Forward::prefetch_configs`]).
+    pub fn run_config(&self, cfg: &NearFieldConfig) -> anyhow::Result<Modelled> {
+        let (key, loaded) = self.keyed_config(cfg)?;
         let dir = self.cache.join(&key);
         let series_path = dir.join("series.json");
         let failed_path = dir.join("failed.txt");

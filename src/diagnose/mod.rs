@@ -24,6 +24,7 @@ pub mod fit;
 pub mod forward;
 pub mod gains;
 pub mod observed;
+pub mod observed_features;
 pub mod report;
 pub mod response;
 pub mod spectral;

@@ -69,7 +69,36 @@ struct DiagnosisJson<'a> {
     channel_checks: &'a [ChannelCheck],
     gain_prior_sigma: f64,
     gain_suspects: Vec<GainSuspect>,
+    resolution_error: ResolutionJson,
     forward_runs: RunLog,
+}
+
+/// The resolution error's summary in `diagnosis.json`.
+#[derive(Debug, Serialize)]
+struct ResolutionJson {
+    /// How it was estimated (empty: it was not).
+    how: String,
+    /// Median over the usable channels of its RMS over the data's RMS.
+    median_ratio: f64,
+    /// Per usable channel: (id, RMS resolution error over RMS data).
+    per_channel: Vec<(String, f64)>,
+}
+
+fn resolution_json(obs: &Observed, w: &super::weights::Weights) -> ResolutionJson {
+    let per_channel: Vec<(String, f64)> = obs
+        .channels
+        .iter()
+        .zip(&w.resolution_ratio)
+        .filter(|(c, _)| c.usable())
+        .map(|(c, r)| (c.id.clone(), *r))
+        .collect();
+    let mut r: Vec<f64> = per_channel.iter().map(|p| p.1).collect();
+    r.sort_by(f64::total_cmp);
+    ResolutionJson {
+        how: w.resolution_note.clone(),
+        median_ratio: r.get(r.len() / 2).copied().unwrap_or(0.0),
+        per_channel,
+    }
 }
 
 /// A channel whose fitted gain is off ([`super::gains::suspect`]).
@@ -273,6 +302,7 @@ pub fn write_all(
         channel_checks: checks,
         gain_prior_sigma: d.weights_before.gain_sigma,
         gain_suspects: suspects.clone(),
+        resolution_error: resolution_json(obs, &d.weights_before),
         forward_runs: fwd.log.borrow().clone(),
     };
     write_json(&out.join("diagnosis.json"), &json)?;
@@ -497,26 +527,41 @@ fn report_md(
             f.z
         );
     }
-    let _ = writeln!(s, "\nPer channel (the model as given): relative L2, time-frequency envelope and phase misfits (Kristekova et al. 2006), and the model's own jitter (its records' change when K_trans moves by 0.1 %, which the chi-square counts as model error):\n");
+    let _ = writeln!(s, "\nPer channel (the model as given): relative L2, time-frequency envelope and phase misfits (Kristekova et al. 2006), the fitted gain, the model's own jitter (its records' change when K_trans moves by 0.1 %) and its resolution error, both of which the chi-square counts as model error:\n");
     let _ = writeln!(
         s,
-        "| channel | chi2/n | rel. L2 | envelope | phase | model jitter / data (RMS) |\n|---|---|---|---|---|---|"
+        "| channel | chi2/n | rel. L2 | envelope | phase | gain | model jitter / data (RMS) | resolution error / data (RMS) |\n|---|---|---|---|---|---|---|---|"
     );
+    let wb = &d.weights_before;
     for c in &d.before.channels {
+        let k = obs.channels.iter().position(|o| o.id == c.id);
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {:.1} % |",
+            "| {} | {} | {} | {} | {} | {} | {:.1} % | {:.0} % |",
             c.id,
             sig(c.chi2 / c.n.max(1.0), 3),
             sig(c.rel_l2, 2),
             sig(c.envelope_misfit, 2),
             sig(c.phase_misfit, 2),
-            100.0
-                * obs
-                    .channels
-                    .iter()
-                    .position(|o| o.id == c.id)
-                    .map_or(0.0, |k| d.weights_before.jitter_ratio[k])
+            sig(c.gain, 3),
+            100.0 * k.map_or(0.0, |k| wb.jitter_ratio[k]),
+            100.0 * k.map_or(0.0, |k| wb.resolution_ratio[k])
+        );
+    }
+    if wb.resolution_note.is_empty() {
+        let _ = writeln!(s, "\nThe resolution error was not estimated (`--resolution-check 0`, or a mesh read from a file): mesh error may be blamed on an effect.");
+    } else {
+        let median = resolution_json(obs, wb).median_ratio;
+        let _ = writeln!(
+            s,
+            "\nResolution error: {}. Its median over the channels is {:.0} % of the data's RMS{}",
+            wb.resolution_note,
+            100.0 * median,
+            if median > 0.3 {
+                ": the model is not resolved at these sensors, and only an effect that changes the records by more than that can be told from the mesh's own error."
+            } else {
+                "."
+            }
         );
     }
     // Envelope misfit by frequency, averaged over the channels.
@@ -652,7 +697,7 @@ fn report_md(
         log.cached,
         fwd.cache.display()
     );
-    let _ = writeln!(s, "## Method\n\nMisfit: waveform chi-square over independent samples, against the noise (level and correlation measured before the impact), the model's own jitter (two runs with K_trans moved by 0.1 %) and a model-error floor, the model passed through each channel's response (`src/diagnose/weights.rs`) and scaled by a gain fitted per channel with a Gaussian prior about 1 (`src/diagnose/gains.rs`); channels that record nothing where the model is strong are left out and reversed ones negated, both found against the model as given (`src/diagnose/channel_checks.rs`). Each catalog effect is screened on a grid of forward runs over its range, the promising ones (at most three) refined by a bounded search (parabolic steps with Brent's guard) with forward runs; the uncertainty is the chi-square's curvature at the minimum, inflated by the remaining misfit, combined with the search's resolution and the chi-square's jitter about a parabola; an effect is named when it explains at least {:.0} % of the excess misfit and its chi-square gain exceeds the one-parameter BIC penalty by {}. `updated.toml` is the model config with the named effects.", 100.0 * super::workflow::MIN_EXPLAINED, super::workflow::MIN_DELTA_BIC);
+    let _ = writeln!(s, "## Method\n\nMisfit: waveform chi-square over independent samples, against the noise (level and correlation measured before the impact), the model's own jitter (two runs with K_trans moved by 0.1 %), its resolution error (a run on a coarser target mesh, scaled by Richardson's rule) and a model-error floor, the model passed through each channel's response (`src/diagnose/weights.rs`) and scaled by a gain fitted per channel with a Gaussian prior about 1 (`src/diagnose/gains.rs`); channels that record nothing where the model is strong are left out and reversed ones negated, both found against the model as given (`src/diagnose/channel_checks.rs`). Each catalog effect is screened on a grid of forward runs over its range, the promising ones (at most three) refined by a bounded search (parabolic steps with Brent's guard) with forward runs; the uncertainty is the chi-square's curvature at the minimum, inflated by the remaining misfit, combined with the search's resolution and the chi-square's jitter about a parabola; an effect is named when it explains at least {:.0} % of the excess misfit and its chi-square gain exceeds the one-parameter BIC penalty by {}. `updated.toml` is the model config with the named effects.", 100.0 * super::workflow::MIN_EXPLAINED, super::workflow::MIN_DELTA_BIC);
     s
 }
 

@@ -153,18 +153,66 @@ fn jittered(values: &Values) -> [Values; 2] {
     })
 }
 
+/// How the diagnosis weighs and how far it goes.
+#[derive(Clone, Debug)]
+pub struct Settings {
+    /// Most rounds (effects named).
+    pub max_rounds: usize,
+    /// Model-error floor, a fraction of the data's envelope
+    /// ([`super::weights`]).
+    pub eps: f64,
+    /// Prior standard deviation of each channel's gain ([`super::gains`]).
+    pub gain_sigma: f64,
+    /// Edge-length factor of the resolution check's coarser mesh (`None`:
+    /// not estimated).
+    pub resolution_factor: Option<f64>,
+    /// Convergence order assumed in scaling the resolution difference.
+    pub resolution_order: f64,
+}
+
 /// The weights at the model `values` (whose run is `m`): two jitter runs
-/// ([`jittered`]).
+/// ([`jittered`]) and, when asked, the resolution check's coarser run.
 fn weights_at(
     fwd: &Forward,
     values: &Values,
     m: &Modelled,
-    eps: f64,
-    gain_sigma: f64,
+    set: &Settings,
     say: &dyn Fn(&str),
 ) -> anyhow::Result<Weights> {
     let runs = jittered(values);
-    fwd.prefetch(&runs);
+    let coarse = set
+        .resolution_factor
+        .and_then(|f| fwd.config_at_resolution(values, f).map(|c| (f, c)));
+    let mut configs: Vec<_> = runs.iter().map(|v| fwd.config_for(v)).collect();
+    if let Some((_, c)) = &coarse {
+        configs.push(c.clone());
+    }
+    fwd.prefetch_configs(&configs);
+    let resolution = match (&coarse, set.resolution_factor) {
+        (Some((f, c)), _) => {
+            say(&format!("  resolution run: target mesh {f} times coarser"));
+            let mc = fwd.run_config(c)?;
+            let scale = 1.0 / (f.powf(set.resolution_order) - 1.0);
+            let diff: Vec<Vec<f64>> = mc
+                .channels
+                .iter()
+                .zip(&m.channels)
+                .map(|(a, b)| a.iter().zip(b).map(|(x, y)| scale * (x - y)).collect())
+                .collect();
+            let note = format!(
+                "the model against itself on a target mesh {f} times coarser, the difference times 1 / ({f}^{} - 1) = {} (Richardson, order {}; `--resolution-check`, `--resolution-order`)",
+                set.resolution_order,
+                crate::study::report::sig(scale, 3),
+                set.resolution_order
+            );
+            Some((diff, note))
+        }
+        (None, Some(_)) => {
+            say("  resolution check skipped: the model's mesh is read from a file");
+            None
+        }
+        (None, None) => None,
+    };
     let mut diffs = Vec::new();
     for (v, step) in runs.iter().zip([JITTER_STEP, -JITTER_STEP]) {
         say(&format!("  jitter run: k_trans {:+.4} decades", step));
@@ -177,19 +225,18 @@ fn weights_at(
                 .collect(),
         );
     }
-    Ok(Weights::new(fwd.observed, eps, &diffs, gain_sigma))
+    Ok(Weights::new(
+        fwd.observed,
+        set.eps,
+        &diffs,
+        resolution.as_ref().map(|(d, n)| (d.as_slice(), n.clone())),
+        set.gain_sigma,
+    ))
 }
 
-/// Run the diagnosis: at most `max_rounds` effects named, the model-error
-/// floor `eps` ([`super::weights`]) and the gains' prior `gain_sigma`
-/// ([`super::gains`]).
-pub fn diagnose(
-    fwd: &Forward,
-    max_rounds: usize,
-    eps: f64,
-    gain_sigma: f64,
-    say: &dyn Fn(&str),
-) -> anyhow::Result<Diagnosis> {
+/// Run the diagnosis with the settings `set`.
+pub fn diagnose(fwd: &Forward, set: &Settings, say: &dyn Fn(&str)) -> anyhow::Result<Diagnosis> {
+    let (max_rounds, gain_sigma) = (set.max_rounds, set.gain_sigma);
     let obs = fwd.observed;
     let start = base_values(&fwd.base.config);
     let mut values = start;
@@ -197,7 +244,7 @@ pub fn diagnose(
     let [up, down] = jittered(&values);
     fwd.prefetch(&[values, up, down]);
     let m0 = fwd.run(&values)?;
-    let w0 = weights_at(fwd, &values, &m0, eps, gain_sigma, say)?;
+    let w0 = weights_at(fwd, &values, &m0, set, say)?;
     let before = compare(obs, &w0, &m0);
     let mut wt = w0.clone();
     let mut current = (m0.clone(), before.clone());
@@ -216,14 +263,23 @@ pub fn diagnose(
     loop {
         let (m_cur, c_cur) = (&current.0, &current.1);
         if c_cur.reduced() < FITS_WITHIN_NOISE {
+            let with_resolution = if wt.resolution_note.is_empty() {
+                ""
+            } else {
+                " and its own resolution error"
+            };
             stop = format!(
-                "the model fits within the noise (reduced chi-square {:.3} < {FITS_WITHIN_NOISE})",
+                "the model fits within the noise{with_resolution} (reduced chi-square {:.3} < {FITS_WITHIN_NOISE})",
                 c_cur.reduced()
             );
             break;
         }
         if rounds.len() >= max_rounds {
-            stop = format!("stopped after {max_rounds} rounds (--max-rounds)");
+            stop = if max_rounds == 0 {
+                "compared only (--max-rounds 0): nothing screened or fitted".to_string()
+            } else {
+                format!("stopped after {max_rounds} rounds (--max-rounds)")
+            };
             break;
         }
         let chi2_0 = c_cur.chi2;
@@ -474,7 +530,7 @@ pub fn diagnose(
                 values[k] = v;
                 named_set.push(k);
                 // New weights around the new model (its own jitter).
-                wt = weights_at(fwd, &values, &m, eps, gain_sigma, say)?;
+                wt = weights_at(fwd, &values, &m, set, say)?;
                 let c = compare(obs, &wt, &m);
                 current = (m, c);
             }
