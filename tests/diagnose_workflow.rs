@@ -23,6 +23,8 @@
 //!   level are refused with messages naming what is wrong; a channel with a
 //!   gap and clipped channels are flagged and left out.
 //!
+//! - published features only (arrival, peak, move-out; `cosim synth
+//!   --features-out`) with attenuation hidden: named and recovered;
 //! - data from a finer mesh than the model's, nothing hidden: far from the
 //!   model against the noise alone; nothing named with the resolution
 //!   check, which reports the model's mesh error (the cases above are made
@@ -134,24 +136,26 @@ fn diagnose_with(name: &str, obs: &Path, extra: &[&str]) -> (serde_json::Value, 
     (j, report)
 }
 
+/// `effect` is named first and its strength recovered within two stated
+/// standard deviations of `truth`.
+fn named_first(j: &serde_json::Value, effect: &str, truth: f64) {
+    let named = j["named"].as_array().unwrap();
+    assert!(!named.is_empty(), "{effect}: nothing named ({})", j["stop"]);
+    assert_eq!(named[0]["effect"], effect, "{effect}: named {}", named[0]);
+    let v = named[0]["value"].as_f64().unwrap();
+    let s = named[0]["sigma"].as_f64().unwrap();
+    assert!(
+        (v - truth).abs() <= 2.0 * s,
+        "{effect}: recovered {v} +- {s}, hidden {truth}"
+    );
+}
+
 /// Hidden effect `effect = value`: named first, recovered, misfit halved.
 fn hidden(effect: &str, value: f64) {
     let _g = shared().0.lock().unwrap_or_else(|e| e.into_inner());
     let obs = synth(effect, &[&format!("{effect}={value}")]);
     let (j, _) = diagnose(effect, &obs);
-    let named = j["named"].as_array().unwrap();
-    assert!(!named.is_empty(), "{effect}: nothing named ({})", j["stop"]);
-    assert_eq!(
-        named[0]["effect"], effect,
-        "{effect}: named {}",
-        named[0]["effect"]
-    );
-    let v = named[0]["value"].as_f64().unwrap();
-    let s = named[0]["sigma"].as_f64().unwrap();
-    assert!(
-        (v - value).abs() <= 2.0 * s,
-        "{effect}: recovered {v} +- {s}, hidden {value}"
-    );
+    named_first(&j, effect, value);
     let (b, a) = (
         j["chi2_before"].as_f64().unwrap(),
         j["chi2_after"].as_f64().unwrap(),
@@ -246,14 +250,7 @@ fn jittered_gains_and_one_bad_channel_do_not_hide_the_effect() {
         &["--gain-jitter", "0.05"],
     );
     let (j, report) = diagnose("gains", &obs);
-    let named = j["named"].as_array().unwrap();
-    assert!(!named.is_empty(), "nothing named ({})", j["stop"]);
-    assert_eq!(named[0]["effect"], "attenuation", "named {}", named[0]);
-    let (v, s) = (
-        named[0]["value"].as_f64().unwrap(),
-        named[0]["sigma"].as_f64().unwrap(),
-    );
-    assert!((v - 0.08).abs() <= 2.0 * s, "recovered {v} +- {s}");
+    named_first(&j, "attenuation", 0.08);
     let suspects = j["gain_suspects"].as_array().unwrap();
     let ids: Vec<&str> = suspects.iter().map(|g| g["id"].as_str().unwrap()).collect();
     // 1.3 times a 5 % jitter: within three jitter deviations of 1.3; no
@@ -341,6 +338,58 @@ fn finer_mesh_data_are_not_blamed_on_an_effect() {
     assert!(
         report.contains("the model is not resolved at these sensors"),
         "{report}"
+    );
+}
+
+#[test]
+fn published_features_alone_recover_the_hidden_effect() {
+    // The features a paper would publish (arrival and peak per station,
+    // the vertical line's move-out), drawn about the hidden model's with 3 %
+    // sigma (`cosim synth --features-out`), and no waveform: attenuation is
+    // named and recovered within two stated deviations. A features file
+    // with a misspelt key is refused, naming the file and the key.
+    let _g = shared().0.lock().unwrap_or_else(|e| e.into_inner());
+    let features = shared().1.join("features-attenuation.toml");
+    synth_with(
+        "features",
+        &["attenuation=0.08"],
+        &["--features-out", p(&features)],
+    );
+    let text = std::fs::read_to_string(&features).unwrap();
+    assert!(text.contains("kind = \"moveout\"") && text.contains("kind = \"peak\""));
+    let out = shared().1.join("diag-features");
+    let run = |f: &Path| {
+        cosim(&[
+            "diagnose",
+            "--observed-features",
+            p(f),
+            "--config",
+            p(&config()),
+            "--out",
+            p(&out),
+            "--cache",
+            p(&shared().1.join("cache")),
+            "--resolution-check",
+            "0",
+            "--max-rounds",
+            "1",
+        ])
+    };
+    let o = run(&features);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("diagnosis.json")).unwrap())
+            .unwrap();
+    named_first(&j, "attenuation", 0.08);
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(report.contains("## Published features"), "{report}");
+    let bad = shared().1.join("features-bad.toml");
+    std::fs::write(&bad, text.replacen("sigma = ", "sgima = ", 1)).unwrap();
+    let o = run(&bad);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && e.contains("features-bad.toml") && e.contains("sgima"),
+        "{e}"
     );
 }
 

@@ -117,6 +117,7 @@ fn synth_and_diagnose_in_process() {
     diagnose::run(DiagnoseArgs {
         list_effects: false,
         observed: Some(lib_out.clone()),
+        observed_features: None,
         stations: None,
         noise_level: None,
         config: Some(config()),

@@ -178,6 +178,7 @@ mod tests {
                     notes: Vec::new(),
                 })
                 .collect(),
+            features: None,
         }
     }
 
@@ -186,6 +187,7 @@ mod tests {
         let model = pulse(200, 100.0, 0);
         let m = Modelled {
             channels: vec![model.clone(); 4],
+            sensors: Vec::new(),
             dir: Default::default(),
         };
         let quiet: Vec<f64> = (0..200).map(|i| 2.0 * ((i as f64) * 1.7).sin()).collect();

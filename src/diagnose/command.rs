@@ -4,6 +4,7 @@ use super::channel_checks;
 use super::effects;
 use super::forward::Forward;
 use super::observed;
+use super::observed_features::ObservedFeatures;
 use super::report;
 use super::workflow;
 use crate::config_file;
@@ -21,6 +22,10 @@ pub struct DiagnoseArgs {
     /// Observed data: a MiniSEED or SAC file, a folder of them, or a run file (run.h5).
     #[arg(long)]
     pub observed: Option<PathBuf>,
+    /// Published measurements (features) as observed data: a TOML file (format in
+    /// `diagnose::observed_features`), alone or beside --observed.
+    #[arg(long)]
+    pub observed_features: Option<PathBuf>,
     /// Station file (TOML, see `cosim synth`); default: stations.toml beside the data.
     #[arg(long)]
     pub stations: Option<PathBuf>,
@@ -70,11 +75,15 @@ pub fn run(a: DiagnoseArgs) -> anyhow::Result<()> {
         let _ = writeln!(std::io::stdout(), "{}", effects::catalog_json());
         return Ok(());
     }
-    let (Some(obs_path), Some(out)) = (&a.observed, &a.out) else {
-        bail!("cosim diagnose needs --observed PATH and --out DIR (or --list-effects)");
+    let Some(out) = &a.out else {
+        bail!("cosim diagnose needs --out DIR and --observed PATH or --observed-features F (or --list-effects)");
     };
+    if a.observed.is_none() && a.observed_features.is_none() {
+        bail!("cosim diagnose needs --observed PATH (waveforms) or --observed-features F (published measurements), or both");
+    }
     let t0 = Instant::now();
     let stations = a.stations.clone().or_else(|| {
+        let obs_path = a.observed.as_ref()?;
         let dir = if obs_path.is_dir() {
             obs_path.clone()
         } else {
@@ -107,8 +116,23 @@ pub fn run(a: DiagnoseArgs) -> anyhow::Result<()> {
             a.resolution_order
         );
     }
-    let obs = observed::load(obs_path, stations.as_deref(), a.noise_level)?;
-    if obs.usable().count() == 0 {
+    let features = a
+        .observed_features
+        .as_deref()
+        .map(ObservedFeatures::load)
+        .transpose()?;
+    let obs = match (&a.observed, features) {
+        (Some(p), f) => {
+            let o = observed::load(p, stations.as_deref(), a.noise_level)?;
+            match f {
+                Some(f) => o.with_features(f)?,
+                None => o,
+            }
+        }
+        (None, Some(f)) => observed::Observed::features_only(f),
+        (None, None) => unreachable!("checked above"),
+    };
+    if obs.usable().count() == 0 && obs.features.is_none() {
         let why: Vec<String> = obs
             .channels
             .iter()
@@ -133,7 +157,7 @@ pub fn run(a: DiagnoseArgs) -> anyhow::Result<()> {
         channel_checks::check(&obs, &m0)
     };
     let obs = channel_checks::apply(&obs, &checks);
-    if obs.usable().count() == 0 {
+    if obs.usable().count() == 0 && obs.features.is_none() {
         bail!(
             "observed data {}: every channel is dead against the model (see the flags)",
             obs.source

@@ -12,6 +12,12 @@
 //! is part of the channel's chi-square; everything below (windows,
 //! features, time-frequency misfits) is measured on the scaled model.
 //!
+//! Observed features (published measurements,
+//! [`super::observed_features`]) add one independent sample each: their
+//! residual over the quadrature sum of their stated sigma, the model's own
+//! spread of them (jitter and resolution runs) and, for amplitudes, the
+//! model-error floor.
+//!
 //! Besides the total: per channel the relative L2 misfit, the chi-square in
 //! three time windows (before the observed arrival, the main pulse up to
 //! two widths after its peak, the late record), the time-frequency envelope
@@ -21,7 +27,7 @@
 //! velocity and the log-log slope of peak amplitude against range.
 
 use super::features::{measure, z, Features, Measured};
-use super::forward::Modelled;
+use super::forward::{features_of, Modelled};
 use super::gains::{self, Sums};
 use super::observed::Observed;
 use super::spectral::{log_freqs, tf_misfits};
@@ -104,6 +110,9 @@ pub struct Comparison {
     pub channels: Vec<ChannelMisfit>,
     /// Feature residuals.
     pub features: Vec<FeatureResidual>,
+    /// Residuals of the observed features ([`super::observed_features`]),
+    /// each one independent sample of `chi2` and `n`.
+    pub observed_features: Vec<FeatureResidual>,
     /// Lines of sensors.
     pub lines: Vec<LineFit>,
     /// Total chi-square.
@@ -285,16 +294,46 @@ pub fn compare(obs: &Observed, wt: &Weights, m: &Modelled) -> Comparison {
             moveout_modelled: mm,
         });
     }
-    let chi2 = channels.iter().map(|c| c.chi2).sum();
-    let n = channels.iter().map(|c| c.n).sum();
+    let mut chi2: f64 = channels.iter().map(|c| c.chi2).sum();
+    let mut n: f64 = channels.iter().map(|c| c.n).sum();
+    let mut observed_features = Vec::new();
+    if let Some(f) = &obs.features {
+        for (k, (feat, model)) in f.features.iter().zip(features_of(m, f)).enumerate() {
+            let spread = wt.feature_spread.get(k).copied().unwrap_or(0.0);
+            let (modelled, z) = match model {
+                Some(v) => {
+                    let floor = if feat.amplitude { wt.eps * v } else { 0.0 };
+                    let s = (feat.sigma.powi(2) + spread.powi(2) + floor.powi(2)).sqrt();
+                    (v, (v - feat.value) / s)
+                }
+                None => (f64::NAN, UNMEASURED_Z),
+            };
+            chi2 += z * z;
+            n += 1.0;
+            observed_features.push(FeatureResidual {
+                at: f.path.clone(),
+                feature: feat.label.clone(),
+                observed: feat.value,
+                modelled,
+                z,
+            });
+        }
+    }
     Comparison {
         channels,
         features,
+        observed_features,
         lines,
         chi2,
         n,
     }
 }
+
+/// The residual, in standard deviations, of an observed feature that the
+/// model's record does not show (no pick, a window past its end): five, so
+/// that a model that loses a feature pays for it as for a clear miss
+/// without one such feature outweighing the rest.
+pub const UNMEASURED_Z: f64 = 5.0;
 
 fn pick_pair(
     s: &(String, [f64; 3], Features, Features, f64),

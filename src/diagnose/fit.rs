@@ -21,8 +21,10 @@
 //! is not noise alone), and combined with the search's own resolution
 //! (half the spacing of the points that bracket the minimum, over 4: the
 //! parabola's vertex error at that spacing) and with the chi-square's own
-//! jitter about a smooth parabola ([`roughness`]). A minimum on a range end
-//! is reported with the curvature of the inner side.
+//! jitter about a smooth parabola, against the curvature of the points
+//! nearest the minimum ([`roughness`]) or of the valley at the screening's
+//! scale ([`valley`]), whichever is larger. A minimum on a range end is
+//! reported with the curvature of the inner side.
 
 use super::effects::{Effect, Kind};
 use super::gains::{profiled_chi2, Sums};
@@ -286,7 +288,7 @@ pub fn refine(
     let rough = if effect.kind == Kind::Switch {
         0.0
     } else {
-        roughness(&pts, kb)
+        roughness(&pts, kb).max(valley(&pts, kb, (hi - lo) / 10.0))
     };
     Ok(FitResult {
         value,
@@ -303,18 +305,71 @@ pub fn refine(
 /// chi-square itself jitters by `delta` (a discretised solver's response
 /// is not smooth at small parameter changes). 0 with fewer than 4 points.
 fn roughness(pts: &[Point], kb: usize) -> f64 {
+    let Some((c, delta, span)) = local_fit(pts, kb) else {
+        return 0.0;
+    };
+    if c[2] > 0.0 {
+        (delta / c[2]).sqrt().min(span)
+    } else {
+        // No smooth minimum to be seen at this scale: the minimum is only
+        // known to within the points' spread.
+        span / 2.0
+    }
+}
+
+/// The least-squares parabola through the (up to) five points nearest the
+/// best, its residual RMS and the points' span from the best.
+fn local_fit(pts: &[Point], kb: usize) -> Option<([f64; 3], f64, f64)> {
     let pb = pts[kb].p;
     let mut near: Vec<Point> = pts.to_vec();
     near.sort_by(|a, b| (a.p - pb).abs().total_cmp(&(b.p - pb).abs()));
     near.truncate(5);
-    let m = near.len();
-    if m < 4 {
+    let (c, delta) = lsq_parabola(&near, pb)?;
+    let span = near.iter().map(|q| (q.p - pb).abs()).fold(0.0, f64::max);
+    Some((c, delta, span))
+}
+
+/// The same measure as [`roughness`] with the curvature taken at the
+/// scale of the screening: the chi-square's local scatter (as there)
+/// against the curvature of the parabola through the best point and the
+/// nearest points at least `scale` from it on each side. A search that has
+/// converged into the chi-square's jitter clusters its points within a
+/// fraction of the valley, where the local parabola's curvature is the
+/// jitter's, not the valley's, and [`roughness`] then bounds the
+/// uncertainty by the cluster's span (measured: features-only data with
+/// 1/Q = 0.08 hidden, refined points at 0.089-0.092 whose chi-square
+/// jumped between 24 and 50, the grid's 0.05 and 0.1 at 170 and 36: the
+/// local measure gave 0.0006, 17 of them from the truth; this gives 0.01).
+/// Where the chi-square is smooth its local scatter is small and so is
+/// this. 0 when there are no such points on both sides.
+fn valley(pts: &[Point], kb: usize, scale: f64) -> f64 {
+    let b = pts[kb];
+    let left = pts[..kb].iter().rev().find(|q| b.p - q.p >= scale);
+    let right = pts[kb + 1..].iter().find(|q| q.p - b.p >= scale);
+    let (Some(l), Some(r)) = (left, right) else {
         return 0.0;
+    };
+    let (Some((_, delta, _)), Some(a)) = (local_fit(pts, kb), curvature(*l, b, *r)) else {
+        return 0.0;
+    };
+    if a > 0.0 {
+        (delta / a).sqrt().min(r.p - l.p)
+    } else {
+        (r.p - l.p) / 2.0
     }
-    // Normal equations for y = c0 + c1 x + c2 x^2, x = p - pb.
+}
+
+/// The least-squares parabola `c0 + c1 x + c2 x^2` in `x = p - pb`
+/// through `pts`, and the RMS of its residuals over `m - 3` degrees of
+/// freedom (at least 4 points).
+fn lsq_parabola(pts: &[Point], pb: f64) -> Option<([f64; 3], f64)> {
+    let m = pts.len();
+    if m < 4 {
+        return None;
+    }
     let mut ata = [[0.0f64; 3]; 3];
     let mut aty = [0.0f64; 3];
-    for q in &near {
+    for q in pts {
         let x = q.p - pb;
         let row = [1.0, x, x * x];
         for i in 0..3 {
@@ -324,25 +379,15 @@ fn roughness(pts: &[Point], kb: usize) -> f64 {
             aty[i] += row[i] * q.chi2;
         }
     }
-    let Some(c) = solve3(ata, aty) else {
-        return 0.0;
-    };
-    let ss: f64 = near
+    let c = solve3(ata, aty)?;
+    let ss: f64 = pts
         .iter()
         .map(|q| {
             let x = q.p - pb;
             (q.chi2 - c[0] - c[1] * x - c[2] * x * x).powi(2)
         })
         .sum();
-    let delta = (ss / (m - 3) as f64).sqrt();
-    let span = near.iter().map(|q| (q.p - pb).abs()).fold(0.0, f64::max);
-    if c[2] > 0.0 {
-        (delta / c[2]).sqrt().min(span)
-    } else {
-        // No smooth minimum to be seen at this scale: the minimum is only
-        // known to within the points' spread.
-        span / 2.0
-    }
+    Some((c, (ss / (m - 3) as f64).sqrt()))
 }
 
 /// Solve a 3x3 system by Cramer's rule.
@@ -442,6 +487,39 @@ mod tests {
         let mut f = |p: f64| Ok(50.0 + 300.0 * p);
         let r = refine(e, &[], 0.2, 50.0, 6, &mut f).unwrap();
         assert!(r.value < 0.02, "{}", r.value);
+    }
+
+    #[test]
+    fn a_search_stuck_in_jitter_states_the_valleys_width() {
+        // chi2 = 1e4 (p - 0.1)^2 + 20 plus a jitter of +-10 on a cluster of
+        // points near the minimum (grid points 0.05 and 0.15 beside it):
+        // the minimum is located to where the valley rises by the jitter,
+        // sqrt(10 / 1e4) ~ 0.03, not to the cluster's span of 0.002.
+        let f = |p: f64| 1e4 * (p - 0.1) * (p - 0.1) + 20.0;
+        let mut pts: Vec<Point> = [0.0, 0.05, 0.15, 0.2]
+            .iter()
+            .map(|&p| Point { p, chi2: f(p) })
+            .collect();
+        for (k, p) in [0.099, 0.0995, 0.1, 0.1005, 0.101].iter().enumerate() {
+            let j = if k % 2 == 0 { -10.0 } else { 10.0 };
+            pts.push(Point {
+                p: *p,
+                chi2: f(*p) + j,
+            });
+        }
+        pts.sort_by(|a, b| a.p.total_cmp(&b.p));
+        let kb = best(&pts);
+        let local = roughness(&pts, kb);
+        let wide = valley(&pts, kb, 0.02);
+        assert!(local <= 0.002, "{local}");
+        assert!((0.015..0.06).contains(&wide), "{wide}");
+        // Smooth: no scatter, no widening.
+        let smooth: Vec<Point> = [0.0, 0.05, 0.099, 0.1, 0.101, 0.15, 0.2]
+            .iter()
+            .map(|&p| Point { p, chi2: f(p) })
+            .collect();
+        let kb = best(&smooth);
+        assert!(valley(&smooth, kb, 0.02) < 1e-6);
     }
 
     #[test]

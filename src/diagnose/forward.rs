@@ -15,6 +15,7 @@
 
 use super::effects::CATALOG;
 use super::observed::{Observed, ObservedChannel};
+use super::observed_features::{ObservedFeatures, Series};
 use super::stations::Quantity;
 use crate::config_file::{self, LoadedConfig};
 use anyhow::Context;
@@ -55,6 +56,8 @@ pub struct Modelled {
     /// Per observed channel (same order), samples on its times; NaN where
     /// the model has no sample (after its end).
     pub channels: Vec<Vec<f64>>,
+    /// The sensors' own records (for the observed features).
+    pub sensors: Vec<CachedSensor>,
     /// The run's folder.
     pub dir: PathBuf,
 }
@@ -108,14 +111,17 @@ impl<'a> Forward<'a> {
         }
         c.sensors = self
             .observed
-            .stations()
+            .model_stations()
             .into_iter()
             .map(|(name, position)| SensorConfig { name, position })
             .collect();
         c.output.sensor_interval = self.observed.min_dt();
         c.output.snapshots.clear();
         c.coupling.radii.clear();
-        c.time.end = c.time.end.min(self.observed.end_time());
+        let end = self.observed.end_time();
+        if end > 0.0 {
+            c.time.end = c.time.end.min(end);
+        }
         c.gravity.state_dir = self.cache.join("preload").display().to_string();
         c
     }
@@ -260,7 +266,11 @@ impl<'a> Forward<'a> {
                 _ => vec![f64::NAN; c.data.len()],
             })
             .collect();
-        Ok(Modelled { channels, dir })
+        Ok(Modelled {
+            channels,
+            sensors,
+            dir,
+        })
     }
 }
 
@@ -350,4 +360,18 @@ pub fn see(s: &CachedSensor, c: &ObservedChannel) -> Vec<f64> {
         y[..m].copy_from_slice(&shaped);
     }
     y
+}
+
+/// The observed features `f` measured on the run `m` (`None` where one
+/// cannot be measured: a sensor missing, no pick, a window outside the
+/// record).
+pub fn features_of(m: &Modelled, f: &ObservedFeatures) -> Vec<Option<f64>> {
+    f.measure(&|name: &str| {
+        m.sensors.iter().find(|s| s.name == name).map(|s| Series {
+            time: &s.time,
+            acc: &s.acc,
+            vel: &s.vel,
+            disp: &s.disp,
+        })
+    })
 }

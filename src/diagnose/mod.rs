@@ -30,6 +30,7 @@ pub mod response;
 pub mod spectral;
 pub mod stations;
 pub mod synth;
+pub mod synth_features;
 pub mod weights;
 pub mod workflow;
 

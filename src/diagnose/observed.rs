@@ -21,6 +21,7 @@
 //! band-limited noise has fewer independent samples than samples, and the
 //! misfit's statistics use the independent count.
 
+use super::observed_features::ObservedFeatures;
 use super::response::Response;
 use super::stations::{Quantity, StationFile};
 use anyhow::{bail, Context};
@@ -80,6 +81,9 @@ pub struct Observed {
     pub source: String,
     /// The channels (usable and flagged).
     pub channels: Vec<ObservedChannel>,
+    /// Published measurements (features), if given
+    /// ([`super::observed_features`]).
+    pub features: Option<ObservedFeatures>,
 }
 
 impl Observed {
@@ -97,15 +101,64 @@ impl Observed {
         }
         out
     }
-    /// Latest sample time of any usable channel, s.
-    pub fn end_time(&self) -> f64 {
-        self.usable()
-            .map(|c| c.time(c.data.len().saturating_sub(1)))
-            .fold(0.0, f64::max)
+    /// The stations the model must record: those of the usable channels,
+    /// then those of the features not among them.
+    pub fn model_stations(&self) -> Vec<(String, [f64; 3])> {
+        let mut out = self.stations();
+        if let Some(f) = &self.features {
+            for s in &f.stations {
+                if !out.iter().any(|(n, _)| *n == s.name) {
+                    out.push((s.name.clone(), s.position));
+                }
+            }
+        }
+        out
     }
-    /// Smallest sample interval of the usable channels, s.
+    /// Latest sample time of any usable channel or the features' record
+    /// end, s (0 when neither says: the config's end).
+    pub fn end_time(&self) -> f64 {
+        let e = self
+            .usable()
+            .map(|c| c.time(c.data.len().saturating_sub(1)))
+            .fold(0.0, f64::max);
+        e.max(self.features.as_ref().map_or(0.0, |f| f.end))
+    }
+    /// Smallest sample interval of the usable channels and the features'
+    /// record, s.
     pub fn min_dt(&self) -> f64 {
-        self.usable().map(|c| c.dt).fold(f64::INFINITY, f64::min)
+        let d = self.usable().map(|c| c.dt).fold(f64::INFINITY, f64::min);
+        d.min(self.features.as_ref().map_or(f64::INFINITY, |f| f.dt))
+    }
+    /// Add the features `f`: a station of theirs named as a waveform
+    /// station must lie where that station does.
+    pub fn with_features(mut self, f: ObservedFeatures) -> anyhow::Result<Observed> {
+        for s in &f.stations {
+            if let Some(c) = self.channels.iter().find(|c| c.station == s.name) {
+                let d: f64 = (0..3)
+                    .map(|k| (c.position[k] - s.position[k]).powi(2))
+                    .sum();
+                if d.sqrt() > 1e-6 {
+                    bail!(
+                        "features file {}: station {} at {:?} but the waveform data put it at {:?}",
+                        f.path,
+                        s.name,
+                        s.position,
+                        c.position
+                    );
+                }
+            }
+        }
+        self.source = format!("{}; features {} ({})", self.source, f.path, f.reference);
+        self.features = Some(f);
+        Ok(self)
+    }
+    /// Features only, no waveforms.
+    pub fn features_only(f: ObservedFeatures) -> Observed {
+        Observed {
+            source: format!("features {} ({})", f.path, f.reference),
+            channels: Vec::new(),
+            features: Some(f),
+        }
     }
 }
 
@@ -256,6 +309,7 @@ pub fn load(
     Ok(Observed {
         source: format!("{} with stations {}", path.display(), sp.display()),
         channels,
+        features: None,
     })
 }
 
@@ -406,6 +460,7 @@ fn load_run_file(path: &Path, noise_level: Option<f64>) -> anyhow::Result<Observ
             path.display()
         ),
         channels,
+        features: None,
     })
 }
 

@@ -429,6 +429,31 @@ fn report_md(
             "Every channel's gain is fixed at 1 (`--gain-sigma 0`).\n"
         );
     }
+    if let Some(f) = &obs.features {
+        let _ = writeln!(
+            s,
+            "## Published features\n\n{} features from `{}` ({}), each one independent sample of the chi-square: its residual over its stated sigma, the model's own spread of it (jitter and resolution runs) and, for amplitudes, the model-error floor, in quadrature.\n\n| feature | observed | sigma | model as given | z | after | z |\n|---|---|---|---|---|---|---|",
+            f.features.len(),
+            f.path,
+            f.reference
+        );
+        for (k, feat) in f.features.iter().enumerate() {
+            let b = d.before.observed_features.get(k);
+            let a = d.after.observed_features.get(k);
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} | {:+.1} | {} | {:+.1} |",
+                feat.label,
+                sig(feat.value, 4),
+                sig(feat.sigma, 2),
+                b.map_or("-".into(), |r| sig(r.modelled, 4)),
+                b.map_or(f64::NAN, |r| r.z),
+                a.map_or("-".into(), |r| sig(r.modelled, 4)),
+                a.map_or(f64::NAN, |r| r.z)
+            );
+        }
+        s.push('\n');
+    }
     let _ = writeln!(s, "## Where model and data disagree (the model as given)\n");
     let mut by_share: Vec<&StationMisfit> = stations.iter().collect();
     by_share.sort_by(|a, b| b.share_before.total_cmp(&a.share_before));

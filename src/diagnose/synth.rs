@@ -73,6 +73,14 @@ pub struct SynthArgs {
     /// not stated in the station file), a fraction.
     #[arg(long, default_value_t = 0.0)]
     pub gain_jitter: f64,
+    /// Also write the run's features (arrival and peak per station, move-out
+    /// per line) as a features file for `cosim diagnose --observed-features`.
+    #[arg(long)]
+    pub features_out: Option<PathBuf>,
+    /// The features' standard deviation, a fraction of each value (times at
+    /// least two samples); the values are drawn about the model's with it.
+    #[arg(long, default_value_t = 0.03)]
+    pub feature_sigma: f64,
     /// Output folder (waveform files and stations.toml).
     #[arg(long)]
     pub out: PathBuf,
@@ -180,6 +188,12 @@ pub fn run(a: SynthArgs) -> anyhow::Result<()> {
             a.gain_jitter
         );
     }
+    if !(a.feature_sigma > 0.0 && a.feature_sigma < 1.0) {
+        bail!(
+            "--feature-sigma {} must be a fraction in (0, 1)",
+            a.feature_sigma
+        );
+    }
     if a.pre_event.is_nan() || a.pre_event < 0.0 {
         bail!("--pre-event {} must be >= 0 s", a.pre_event);
     }
@@ -205,6 +219,16 @@ pub fn run(a: SynthArgs) -> anyhow::Result<()> {
     std::fs::create_dir_all(&a.out)
         .with_context(|| format!("cannot create {}", a.out.display()))?;
     let dt = cfg.output.sensor_interval;
+    if let Some(path) = &a.features_out {
+        let text = super::synth_features::features_file(
+            &o.sensors,
+            dt,
+            cfg.time.end,
+            a.feature_sigma,
+            a.seed,
+        )?;
+        crate::atomic_file::write_atomic(path, text.as_bytes())?;
+    }
     // The sample rate as the integer it is meant to be (1 / 1e-5 is not
     // exactly 1e5 in floating point).
     let fs = if ((1.0 / dt) - (1.0 / dt).round()).abs() < 1e-6 {

@@ -71,6 +71,10 @@ pub struct Weights {
     /// The prior standard deviation of each channel's gain
     /// ([`super::gains`]); 0 fixes the gains at 1.
     pub gain_sigma: f64,
+    /// Per observed feature ([`super::observed_features`]): the model's
+    /// own spread of it, in its unit (the jitter runs' RMS change and the
+    /// resolution error, in quadrature); empty when there are none.
+    pub feature_spread: Vec<f64>,
 }
 
 fn running_max(x: &[f64], half: usize) -> Vec<f64> {
@@ -157,6 +161,7 @@ impl Weights {
             jitter: jitter.to_vec(),
             eps,
             gain_sigma,
+            feature_spread: Vec::new(),
         }
     }
 }

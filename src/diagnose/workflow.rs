@@ -33,7 +33,7 @@
 use super::compare::{compare, Comparison};
 use super::effects::{Effect, Kind, CATALOG};
 use super::fit::{refine, surrogate_min, FitResult, Point};
-use super::forward::{base_values, Forward, Modelled, Values};
+use super::forward::{base_values, features_of, Forward, Modelled, Values};
 use super::weights::{Weights, JITTER_STEP};
 use serde::Serialize;
 
@@ -205,7 +205,7 @@ fn weights_at(
                 crate::study::report::sig(scale, 3),
                 set.resolution_order
             );
-            Some((diff, note))
+            Some((diff, note, scale, mc))
         }
         (None, Some(_)) => {
             say("  resolution check skipped: the model's mesh is read from a file");
@@ -214,9 +214,25 @@ fn weights_at(
         (None, None) => None,
     };
     let mut diffs = Vec::new();
+    let feats = fwd.observed.features.as_ref();
+    let f_m = feats.map(|f| features_of(m, f)).unwrap_or_default();
+    let mut spread2 = vec![0.0; f_m.len()];
+    let mut add_spread = |other: &Modelled, scale: f64, share: f64| {
+        if let Some(f) = feats {
+            for (k, (a, b)) in features_of(other, f).iter().zip(&f_m).enumerate() {
+                if let (Some(a), Some(b)) = (a, b) {
+                    spread2[k] += share * (scale * (a - b)).powi(2);
+                }
+            }
+        }
+    };
+    if let Some((_, _, scale, mc)) = &resolution {
+        add_spread(mc, *scale, 1.0);
+    }
     for (v, step) in runs.iter().zip([JITTER_STEP, -JITTER_STEP]) {
         say(&format!("  jitter run: k_trans {:+.4} decades", step));
         let mj = fwd.run(v)?;
+        add_spread(&mj, 1.0, 1.0 / runs.len() as f64);
         diffs.push(
             mj.channels
                 .iter()
@@ -225,13 +241,17 @@ fn weights_at(
                 .collect(),
         );
     }
-    Ok(Weights::new(
+    let mut w = Weights::new(
         fwd.observed,
         set.eps,
         &diffs,
-        resolution.as_ref().map(|(d, n)| (d.as_slice(), n.clone())),
+        resolution
+            .as_ref()
+            .map(|(d, n, _, _)| (d.as_slice(), n.clone())),
         set.gain_sigma,
-    ))
+    );
+    w.feature_spread = spread2.iter().map(|v| v.sqrt()).collect();
+    Ok(w)
 }
 
 /// Run the diagnosis with the settings `set`.
@@ -357,7 +377,9 @@ pub fn diagnose(fwd: &Forward, set: &Settings, say: &dyn Fn(&str)) -> anyhow::Re
                 p: runs[kb].0,
                 chi2: runs[kb].1,
             };
-            let pred = if e.kind == Kind::Switch || runs.len() < 3 {
+            // The surrogate interpolates waveforms only: with observed
+            // features the prediction is the best grid point.
+            let pred = if e.kind == Kind::Switch || runs.len() < 3 || obs.features.is_some() {
                 grid_best
             } else {
                 // The surrogate through the best grid point and its two
