@@ -195,7 +195,7 @@ pub fn run(a: DiagnoseArgs) -> anyhow::Result<()> {
     let named: Vec<String> = d
         .rounds
         .iter()
-        .filter_map(|r| r.named.as_ref())
+        .flat_map(|r| r.named.iter().chain(r.also_named.iter()))
         .map(|n| format!("{} = {:.4} +- {:.4}", n.effect, n.value, n.sigma))
         .collect();
     let log = fwd.log.borrow();

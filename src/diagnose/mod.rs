@@ -11,7 +11,8 @@
 //! - [`weights`], [`gains`], [`features`], [`spectral`], [`compare`]: the
 //!   misfit, by sensor, feature, line and window, with a fitted gain per
 //!   channel;
-//! - [`fit`], [`workflow`]: screening, refinement, naming;
+//! - [`fit`], [`joint`], [`workflow`]: screening, refinement (one effect,
+//!   or two confounded ones together), naming;
 //! - [`report`]: `report.md`, `diagnosis.json`, `updated.toml`, PNGs;
 //! - [`command`]: the two commands; [`synth`]: the data maker.
 
@@ -23,6 +24,7 @@ pub mod features;
 pub mod fit;
 pub mod forward;
 pub mod gains;
+pub mod joint;
 pub mod observed;
 pub mod observed_features;
 pub mod report;

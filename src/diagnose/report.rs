@@ -228,7 +228,11 @@ pub fn write_all(
     for (k, e) in CATALOG.iter().enumerate() {
         e.apply(&fwd.base.config, &mut cfg, d.end[k]);
     }
-    let named: Vec<&Named> = d.rounds.iter().filter_map(|r| r.named.as_ref()).collect();
+    let named: Vec<&Named> = d
+        .rounds
+        .iter()
+        .flat_map(|r| r.named.iter().chain(r.also_named.iter()))
+        .collect();
     let mut head = format!(
         "# Written by `{command}`: {} with the effects named by the diagnosis:\n",
         fwd.base.origin
@@ -683,9 +687,38 @@ fn report_md(
                 "\nA forward run failed (counted as infinite misfit): {f}"
             );
         }
+        if let Some(j) = &r.joint {
+            let _ = writeln!(
+                s,
+                "\nThe best two were within {} of each other and were fitted together (`src/diagnose/joint.rs`, {} runs): {} = {} +- {}, {} = {} +- {}, correlation {}, chi-square {}: {}.",
+                super::joint::AMBIGUITY_GAP,
+                j.points.len(),
+                j.effects[0],
+                sig(j.values[0], 4),
+                sig(j.sigmas[0], 2),
+                j.effects[1],
+                sig(j.values[1], 4),
+                sig(j.sigmas[1], 2),
+                sig(j.correlation, 2),
+                sig(j.chi2, 4),
+                if j.named {
+                    "both named"
+                } else {
+                    "not enough better than one effect alone to pay for the second parameter"
+                }
+            );
+        }
         match &r.named {
             Some(n) => {
-                let _ = writeln!(s, "\nNamed **{}**.", n.effect);
+                match &r.also_named {
+                    Some(a) => {
+                        let _ =
+                            writeln!(s, "\nNamed **{}** and **{}** together.", n.effect, a.effect);
+                    }
+                    None => {
+                        let _ = writeln!(s, "\nNamed **{}**.", n.effect);
+                    }
+                }
                 if !n.features_explained.is_empty() {
                     let _ = writeln!(s, "It explains: {}.", n.features_explained.join("; "));
                 }

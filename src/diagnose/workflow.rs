@@ -34,6 +34,7 @@ use super::compare::{compare, Comparison};
 use super::effects::{Effect, Kind, CATALOG};
 use super::fit::{refine, surrogate_min, FitResult, Point};
 use super::forward::{base_values, features_of, Forward, Modelled, Values};
+use super::joint::{self, JointFit, AMBIGUITY_GAP};
 use super::weights::{Weights, JITTER_STEP};
 use serde::Serialize;
 
@@ -111,6 +112,11 @@ pub struct Round {
     pub screened: Vec<Screened>,
     /// What it named, if anything.
     pub named: Option<Named>,
+    /// The second effect, when two were named together ([`super::joint`]).
+    pub also_named: Option<Named>,
+    /// The joint fit of the best and the runner-up, when they were within
+    /// the ambiguity gap (named or not).
+    pub joint: Option<JointFit>,
     /// Forward runs that failed (the solver stopped), as `effect = value:
     /// why`; they count as infinite misfit.
     pub failed_runs: Vec<String>,
@@ -484,9 +490,99 @@ pub fn diagnose(fwd: &Forward, set: &Settings, say: &dyn Fn(&str)) -> anyhow::Re
                 choice = Some((si, ri));
             }
         }
+        // A runner-up within the ambiguity gap: the two fitted together.
+        let mut joint: Option<JointFit> = None;
+        let mut also_named = None;
+        let mut joint_next: Option<([usize; 2], [f64; 2], Modelled, Comparison)> = None;
+        if let Some((si, ri)) = choice {
+            let k1 = refined_models[ri].0;
+            let r1 = screened[si].1.refined.clone().expect("refined");
+            let rival = refined_models
+                .iter()
+                .filter(|(k, _, _)| *k != k1)
+                .filter_map(|(k, _, _)| {
+                    let t = screened.iter().find(|t| t.0 == *k)?;
+                    t.1.refined.clone().map(|f| (*k, f))
+                })
+                .min_by(|a, b| a.1.chi2.total_cmp(&b.1.chi2));
+            if let Some((k2, r2)) = rival {
+                let (e1, e2) = (&CATALOG[k1], &CATALOG[k2]);
+                if e1.kind == Kind::Continuous
+                    && e2.kind == Kind::Continuous
+                    && r2.chi2 - r1.chi2 < AMBIGUITY_GAP
+                {
+                    say(&format!(
+                        "  fitting {} and {} together (chi-squares {:.1} and {:.1}: within {AMBIGUITY_GAP})",
+                        e1.name, e2.name, r1.chi2, r2.chi2
+                    ));
+                    let from = [values[k1], values[k2]];
+                    let to = [r1.value, r2.value];
+                    let range = [e1.range, e2.range];
+                    let g = joint::grid(from, to, [r1.sigma, r2.sigma], range);
+                    let at = |p: [f64; 2]| {
+                        let mut v = values;
+                        v[k1] = p[0];
+                        v[k2] = p[1];
+                        v
+                    };
+                    fwd.prefetch(&g.iter().map(|p| at(*p)).collect::<Vec<_>>());
+                    let known = [
+                        (from, chi2_0),
+                        ([to[0], from[1]], r1.chi2),
+                        ([from[0], to[1]], r2.chi2),
+                    ];
+                    let mut eval = |p: [f64; 2]| -> anyhow::Result<f64> {
+                        say(&format!(
+                            "    {} = {:.5}, {} = {:.5}",
+                            e1.name, p[0], e2.name, p[1]
+                        ));
+                        Ok(fwd
+                            .run(&at(p))
+                            .map_or(f64::INFINITY, |m| compare(obs, &wt, &m).chi2))
+                    };
+                    let mut jf = joint::fit([e1.name, e2.name], &g, &known, range, n, &mut eval)?;
+                    let ex = (chi2_0 - jf.chi2) / excess;
+                    let db = chi2_0 - jf.chi2 - 2.0 * n.max(2.0).ln();
+                    if ex >= MIN_EXPLAINED
+                        && db >= MIN_DELTA_BIC
+                        && r1.chi2 - jf.chi2 >= n.max(2.0).ln()
+                    {
+                        jf.named = true;
+                        let m = fwd.run(&at(jf.values))?;
+                        let c = compare(obs, &wt, &m);
+                        joint_next = Some(([k1, k2], jf.values, m, c));
+                    }
+                    joint = Some(jf);
+                }
+            }
+        }
         let mut named = None;
         let mut next = None;
-        if let Some((si, ri)) = choice {
+        if let (Some((ks, vs, m, c)), Some(jf)) = (&joint_next, &joint) {
+            let ex = (chi2_0 - c.chi2) / excess;
+            let db = chi2_0 - c.chi2 - 2.0 * n.max(2.0).ln();
+            let (fe, fl) = feature_change(c_cur, c);
+            let entry = |i: usize| Named {
+                effect: CATALOG[ks[i]].name.to_string(),
+                value: vs[i],
+                sigma: jf.sigmas[i],
+                unit: CATALOG[ks[i]].unit.to_string(),
+                chi2_before: chi2_0,
+                chi2_after: c.chi2,
+                explained: ex,
+                delta_bic: db,
+                features_explained: fe.clone(),
+                features_left: fl.clone(),
+                runner_up: None,
+            };
+            say(&format!(
+                "named {} = {:.4} +- {:.4} and {} = {:.4} +- {:.4} together (correlation {:.2}): explain {:.0} % of the excess",
+                jf.effects[0], vs[0], jf.sigmas[0], jf.effects[1], vs[1], jf.sigmas[1], jf.correlation, 100.0 * ex
+            ));
+            named = Some(entry(0));
+            also_named = Some(entry(1));
+            next = Some((ks[0], vs[0], m.clone(), c.clone()));
+        } else if let Some((si, ri)) = choice {
             let s = &screened[si].1;
             let (k, m, c) = &refined_models[ri];
             let e: &Effect = &CATALOG[*k];
@@ -545,8 +641,14 @@ pub fn diagnose(fwd: &Forward, set: &Settings, say: &dyn Fn(&str)) -> anyhow::Re
             n,
             screened: screened.into_iter().map(|s| s.1).collect(),
             named,
+            also_named,
+            joint,
             failed_runs: failed.into_iter().chain(failed_refine).collect(),
         });
+        if let Some((ks, vs, _, _)) = &joint_next {
+            values[ks[1]] = vs[1];
+            named_set.push(ks[1]);
+        }
         match next {
             Some((k, v, m, _)) => {
                 values[k] = v;
@@ -565,7 +667,7 @@ pub fn diagnose(fwd: &Forward, set: &Settings, say: &dyn Fn(&str)) -> anyhow::Re
                 break;
             }
         }
-        if named_set.len() == CATALOG.len() {
+        if named_set.len() >= CATALOG.len() {
             stop = "every catalog effect is in the model".into();
             break;
         }
