@@ -25,6 +25,8 @@
 //!
 //! - published features only (arrival, peak, move-out; `cosim synth
 //!   --features-out`) with attenuation hidden: named and recovered;
+//! - one published move-out, which several effects match: the best two
+//!   fitted together, one named;
 //! - data from a finer mesh than the model's, nothing hidden: far from the
 //!   model against the noise alone; nothing named with the resolution
 //!   check, which reports the model's mesh error (the cases above are made
@@ -391,6 +393,66 @@ fn published_features_alone_recover_the_hidden_effect() {
         !o.status.success() && e.contains("features-bad.toml") && e.contains("sgima"),
         "{e}"
     );
+}
+
+#[test]
+fn a_single_feature_leaves_two_effects_ambiguous_and_they_are_fitted_together() {
+    // One published number, the vertical line's move-out (300 +- 10 m/s
+    // against the model's 359), which several effects can each match: the
+    // best two come within the ambiguity gap and are fitted jointly on a
+    // grid; one number cannot pay for a second parameter, so one effect is
+    // named. The stations are the CI model's six, in its order, so that
+    // the screening's runs are those of the other cases.
+    let _g = shared().0.lock().unwrap_or_else(|e| e.into_inner());
+    let mut text = String::from(
+        "[source]\nreference = \"one move-out, for the joint fit\"\n[record]\ndt = 1e-5\nend = 2e-3\n",
+    );
+    for (name, pos) in [
+        ("V10", "[0.0, 0.0, -0.1]"),
+        ("V15", "[0.0, 0.0, -0.15]"),
+        ("V21", "[0.0, 0.0, -0.21]"),
+        ("H10", "[0.0966, 0.0259, -0.03]"),
+        ("H20", "[0.1932, 0.0518, -0.03]"),
+        ("D20", "[0.1366, 0.0366, -0.1414]"),
+    ] {
+        text.push_str(&format!(
+            "[[station]]\nname = \"{name}\"\nposition = {pos}\n"
+        ));
+    }
+    text.push_str("[[feature]]\nkind = \"moveout\"\nstations = [\"V10\", \"V15\", \"V21\"]\nvalue = 300.0\nsigma = 10.0\n");
+    let f = shared().1.join("features-moveout.toml");
+    std::fs::write(&f, text).unwrap();
+    let out = shared().1.join("diag-joint");
+    let o = cosim(&[
+        "diagnose",
+        "--observed-features",
+        p(&f),
+        "--config",
+        p(&config()),
+        "--out",
+        p(&out),
+        "--cache",
+        p(&shared().1.join("cache")),
+        "--resolution-check",
+        "0",
+        "--max-rounds",
+        "1",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("diagnosis.json")).unwrap())
+            .unwrap();
+    let round = &j["rounds"][0];
+    let joint = &round["joint"];
+    assert!(joint.is_object(), "no joint fit: {round}");
+    assert!(joint["points"].as_array().unwrap().len() >= 9, "{joint}");
+    assert_eq!(joint["named"], false, "{joint}");
+    assert!(round["also_named"].is_null(), "{round}");
+    let named = j["named"].as_array().unwrap();
+    assert_eq!(named.len(), 1, "{named:?}");
+    assert_eq!(named[0]["effect"], joint["effects"][0], "{named:?} {joint}");
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(report.contains("fitted together"), "{report}");
 }
 
 #[test]

@@ -690,7 +690,7 @@ fn report_md(
         if let Some(j) = &r.joint {
             let _ = writeln!(
                 s,
-                "\nThe best two were within {} of each other and were fitted together (`src/diagnose/joint.rs`, {} runs): {} = {} +- {}, {} = {} +- {}, correlation {}, chi-square {}: {}.",
+                "\nThe best two were within {} of each other and were fitted together (`src/diagnose/joint.rs`, {} points): {} = {} +- {}, {} = {} +- {}, correlation {}, chi-square {}: {}.",
                 super::joint::AMBIGUITY_GAP,
                 j.points.len(),
                 j.effects[0],
