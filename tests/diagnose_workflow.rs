@@ -138,6 +138,26 @@ fn diagnose_with(name: &str, obs: &Path, extra: &[&str]) -> (serde_json::Value, 
     (j, report)
 }
 
+/// `cosim diagnose` on a features file alone, one round, made on the
+/// model's own mesh (no resolution check: see [`diagnose`]).
+fn features_diagnosis(features: &Path, out: &Path) -> Output {
+    cosim(&[
+        "diagnose",
+        "--observed-features",
+        p(features),
+        "--config",
+        p(&config()),
+        "--out",
+        p(out),
+        "--cache",
+        p(&shared().1.join("cache")),
+        "--resolution-check",
+        "0",
+        "--max-rounds",
+        "1",
+    ])
+}
+
 /// `effect` is named first and its strength recovered within two stated
 /// standard deviations of `truth`.
 fn named_first(j: &serde_json::Value, effect: &str, truth: f64) {
@@ -360,23 +380,7 @@ fn published_features_alone_recover_the_hidden_effect() {
     let text = std::fs::read_to_string(&features).unwrap();
     assert!(text.contains("kind = \"moveout\"") && text.contains("kind = \"peak\""));
     let out = shared().1.join("diag-features");
-    let run = |f: &Path| {
-        cosim(&[
-            "diagnose",
-            "--observed-features",
-            p(f),
-            "--config",
-            p(&config()),
-            "--out",
-            p(&out),
-            "--cache",
-            p(&shared().1.join("cache")),
-            "--resolution-check",
-            "0",
-            "--max-rounds",
-            "1",
-        ])
-    };
+    let run = |f: &Path| features_diagnosis(f, &out);
     let o = run(&features);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let j: serde_json::Value =
@@ -423,21 +427,7 @@ fn a_single_feature_leaves_two_effects_ambiguous_and_they_are_fitted_together() 
     let f = shared().1.join("features-moveout.toml");
     std::fs::write(&f, text).unwrap();
     let out = shared().1.join("diag-joint");
-    let o = cosim(&[
-        "diagnose",
-        "--observed-features",
-        p(&f),
-        "--config",
-        p(&config()),
-        "--out",
-        p(&out),
-        "--cache",
-        p(&shared().1.join("cache")),
-        "--resolution-check",
-        "0",
-        "--max-rounds",
-        "1",
-    ]);
+    let o = features_diagnosis(&f, &out);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let j: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("diagnosis.json")).unwrap())
