@@ -310,8 +310,13 @@ pub fn write_all(
         forward_runs: fwd.log.borrow().clone(),
     };
     write_json(&out.join("diagnosis.json"), &json)?;
-    waveforms_png(out, obs, d)?;
-    misfit_png(out, &stations)?;
+    if obs.usable().next().is_some() {
+        waveforms_png(out, obs, d)?;
+        misfit_png(out, &stations)?;
+    }
+    if obs.features.is_some() {
+        features_png(out, d)?;
+    }
     ranking_png(out, &d.rounds)?;
     let md = report_md(
         fwd, d, &stations, &named, &flagged, &corrected, &suspects, command, &sha,
@@ -372,10 +377,15 @@ fn report_md(
         sig(d.before.reduced(), 3),
         sig(d.after.reduced(), 3)
     );
-    let _ = writeln!(
-        s,
-        "![waveforms](waveforms.png)\n\n![misfit by sensor](misfit_by_sensor.png)\n"
-    );
+    if obs.usable().next().is_some() {
+        let _ = writeln!(
+            s,
+            "![waveforms](waveforms.png)\n\n![misfit by sensor](misfit_by_sensor.png)\n"
+        );
+    }
+    if obs.features.is_some() {
+        let _ = writeln!(s, "![published features](features.png)\n");
+    }
     let _ = writeln!(s, "## The data\n");
     let used = obs.usable().count();
     let _ = writeln!(
@@ -436,7 +446,7 @@ fn report_md(
     if let Some(f) = &obs.features {
         let _ = writeln!(
             s,
-            "## Published features\n\n{} features from `{}` ({}), each one independent sample of the chi-square: its residual over its stated sigma, the model's own spread of it (jitter and resolution runs) and, for amplitudes, the model-error floor, in quadrature.\n\n| feature | observed | sigma | model as given | z | after | z |\n|---|---|---|---|---|---|---|",
+            "## Published features\n\n{} features from `{}` ({}), each one independent sample of the chi-square: its residual over its stated sigma, the model's own spread of it (jitter and resolution runs) and, for amplitudes, the model-error floor, in quadrature.\n\n| # | feature | observed | sigma | model as given | z | after | z |\n|---|---|---|---|---|---|---|---|",
             f.features.len(),
             f.path,
             f.reference
@@ -446,7 +456,8 @@ fn report_md(
             let a = d.after.observed_features.get(k);
             let _ = writeln!(
                 s,
-                "| {} | {} | {} | {} | {:+.1} | {} | {:+.1} |",
+                "| {} | {} | {} | {} | {} | {:+.1} | {} | {:+.1} |",
+                k + 1,
                 feat.label,
                 sig(feat.value, 4),
                 sig(feat.sigma, 2),
@@ -870,6 +881,36 @@ fn misfit_png(out: &Path, st: &[StationMisfit]) -> anyhow::Result<()> {
     ];
     fig.panel(0, 0, &title, &curves, false, true);
     fig.save(&out.join("misfit_by_sensor.png"))
+}
+
+/// The observed features' residuals before and after, in standard
+/// deviations, feature by feature (numbered as in the report's table).
+fn features_png(out: &Path, d: &Diagnosis) -> anyhow::Result<()> {
+    let n = d.before.observed_features.len();
+    let x: Vec<f64> = (1..=n).map(|i| i as f64).collect();
+    let z = |c: &Comparison| -> Vec<f64> { c.observed_features.iter().map(|f| f.z).collect() };
+    let curves = [
+        Curve::points(&x, z(&d.before), COLOURS[1], "model as given"),
+        Curve::points(&x, z(&d.after), COLOURS[0], "after the diagnosis"),
+        Curve::dashed(&x, vec![1.0; n], COLOURS[6], "+1 sigma"),
+        Curve::dashed(&x, vec![-1.0; n], COLOURS[6], "-1 sigma"),
+    ];
+    let mut fig = Figure::new(
+        "published features: model minus observed, in standard deviations",
+        1,
+        1,
+        900,
+        380,
+    );
+    fig.panel(
+        0,
+        0,
+        "residual (sigmas) against feature number (the report's table)",
+        &curves,
+        false,
+        false,
+    );
+    fig.save(&out.join("features.png"))
 }
 
 fn ranking_png(out: &Path, rounds: &[Round]) -> anyhow::Result<()> {
