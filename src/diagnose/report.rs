@@ -187,7 +187,7 @@ fn gain_check(
     chi2: f64,
     n: f64,
 ) -> (f64, f64) {
-    let (mut dm, mut mm) = (0.0, 0.0);
+    let mut sums = super::gains::Sums::default();
     let mut parts = Vec::new();
     for (k, c) in obs.channels.iter().enumerate() {
         if !c.usable() || c.station != st {
@@ -197,17 +197,16 @@ fn gain_check(
             let y = m.channels[k][i];
             let w = wt.w[k][i];
             if c.time(i) >= 0.0 && y.is_finite() {
-                dm += w * c.data[i] * y;
-                mm += w * y * y;
+                sums.add(w, c.data[i], y);
                 parts.push((w, c.data[i], y));
             }
         }
     }
     // No modelled signal above the noise at this station: no ratio.
-    if mm <= 10.0 {
+    if sums.mm <= 10.0 {
         return (f64::NAN, 0.0);
     }
-    let g = dm / mm;
+    let g = sums.dm / sums.mm;
     let scaled: f64 = parts.iter().map(|(w, d, y)| w * (d - g * y).powi(2)).sum();
     let excess = (chi2 - n).max(1e-300);
     (g, ((chi2 - scaled) / excess).clamp(0.0, 1.0))
