@@ -121,21 +121,10 @@ fn triad(n: usize, rounds: usize) -> f64 {
     best
 }
 
-/// Bytes the element stage moves per element-step, from the array types:
-/// per element its state (read and written), reference data (read) and its
-/// four nodes' positions and velocities (read).
+/// Bytes the element stage moves per element-step
+/// ([`near_field::element_stage::bytes_per_element_step`]).
 fn element_stage_bytes() -> f64 {
-    use std::mem::size_of;
-    let read_write = size_of::<[f64; 6]>() // dev
-        + 4 * size_of::<f64>() // pressure, q, eps_max, peak
-        + 2 * size_of::<bool>() // yielded, active
-        + 2 * size_of::<f64>() // h, p_modulus
-        + size_of::<near_field::tet_geometry::TetShape>()
-        + size_of::<[[f64; 3]; 4]>() // force
-        + size_of::<f64>(); // dt_stable
-    let read = size_of::<[u32; 4]>() + 1 + 2 * size_of::<f64>() + size_of::<[[f64; 3]; 4]>();
-    let nodes = 4 * 2 * size_of::<[f64; 3]>();
-    (2 * read_write + read + nodes) as f64
+    near_field::element_stage::bytes_per_element_step() as f64
 }
 
 /// A config whose generated sector has about `n` target elements.

@@ -3,7 +3,8 @@
 //! do the same in-process.
 
 use crate::{
-    bench_coupler, bench_near, config_cmd, diagnose, export_cmd, run_cmd, scale_cmd, study,
+    bench_coupler, bench_mpi, bench_near, config_cmd, diagnose, export_cmd, run_cmd, scale_cmd,
+    study,
 };
 use clap::{Parser, Subcommand};
 
@@ -46,6 +47,9 @@ pub enum BenchCmd {
     /// Near-field solver throughput against memory bandwidth, thread and
     /// size scaling, local against global time stepping.
     Near(bench_near::BenchNearArgs),
+    /// The near field's domain decomposition for 2-64 ranks: load balance,
+    /// ghosts and halo traffic against element data, planned on a real mesh.
+    Mpi(bench_mpi::BenchMpiArgs),
 }
 
 /// Run the parsed command line's subcommand.
@@ -60,5 +64,6 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Synth(a) => diagnose::run_synth(a),
         Command::Bench(BenchCmd::Coupler(a)) => bench_coupler::run(a),
         Command::Bench(BenchCmd::Near(a)) => bench_near::run(a),
+        Command::Bench(BenchCmd::Mpi(a)) => bench_mpi::run(a),
     }
 }

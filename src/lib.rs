@@ -19,6 +19,7 @@
 
 pub mod atomic_file;
 pub mod bench_coupler;
+pub mod bench_mpi;
 pub mod bench_near;
 pub mod cli;
 pub mod config_cmd;

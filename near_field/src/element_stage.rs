@@ -561,6 +561,23 @@ pub fn element_stage_list(
     ElementStageSums::from_parts(parts)
 }
 
+/// Bytes the element stage moves per element evaluation, from the array
+/// types: per element its state (read and written), reference data (read)
+/// and its four nodes' positions and velocities (read).
+pub fn bytes_per_element_step() -> usize {
+    use std::mem::size_of;
+    let read_write = size_of::<[f64; 6]>() // dev
+        + 4 * size_of::<f64>() // pressure, q, eps_max, peak
+        + 2 * size_of::<bool>() // yielded, active
+        + 2 * size_of::<f64>() // h, p_modulus
+        + size_of::<TetShape>()
+        + size_of::<[[f64; 3]; 4]>() // force
+        + size_of::<f64>(); // dt_stable
+    let read = size_of::<[u32; 4]>() + 1 + 2 * size_of::<f64>() + size_of::<[[f64; 3]; 4]>();
+    let nodes = 4 * 2 * size_of::<[f64; 3]>();
+    2 * read_write + read + nodes
+}
+
 /// The largest `time.safety` that keeps the contact heap stable with the
 /// stick springs of `contact.tangential_ratio` = `t_r`: `1 / sqrt(1 + t_r)`.
 ///

@@ -21,6 +21,7 @@ pub mod material;
 pub mod mesh;
 pub mod model;
 pub mod outer_continuum;
+pub mod partition;
 pub mod preload_balance;
 pub mod preload_store;
 pub mod probes;

@@ -297,10 +297,17 @@ pub fn report_json(name: &str, value: &serde_json::Value) {
 /// bead at its impact speed touching the surface; no gravity preload,
 /// gravity vector `g` (m/s^2).
 pub fn discrete_impact(radius: f64, g: [f64; 3]) -> Solver {
+    discrete_impact_with(radius, g, None)
+}
+
+/// The same, with the heap's outer continuum beyond `continuum_beyond` m
+/// (`target.continuum_beyond`: elements sharing nodes) when given.
+pub fn discrete_impact_with(radius: f64, g: [f64; 3], continuum_beyond: Option<f64>) -> Solver {
     use near_field::mesh::{generate_sector, generate_sphere_wedge, SectorMeshSpec};
     let mut cfg = base_config();
     cfg.target.mode = TargetMode::Discrete;
     cfg.gravity.enabled = false;
+    cfg.target.continuum_beyond = continuum_beyond;
     let spec = SectorMeshSpec {
         radius,
         depth: radius,

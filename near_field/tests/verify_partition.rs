@@ -1,0 +1,149 @@
+//! Verification of the domain decomposition's plan (`near_field::partition`)
+//! on a real impact model, against the single process's own data:
+//!
+//! - every live candidate pair is owned by exactly one rank, and every node
+//!   by one (`HaloPlan::check`, against the broad phase's pair list);
+//! - a rank can form each of its nodes' force sums from what it evaluates
+//!   and receives, in the solver's own gather order: the element forces of
+//!   the node's CSR entries (`Model::node_elem_entries`) and the contact
+//!   forces of each element's pairs in their fixed order
+//!   (`ContactState::elem_pairs`). The sums formed from the rank's share
+//!   only are compared bit for bit with the single process's (reference:
+//!   exact equality; the same additions in the same order);
+//! - the same after the impact has begun (bead in contact, incremental
+//!   broad-phase updates), with the outer continuum's shared nodes, under
+//!   the global step and under local stepping, for 1 to 4 ranks.
+
+mod common;
+
+use common::*;
+use near_field::partition::{survey, Method, StepCosts, Survey};
+use near_field::solver::Solver;
+
+/// The force on node `n` summed from elements `has_elem` and pairs
+/// `has_pair` only, in the solver's gather order; `None` when a
+/// contribution is missing.
+fn node_force(
+    s: &Solver,
+    n: usize,
+    has_elem: &dyn Fn(u32) -> bool,
+    has_pair: &dyn Fn(u32) -> bool,
+) -> Option<[f64; 3]> {
+    let m = &s.model;
+    let mut acc = [0.0; 3];
+    for &entry in
+        &m.node_elem_entries[m.node_elem_start[n] as usize..m.node_elem_start[n + 1] as usize]
+    {
+        let (e, a) = ((entry / 4) as usize, (entry % 4) as usize);
+        if !has_elem(e as u32) {
+            return None;
+        }
+        let fe = m.elems.force[e][a];
+        let mut fc = [0.0; 3];
+        for &pe in &s.contact.elem_pairs[e] {
+            let (p, off) = ((pe / 8) as usize, (pe % 8) as usize);
+            if !has_pair(p as u32) {
+                return None;
+            }
+            let g = s.contact.forces[p][off + a];
+            for d in 0..3 {
+                fc[d] += g[d];
+            }
+        }
+        for d in 0..3 {
+            acc[d] += fe[d] + fc[d];
+        }
+    }
+    Some(acc)
+}
+
+/// Check every rank's owned nodes against the full sums; the survey.
+fn check_ranks(s: &Solver, ranks: usize, method: Method) -> Survey {
+    let costs = StepCosts {
+        element: 1.0,
+        pair: 0.5,
+    };
+    let sv = survey(s, ranks, costs, method).expect("plan");
+    let all = |_: u32| true;
+    let mut checked = 0;
+    for rp in &sv.plan.ranks {
+        let has_elem = |e: u32| rp.evaluated.binary_search(&e).is_ok();
+        let has_pair = |p: u32| {
+            rp.owned_pairs.binary_search(&p).is_ok() || rp.pairs_in.binary_search(&p).is_ok()
+        };
+        for &n in &rp.owned_nodes {
+            let full = node_force(s, n as usize, &all, &all).unwrap();
+            let part = node_force(s, n as usize, &has_elem, &has_pair).unwrap_or_else(|| {
+                panic!("{ranks} ranks: rank {} lacks a load of node {n}", rp.rank)
+            });
+            assert_eq!(
+                full.map(f64::to_bits),
+                part.map(f64::to_bits),
+                "{ranks} ranks: node {n}"
+            );
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, s.model.n_nodes());
+    println!(
+        "{} {ranks} ranks: imbalance {:.3}, {} of {} live pairs cut, halo/element bytes {:.3} (worst rank {:.3}), redundant evaluations {:.3}",
+        method.name(),
+        sv.partition.imbalance(),
+        sv.cut_pairs,
+        sv.live_pairs,
+        sv.halo_ratio(),
+        sv.worst_rank_ratio(),
+        sv.redundant_fraction()
+    );
+    sv
+}
+
+fn impact(local: bool) -> Solver {
+    let mut s = discrete_impact_with(0.1, [0.0; 3], Some(0.07));
+    assert!(
+        !s.model.bonded.is_empty(),
+        "the outer continuum should be meshed"
+    );
+    let cfg = base_config();
+    s.launch_impactor(cfg.impactor.velocity, cfg.impactor.radius);
+    if local {
+        s.enable_local_stepping(8, 2.0e-6);
+        for _ in 0..6 {
+            s.step().expect("stable");
+        }
+    } else {
+        for _ in 0..80 {
+            s.step().expect("stable");
+        }
+    }
+    assert!(s.contact_points > 0, "the bead should be in contact");
+    s
+}
+
+#[test]
+fn every_node_sum_is_formed_from_its_ranks_share_under_the_global_step() {
+    let s = impact(false);
+    for method in [Method::CurveCuts, Method::Bisection] {
+        for ranks in 1..=4 {
+            let sv = check_ranks(&s, ranks, method);
+            if ranks > 1 {
+                assert!(
+                    sv.cut_pairs > 0,
+                    "{ranks} ranks cut no pair: the test would not test the halo"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn every_node_sum_is_formed_from_its_ranks_share_under_local_stepping() {
+    let s = impact(true);
+    let mr = s.local.as_ref().unwrap();
+    assert!(mr.top >= 2, "the model should step on several levels");
+    for method in [Method::CurveCuts, Method::Bisection] {
+        for ranks in 1..=4 {
+            check_ranks(&s, ranks, method);
+        }
+    }
+}
