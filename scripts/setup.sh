@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Idempotent set-up for a fresh Debian machine with Rust and Python 3.11:
-# system packages (HDF5), the Python virtual environment (.venv) with the
+# system packages (HDF5; Open MPI and libclang for the MPI bindings), the Python virtual environment (.venv) with the
 # project's Python package and its test tools. Safe to run again.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -8,6 +8,11 @@ cd "$(dirname "$0")/.."
 need_apt=()
 dpkg -s libhdf5-dev >/dev/null 2>&1 || need_apt+=(libhdf5-dev)
 dpkg -s pkg-config >/dev/null 2>&1 || need_apt+=(pkg-config)
+# The near field's ranks (`ranks` crate, feature mpi): Open MPI's library and
+# launcher, and libclang, with which the `mpi` crate generates its bindings.
+for p in libopenmpi-dev openmpi-bin libclang-dev; do
+  dpkg -s "$p" >/dev/null 2>&1 || need_apt+=("$p")
+done
 if [ ${#need_apt[@]} -gt 0 ]; then
   echo "setup: installing system packages: ${need_apt[*]}"
   export DEBIAN_FRONTEND=noninteractive

@@ -3,8 +3,8 @@
 //! do the same in-process.
 
 use crate::{
-    bench_coupler, bench_mpi, bench_near, config_cmd, diagnose, export_cmd, run_cmd, scale_cmd,
-    study,
+    bench_coupler, bench_mpi, bench_near, config_cmd, diagnose, export_cmd, mpi_check, run_cmd,
+    scale_cmd, study,
 };
 use clap::{Parser, Subcommand};
 
@@ -38,6 +38,10 @@ pub enum Command {
     /// Benchmarks that print ratios measured in one run.
     #[command(subcommand)]
     Bench(BenchCmd),
+    /// Under `mpirun`: the domain decomposition's halo exchanges on a real
+    /// model, checked bit for bit against the single process.
+    #[command(hide = true)]
+    MpiCheck(mpi_check::MpiCheckArgs),
 }
 
 #[derive(Subcommand, Debug)]
@@ -65,5 +69,6 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Bench(BenchCmd::Coupler(a)) => bench_coupler::run(a),
         Command::Bench(BenchCmd::Near(a)) => bench_near::run(a),
         Command::Bench(BenchCmd::Mpi(a)) => bench_mpi::run(a),
+        Command::MpiCheck(a) => mpi_check::run(a),
     }
 }

@@ -29,6 +29,7 @@ pub mod export_cmd;
 pub mod far_live;
 pub mod far_stage;
 pub mod live_stream;
+pub mod mpi_check;
 pub mod near_stage;
 pub mod preload_files;
 pub mod run_cmd;

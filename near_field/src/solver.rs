@@ -80,6 +80,32 @@ impl std::fmt::Display for BlowUp {
     }
 }
 
+/// The element and contact forces on node `n`, N, summed as the gather
+/// does: over the node's element entries in their fixed order
+/// ([`Model::node_elem_entries`]), each element's force on the vertex plus
+/// its pairs' contact forces there ([`ContactState::element_vertex_force`]);
+/// also the contact part alone. A distributed run forms the same sums from
+/// its own and its received data ([`crate::partition`]), so it must call
+/// this too.
+#[inline]
+pub fn node_load(m: &Model, c: &ContactState, n: usize) -> ([f64; 3], [f64; 3]) {
+    let s = m.node_elem_start[n] as usize;
+    let t = m.node_elem_start[n + 1] as usize;
+    let mut acc = [0.0; 3];
+    let mut con = [0.0; 3];
+    for &entry in &m.node_elem_entries[s..t] {
+        let e = (entry / 4) as usize;
+        let a = (entry % 4) as usize;
+        let fe = m.elems.force[e][a];
+        let fcn = c.element_vertex_force(e, a);
+        for d in 0..3 {
+            acc[d] += fe[d] + fcn[d];
+            con[d] += fcn[d];
+        }
+    }
+    (acc, con)
+}
+
 /// The integrator state around a model.
 #[derive(Clone, Debug)]
 pub struct Solver {
@@ -219,20 +245,7 @@ impl Solver {
                 let mut work = 0.0;
                 for k in 0..fc.len() {
                     let n = ci * CHUNK + k;
-                    let s = m.node_elem_start[n] as usize;
-                    let t = m.node_elem_start[n + 1] as usize;
-                    let mut acc = [0.0; 3];
-                    let mut con = [0.0; 3];
-                    for &entry in &m.node_elem_entries[s..t] {
-                        let e = (entry / 4) as usize;
-                        let a = (entry % 4) as usize;
-                        let fe = m.elems.force[e][a];
-                        let fcn = c.element_vertex_force(e, a);
-                        for d in 0..3 {
-                            acc[d] += fe[d] + fcn[d];
-                            con[d] += fcn[d];
-                        }
-                    }
+                    let (mut acc, con) = node_load(m, c, n);
                     // Work of the contact force over the last step (trapezoidal):
                     // the displacement was dt_prev * v(n+1/2).
                     let v = m.nodes.v[n];

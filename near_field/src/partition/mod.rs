@@ -6,6 +6,7 @@
 //! - [`sfc_cuts`]: contiguous cuts of the space-filling-curve element order,
 //!   balanced by cost;
 //! - [`rcb`]: recursive coordinate bisection, balanced by cost;
+//! - [`exchange`]: the node and pair halo exchanges over a transport;
 //! - [`halo`]: ownership, ghost layers and the exchange plan, with a check of
 //!   the invariants against the single-process pair list;
 //! - [`survey`]: all of the above on a built solver;
@@ -17,6 +18,7 @@
 //! `cosim bench mpi`.
 
 pub mod cost;
+pub mod exchange;
 pub mod halo;
 pub mod rcb;
 pub mod sfc_cuts;
@@ -24,6 +26,7 @@ pub mod survey;
 pub mod traffic;
 
 pub use cost::{element_costs, evaluations_per_cycle, StepCosts};
+pub use exchange::{exchange_nodes, exchange_pair_forces, forget_unowned};
 pub use halo::{HaloPlan, RankPlan};
 pub use rcb::bisection;
 pub use sfc_cuts::{contiguous_cuts, Partition, PartitionError, CUT_ALIGN};
