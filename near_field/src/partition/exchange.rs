@@ -4,8 +4,8 @@
 //!
 //! Each buffer holds the plan's items in the plan's (sorted) order, so both
 //! ends agree on the layout without sending indices: 6 values per node
-//! (position, velocity), 24 per pair (its forces on the eight vertices of
-//! its two elements, [`crate::contact::ContactState::forces`]).
+//! (position, velocity), 12 per pair side (its forces on the four vertices
+//! of one of its elements, [`crate::contact::ContactState::forces`]).
 //!
 //! [`forget_unowned`] overwrites with NaN whatever a rank would not hold in
 //! a distributed run, so that a check run on one machine's replicated state
@@ -16,8 +16,8 @@ use ranks::{RankError, Ranks};
 
 /// Values per node in the node halo.
 pub const NODE_VALUES: usize = 6;
-/// Values per pair in the pair halo.
-pub const PAIR_VALUES: usize = 24;
+/// Values per pair side in the pair halo.
+pub const PAIR_VALUES: usize = 12;
 
 /// Send this rank's nodes that others ghost; receive its ghost nodes.
 pub fn exchange_nodes(
@@ -67,8 +67,9 @@ pub fn exchange_pair_forces(
         .iter()
         .map(|(peer, pairs)| {
             let mut b = Vec::with_capacity(PAIR_VALUES * pairs.len());
-            for &p in pairs {
-                for f in &forces[p as usize] {
+            for &ps in pairs {
+                let (p, side) = ((ps / 2) as usize, 4 * (ps % 2) as usize);
+                for f in &forces[p][side..side + 4] {
                     b.extend_from_slice(f);
                 }
             }
@@ -83,8 +84,9 @@ pub fn exchange_pair_forces(
         .collect();
     let got = ranks.exchange(&send, &recv)?;
     for ((_, pairs), b) in plan.recv_pairs.iter().zip(&got) {
-        for (k, &p) in pairs.iter().enumerate() {
-            for (j, f) in forces[p as usize].iter_mut().enumerate() {
+        for (k, &ps) in pairs.iter().enumerate() {
+            let (p, side) = ((ps / 2) as usize, 4 * (ps % 2) as usize);
+            for (j, f) in forces[p][side..side + 4].iter_mut().enumerate() {
                 let o = PAIR_VALUES * k + 3 * j;
                 f.copy_from_slice(&b[o..o + 3]);
             }
@@ -161,8 +163,12 @@ mod tests {
                 assert_eq!(x[n as usize], x0[n as usize], "rank {r} node {n}");
                 assert_eq!(v[n as usize], v0[n as usize], "rank {r} node {n}");
             }
-            for &p in rp.owned_pairs.iter().chain(&rp.pairs_in) {
+            for &p in &rp.owned_pairs {
                 assert_eq!(f[p as usize], f0[p as usize], "rank {r} pair {p}");
+            }
+            for &ps in rp.recv_pairs.iter().flat_map(|(_, l)| l) {
+                let (p, s) = ((ps / 2) as usize, 4 * (ps % 2) as usize);
+                assert_eq!(f[p][s..s + 4], f0[p][s..s + 4], "rank {r} pair {p}");
             }
             assert!(
                 !rp.ghost_nodes.is_empty() || !rp.pairs_in.is_empty(),

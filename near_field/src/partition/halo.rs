@@ -15,8 +15,8 @@
 //!   positions at the same times.
 //! - A contact pair belongs to the rank owning its first (lower-numbered)
 //!   element and is evaluated there only: found once, owned once. Its
-//!   forces on the other element's vertices are returned to every rank that
-//!   owns a node loaded by that element. A node's contact sum is formed from
+//!   forces on each element's four vertices (a side) are returned to every
+//!   other rank that owns a node loaded by that element. A node's contact sum is formed from
 //!   the per-pair forces in the per-element pair order, as on one process,
 //!   so returned forces sum to the same bits.
 //! - Ghost nodes are the nodes of the evaluated elements that the rank does
@@ -52,9 +52,12 @@ pub struct RankPlan {
     pub recv_nodes: Vec<(u16, Vec<u32>)>,
     /// Per peer rank, the owned nodes sent there.
     pub send_nodes: Vec<(u16, Vec<u32>)>,
-    /// Per peer rank, the pairs whose forces it sends here.
+    /// Per peer rank, the pair sides whose forces it sends here: entry `2 p
+    /// + s` is side `s` of pair `p` (0: its first element's four vertices,
+    /// 1: its second's), sent where that element loads a node of this rank.
     pub recv_pairs: Vec<(u16, Vec<u32>)>,
-    /// Per peer rank, the owned pairs whose forces are sent there.
+    /// Per peer rank, the owned pairs' sides sent there (entries as in
+    /// `recv_pairs`).
     pub send_pairs: Vec<(u16, Vec<u32>)>,
 }
 
@@ -157,13 +160,12 @@ impl HaloPlan {
             plans[o as usize].owned_pairs.push(p as u32);
             evaluated[o as usize].push(a);
             evaluated[o as usize].push(b);
-            let mut to: Vec<u16> = loads(a as usize);
-            to.extend(loads(b as usize));
-            to.sort_unstable();
-            to.dedup();
-            for r in to {
-                if r != o {
-                    pair_recv.push((r as usize, o, p as u32));
+            // Each side goes to the ranks whose nodes that element loads.
+            for (side, e) in [(0u32, a), (1, b)] {
+                for r in loads(e as usize) {
+                    if r != o {
+                        pair_recv.push((r as usize, o, 2 * p as u32 + side));
+                    }
                 }
             }
         }
@@ -205,9 +207,10 @@ impl HaloPlan {
             rp.pairs_in = rp
                 .recv_pairs
                 .iter()
-                .flat_map(|(_, v)| v.iter().copied())
+                .flat_map(|(_, v)| v.iter().map(|&side| side / 2))
                 .collect();
             rp.pairs_in.sort_unstable();
+            rp.pairs_in.dedup();
         }
         HaloPlan {
             ranks: plans,
@@ -370,7 +373,8 @@ mod tests {
         assert_eq!(plan.ranks[0].ghost_nodes, vec![16, 17, 18, 19]);
         assert_eq!(plan.ranks[1].ghost_nodes, Vec::<u32>::new());
         assert_eq!(plan.ranks[1].pairs_in, vec![3]);
-        assert_eq!(plan.ranks[0].send_pairs, vec![(1, vec![3])]);
+        // Its second side (element 4's vertices) goes back: entry 2 * 3 + 1.
+        assert_eq!(plan.ranks[0].send_pairs, vec![(1, vec![7])]);
     }
 
     #[test]

@@ -4,9 +4,10 @@
 //! Per cycle of `2^top` base steps, counted from the plan and the levels:
 //! - node halo: each ghost node is received after each of its owner's
 //!   kicks, `2^(top - L)` times for a node of level `L`, [`NODE_BYTES`]
-//!   each (position, velocity and the time it is at);
-//! - pair halo: each received pair's forces on the other element's four
-//!   vertices, after each of its evaluations, [`PAIR_BYTES`] each;
+//!   each (its position and velocity, as [`super::exchange`] sends them);
+//! - pair halo: each received pair side after each of the pair's
+//!   evaluations, [`PAIR_BYTES`] each (the forces on one element's four
+//!   vertices, as [`super::exchange`] sends them);
 //! - element data: every owned element evaluation reads and writes the
 //!   element's state, `element_step_bytes` each (the caller passes the
 //!   solver's figure, as `cosim bench near` counts it from the types).
@@ -17,15 +18,16 @@
 //! next to the owned ones.
 
 use super::cost::evaluations_per_cycle;
+use super::exchange::{NODE_VALUES, PAIR_VALUES};
 use super::halo::HaloPlan;
 
-/// Bytes sent per ghost node update: position, velocity (3 f64 each) and
-/// the time the node is at (f64), with its index (u32).
-pub const NODE_BYTES: usize = 7 * 8 + 4;
+/// Bytes sent per ghost node update: position and velocity, no index (both
+/// ends know the plan's order).
+pub const NODE_BYTES: usize = NODE_VALUES * 8;
 
-/// Bytes sent per returned pair evaluation: the forces on four vertices
-/// (4 x 3 f64) and the pair's index (u32).
-pub const PAIR_BYTES: usize = 12 * 8 + 4;
+/// Bytes sent per returned pair side and evaluation: the forces on one
+/// element's four vertices, no index.
+pub const PAIR_BYTES: usize = PAIR_VALUES * 8;
 
 /// One rank's traffic and work per cycle.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
@@ -99,9 +101,12 @@ pub fn traffic(
                 .map(|&n| evaluations_per_cycle(node_level[n as usize], top) * NODE_BYTES as f64)
                 .sum();
             let pair_bytes: f64 = rp
-                .pairs_in
+                .recv_pairs
                 .iter()
-                .map(|&p| evaluations_per_cycle(pair_level[p as usize], top) * PAIR_BYTES as f64)
+                .flat_map(|(_, sides)| sides)
+                .map(|&ps| {
+                    evaluations_per_cycle(pair_level[(ps / 2) as usize], top) * PAIR_BYTES as f64
+                })
                 .sum();
             let mut peers: Vec<u16> = rp
                 .recv_nodes
