@@ -53,6 +53,7 @@ struct Row {
     max_ghost_nodes: usize,
     max_peers: usize,
     halo_bytes_per_cycle: f64,
+    node_halo_fraction: f64,
     element_bytes_per_cycle: f64,
     halo_ratio: f64,
     worst_rank_ratio: f64,
@@ -85,6 +86,11 @@ fn row(method: Method, ranks: usize, sv: &Survey) -> Row {
         max_ghost_nodes: t.iter().map(|r| r.ghost_nodes).max().unwrap_or(0),
         max_peers: t.iter().map(|r| r.peers).max().unwrap_or(0),
         halo_bytes_per_cycle: t.iter().map(|r| r.halo_bytes).sum(),
+        node_halo_fraction: t.iter().map(|r| r.node_halo_bytes).sum::<f64>()
+            / t.iter()
+                .map(|r| r.halo_bytes)
+                .sum::<f64>()
+                .max(f64::MIN_POSITIVE),
         element_bytes_per_cycle: t.iter().map(|r| r.element_bytes).sum(),
         halo_ratio: sv.halo_ratio(),
         worst_rank_ratio: sv.worst_rank_ratio(),
@@ -159,7 +165,7 @@ pub fn run(a: BenchMpiArgs) -> anyhow::Result<()> {
         pair: t_pair,
     };
     println!(
-        "{:>9} {:>5} {:>9} {:>9} {:>8} {:>9} {:>6} {:>11} {:>11} {:>7} {:>7} {:>9}",
+        "{:>9} {:>5} {:>9} {:>9} {:>8} {:>9} {:>6} {:>11} {:>6} {:>11} {:>7} {:>7} {:>9}",
         "method",
         "ranks",
         "imbalance",
@@ -168,6 +174,7 @@ pub fn run(a: BenchMpiArgs) -> anyhow::Result<()> {
         "ghost nd",
         "peers",
         "halo MB/cy",
+        "nodes",
         "elem MB/cy",
         "ratio",
         "worst",
@@ -182,7 +189,7 @@ pub fn run(a: BenchMpiArgs) -> anyhow::Result<()> {
             .map_err(|e| anyhow::anyhow!("{} {r} ranks: {e}", method.name()))?;
         let w = row(method, r, &sv);
         println!(
-            "{:>9} {:>5} {:>9.3} {:>9} {:>8} {:>9} {:>6} {:>11.3} {:>11.3} {:>6.1}% {:>6.1}% {:>8.1}%",
+            "{:>9} {:>5} {:>9.3} {:>9} {:>8} {:>9} {:>6} {:>11.3} {:>5.0}% {:>11.3} {:>6.1}% {:>6.1}% {:>8.1}%",
             w.method,
             r,
             w.imbalance,
@@ -191,6 +198,7 @@ pub fn run(a: BenchMpiArgs) -> anyhow::Result<()> {
             w.max_ghost_nodes,
             w.max_peers,
             w.halo_bytes_per_cycle / 1e6,
+            100.0 * w.node_halo_fraction,
             w.element_bytes_per_cycle / 1e6,
             100.0 * w.halo_ratio,
             100.0 * w.worst_rank_ratio,

@@ -52,9 +52,10 @@ pub struct RankPlan {
     pub recv_nodes: Vec<(u16, Vec<u32>)>,
     /// Per peer rank, the owned nodes sent there.
     pub send_nodes: Vec<(u16, Vec<u32>)>,
-    /// Per peer rank, the pair sides whose forces it sends here: entry `2 p
-    /// + s` is side `s` of pair `p` (0: its first element's four vertices,
-    /// 1: its second's), sent where that element loads a node of this rank.
+    /// Per peer rank, the pair sides whose forces it sends here: entry
+    /// `2 p + s` is side `s` of pair `p` (0 for its first element's four
+    /// vertices, 1 for its second's), sent where that element loads a node
+    /// of this rank.
     pub recv_pairs: Vec<(u16, Vec<u32>)>,
     /// Per peer rank, the owned pairs' sides sent there (entries as in
     /// `recv_pairs`).

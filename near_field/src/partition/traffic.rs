@@ -50,6 +50,8 @@ pub struct RankTraffic {
     pub ghost_evaluations: f64,
     /// Bytes received per cycle (node and pair halo).
     pub halo_bytes: f64,
+    /// Of which the node halo.
+    pub node_halo_bytes: f64,
     /// Element bytes worked through per cycle (owned evaluations).
     pub element_bytes: f64,
 }
@@ -128,6 +130,7 @@ pub fn traffic(
                 owned_evaluations: owned_ev,
                 ghost_evaluations: ghost_ev,
                 halo_bytes: node_bytes + pair_bytes,
+                node_halo_bytes: node_bytes,
                 element_bytes: owned_ev * element_step_bytes as f64,
             }
         })
