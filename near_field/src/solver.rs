@@ -80,6 +80,123 @@ impl std::fmt::Display for BlowUp {
     }
 }
 
+/// The total force on node `n` for the next kick, N: its element and
+/// contact loads ([`node_load`]), gravity (unless the impactor is held and
+/// `n` is its node) and a released wall's held load. The contact force's
+/// work over the last step (trapezoidal, displacement `dt_prev v`) is added
+/// to `work`, and `fcon_prev` becomes this evaluation's contact force.
+#[inline]
+pub(crate) fn gather_node(
+    m: &Model,
+    c: &ContactState,
+    n: usize,
+    g: [f64; 3],
+    frozen: bool,
+    dt_prev: f64,
+    fcon_prev: &mut [f64; 3],
+    work: &mut f64,
+) -> [f64; 3] {
+    let (mut acc, con) = node_load(m, c, n);
+    let v = m.nodes.v[n];
+    for d in 0..3 {
+        *work += 0.5 * (con[d] + fcon_prev[d]) * v[d] * dt_prev;
+    }
+    *fcon_prev = con;
+    if !(frozen && n >= m.impactor.first_node) {
+        let mass = m.nodes.mass[n];
+        for d in 0..3 {
+            acc[d] += mass * g[d];
+        }
+    }
+    // A released absorbing wall's static reaction (its work is the
+    // boundary's, with the dashpots').
+    let hw = m.held_force(n);
+    for d in 0..3 {
+        acc[d] += hw[d];
+    }
+    acc
+}
+
+/// What the node stage of the global step reads besides a node's own
+/// position and velocity.
+pub(crate) struct NodeStep<'a> {
+    pub(crate) f: &'a [[f64; 3]],
+    pub(crate) inertia: &'a [f64],
+    pub(crate) mass: &'a [f64],
+    pub(crate) cons: &'a [crate::model::Constraint],
+    pub(crate) cstart: &'a [u32],
+    pub(crate) first_imp: usize,
+    pub(crate) frozen: bool,
+    pub(crate) rigid: bool,
+    pub(crate) vz: f64,
+    pub(crate) alpha: f64,
+    pub(crate) dt: f64,
+    pub(crate) dt_avg: f64,
+    pub(crate) g: [f64; 3],
+}
+
+impl NodeStep<'_> {
+    /// Kick and drift node `n` (`v(n+1/2) = v(n-1/2) + dt a(n)`, the rigid
+    /// impactor, `x += dt v`, rollers), adding its gravity work to `gw`;
+    /// false when its velocity is not finite.
+    #[inline]
+    pub(crate) fn advance(
+        &self,
+        n: usize,
+        v: &mut [f64; 3],
+        x: &mut [f64; 3],
+        gw: &mut f64,
+    ) -> bool {
+        let (frozen, rigid, first_imp, dt, dt_avg, alpha, g) = (
+            self.frozen,
+            self.rigid,
+            self.first_imp,
+            self.dt,
+            self.dt_avg,
+            self.alpha,
+            self.g,
+        );
+        if n >= first_imp && (frozen || rigid) {
+            *v = if frozen {
+                [0.0; 3]
+            } else {
+                [0.0, 0.0, self.vz]
+            };
+        } else {
+            let f = self.f[n];
+            let mi = self.inertia[n];
+            for d in 0..3 {
+                let a = f[d] / mi;
+                v[d] = if alpha > 0.0 {
+                    ((1.0 - 0.5 * alpha * dt_avg) * v[d] + dt_avg * a)
+                        / (1.0 + 0.5 * alpha * dt_avg)
+                } else {
+                    v[d] + dt_avg * a
+                };
+            }
+        }
+        let finite = v[0].is_finite() && v[1].is_finite() && v[2].is_finite();
+        let mass = self.mass[n];
+        for d in 0..3 {
+            x[d] += dt * v[d];
+            if !(frozen && n >= first_imp) {
+                *gw += mass * g[d] * dt * v[d];
+            }
+        }
+        // Roller constraints (after the update: remove the normal components).
+        if !(n >= first_imp && rigid) {
+            for c in &self.cons[self.cstart[n] as usize..self.cstart[n + 1] as usize] {
+                let vn = v[0] * c.n[0] + v[1] * c.n[1] + v[2] * c.n[2];
+                for d in 0..3 {
+                    v[d] -= vn * c.n[d];
+                    x[d] -= dt * vn * c.n[d];
+                }
+            }
+        }
+        finite
+    }
+}
+
 /// The element and contact forces on node `n`, N, summed as the gather
 /// does: over the node's element entries in their fixed order
 /// ([`Model::node_elem_entries`]), each element's force on the vertex plus
@@ -227,7 +344,6 @@ impl Solver {
         let c = &self.contact;
         let g = self.gravity;
         let frozen = self.impactor_frozen;
-        let first_imp = self.model.impactor.first_node;
         let mut f = std::mem::take(&mut self.model.nodes.f);
         let mut fcon = std::mem::take(&mut self.contact_force);
         let m = &self.model;
@@ -245,27 +361,7 @@ impl Solver {
                 let mut work = 0.0;
                 for k in 0..fc.len() {
                     let n = ci * CHUNK + k;
-                    let (mut acc, con) = node_load(m, c, n);
-                    // Work of the contact force over the last step (trapezoidal):
-                    // the displacement was dt_prev * v(n+1/2).
-                    let v = m.nodes.v[n];
-                    for d in 0..3 {
-                        work += 0.5 * (con[d] + fk[k][d]) * v[d] * dtp;
-                    }
-                    fk[k] = con;
-                    if !(frozen && n >= first_imp) {
-                        let mass = m.nodes.mass[n];
-                        for d in 0..3 {
-                            acc[d] += mass * g[d];
-                        }
-                    }
-                    // A released absorbing wall's static reaction (its work
-                    // is the boundary's, with the dashpots' below).
-                    let hw = m.held_force(n);
-                    for d in 0..3 {
-                        acc[d] += hw[d];
-                    }
-                    fc[k] = acc;
+                    fc[k] = gather_node(m, c, n, g, frozen, dtp, &mut fk[k], &mut work);
                 }
                 work
             })
@@ -356,11 +452,23 @@ impl Solver {
                 self.impactor_vz += dt_avg * fz / imp.mass;
             }
         }
-        let (cons, cstart) = (&self.model.constraints, &self.model.constraint_start);
-        let nodes = &mut self.model.nodes;
-        let first_imp = imp.first_node;
-        let frozen = self.impactor_frozen;
-        let vz = self.impactor_vz;
+        let m = &mut self.model;
+        let nodes = &mut m.nodes;
+        let ns = NodeStep {
+            f: &nodes.f,
+            inertia: &nodes.inertia,
+            mass: &nodes.mass,
+            cons: &m.constraints,
+            cstart: &m.constraint_start,
+            first_imp: imp.first_node,
+            frozen: self.impactor_frozen,
+            rigid,
+            vz: self.impactor_vz,
+            alpha,
+            dt,
+            dt_avg,
+            g,
+        };
         let gw_parts: Vec<(f64, usize)> = nodes
             .v
             .par_chunks_mut(CHUNK)
@@ -371,45 +479,8 @@ impl Solver {
                 let mut bad = usize::MAX;
                 for k in 0..vc.len() {
                     let n = ci * CHUNK + k;
-                    let v = &mut vc[k];
-                    if n >= first_imp && (frozen || rigid) {
-                        *v = if frozen { [0.0; 3] } else { [0.0, 0.0, vz] };
-                    } else {
-                        let f = nodes.f[n];
-                        let mi = nodes.inertia[n];
-                        for d in 0..3 {
-                            let a = f[d] / mi;
-                            v[d] = if alpha > 0.0 {
-                                ((1.0 - 0.5 * alpha * dt_avg) * v[d] + dt_avg * a)
-                                    / (1.0 + 0.5 * alpha * dt_avg)
-                            } else {
-                                v[d] + dt_avg * a
-                            };
-                        }
-                    }
-                    if !(v[0].is_finite() && v[1].is_finite() && v[2].is_finite())
-                        && bad == usize::MAX
-                    {
+                    if !ns.advance(n, &mut vc[k], &mut xc[k], &mut gw) && bad == usize::MAX {
                         bad = n;
-                    }
-                    let x = &mut xc[k];
-                    let mass = nodes.mass[n];
-                    for d in 0..3 {
-                        x[d] += dt * v[d];
-                        if !(frozen && n >= first_imp) {
-                            gw += mass * g[d] * dt * v[d];
-                        }
-                    }
-                    // Roller constraints (after the update: remove the
-                    // normal components).
-                    if !(n >= first_imp && rigid) {
-                        for c in &cons[cstart[n] as usize..cstart[n + 1] as usize] {
-                            let vn = v[0] * c.n[0] + v[1] * c.n[1] + v[2] * c.n[2];
-                            for d in 0..3 {
-                                v[d] -= vn * c.n[d];
-                                x[d] -= dt * vn * c.n[d];
-                            }
-                        }
                     }
                 }
                 (gw, bad)

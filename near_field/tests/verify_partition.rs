@@ -200,3 +200,95 @@ fn the_exchanged_halo_gives_the_single_process_loads_on_thread_ranks() {
         "without the pair halo the loads of nodes next to a cut must differ"
     );
 }
+
+/// The global step on several ranks (`partition::Distributed`, ranks as
+/// threads): after the same steps, every rank's owned nodes and elements are
+/// bitwise the single process's, and after `synchronise` every rank's whole
+/// model is (reference: the single process's run of the same steps; exact
+/// equality). Energies are compared to 1e-12 relative: they are each rank's
+/// share summed in rank order, not in the single process's chunks.
+fn distributed_matches_single(ranks: usize, method: Method, steps: usize) {
+    use near_field::partition::{partition_for, Distributed};
+    let mut s0 = discrete_impact_with(0.1, [0.0; 3], Some(0.07));
+    let cfg = base_config();
+    s0.launch_impactor(cfg.impactor.velocity, cfg.impactor.radius);
+    let start = s0.clone();
+    for _ in 0..steps {
+        s0.step().expect("stable");
+    }
+    let costs = StepCosts {
+        element: 1.0,
+        pair: 0.5,
+    };
+    let part = partition_for(&start, ranks, costs, method).expect("partition");
+    let results = ranks::threads::run_threads(ranks, |r| {
+        let me = ranks::Ranks::rank(r);
+        let mut s = start.clone();
+        let mut d = Distributed::new(me, part.clone(), &s);
+        for _ in 0..steps {
+            d.step(r, &mut s).expect("distributed step");
+        }
+        let owned_ok = d.plan.ranks[me].owned_nodes.iter().all(|&n| {
+            let n = n as usize;
+            s.model.nodes.x[n].map(f64::to_bits) == s0.model.nodes.x[n].map(f64::to_bits)
+                && s.model.nodes.v[n].map(f64::to_bits) == s0.model.nodes.v[n].map(f64::to_bits)
+        });
+        d.synchronise(r, &mut s).expect("synchronise");
+        (owned_ok, s, d.plan.ranks[me].ghost_nodes.len())
+    });
+    for (me, (owned_ok, s, ghosts)) in results.iter().enumerate() {
+        assert!(
+            owned_ok,
+            "{ranks} ranks ({}): rank {me}'s owned nodes differ",
+            method.name()
+        );
+        let bits = |v: &[[f64; 3]]| v.iter().map(|a| a.map(f64::to_bits)).collect::<Vec<_>>();
+        assert_eq!(
+            bits(&s.model.nodes.x),
+            bits(&s0.model.nodes.x),
+            "rank {me}: positions"
+        );
+        assert_eq!(
+            bits(&s.model.nodes.v),
+            bits(&s0.model.nodes.v),
+            "rank {me}: velocities"
+        );
+        assert_eq!(
+            s.model
+                .elems
+                .pressure
+                .iter()
+                .map(|p| p.to_bits())
+                .collect::<Vec<_>>(),
+            s0.model
+                .elems
+                .pressure
+                .iter()
+                .map(|p| p.to_bits())
+                .collect::<Vec<_>>(),
+            "rank {me}: pressures"
+        );
+        assert_eq!(s.dt.to_bits(), s0.dt.to_bits(), "rank {me}: next step");
+        assert_eq!((s.eroded, s.contact_points), (s0.eroded, s0.contact_points));
+        let rel = |a: f64, b: f64| (a - b).abs() / b.abs().max(1e-30);
+        assert!(
+            rel(s.energy.kinetic, s0.energy.kinetic) < 1e-12,
+            "kinetic energy"
+        );
+        assert!(
+            rel(s.energy.internal, s0.energy.internal) < 1e-12,
+            "internal energy"
+        );
+        if ranks > 1 {
+            assert!(*ghosts > 0 || me == 0, "rank {me} has no ghosts");
+        }
+    }
+}
+
+#[test]
+fn the_distributed_global_step_is_the_single_process_on_1_to_4_ranks() {
+    for ranks in 1..=4 {
+        distributed_matches_single(ranks, Method::Bisection, 60);
+    }
+    distributed_matches_single(3, Method::CurveCuts, 60);
+}

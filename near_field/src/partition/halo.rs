@@ -7,9 +7,10 @@
 //!   uses it. In the discrete heap every element owns its four nodes, so
 //!   node and element go together; in the outer continuum and the impactor,
 //!   where elements share nodes, a node on a cut goes to one side.
-//! - A rank evaluates every element that loads one of its nodes (so each
-//!   of its nodes' force sums is formed from the same element forces, in the
-//!   same order, as on one process) and both elements of every pair it owns.
+//! - A rank evaluates every element it owns, every element that loads one
+//!   of its nodes (so each of its nodes' force sums is formed from the same
+//!   element forces, in the same order, as on one process) and both
+//!   elements of every pair it owns.
 //!   The ones it does not own are ghost elements: their state evolves on
 //!   this rank exactly as on their owner's, since they see the same node
 //!   positions at the same times.
@@ -39,8 +40,8 @@ pub struct RankPlan {
     pub owned_elems: Vec<u32>,
     /// Nodes it owns (kicks and drifts).
     pub owned_nodes: Vec<u32>,
-    /// Every element it evaluates: those loading an owned node and both
-    /// elements of every owned pair.
+    /// Every element it evaluates: those it owns, those loading an owned
+    /// node and both elements of every owned pair.
     pub evaluated: Vec<u32>,
     /// Nodes of evaluated elements owned elsewhere (received).
     pub ghost_nodes: Vec<u32>,
@@ -148,6 +149,10 @@ impl HaloPlan {
         }
         let mut evaluated: Vec<Vec<u32>> = vec![Vec::new(); nr];
         for e in 0..elem_nodes.len() {
+            // Its owner always evaluates it, so that the owner's copy of its
+            // state is current (it is the one sent when ranks synchronise),
+            // even where other elements have taken all its nodes.
+            evaluated[part.owner[e] as usize].push(e as u32);
             for r in loads(e) {
                 evaluated[r as usize].push(e as u32);
             }

@@ -7,6 +7,8 @@
 //!   balanced by cost;
 //! - [`rcb`]: recursive coordinate bisection, balanced by cost;
 //! - [`exchange`]: the node and pair halo exchanges over a transport;
+//! - [`distributed`]: the global step on several ranks;
+//! - [`state_sync`]: every rank's copy of the model brought up to date;
 //! - [`halo`]: ownership, ghost layers and the exchange plan, with a check of
 //!   the invariants against the single-process pair list;
 //! - [`survey`]: all of the above on a built solver;
@@ -18,17 +20,20 @@
 //! `cosim bench mpi`.
 
 pub mod cost;
+pub mod distributed;
 pub mod exchange;
 pub mod halo;
 pub mod rcb;
 pub mod sfc_cuts;
+pub mod state_sync;
 pub mod survey;
 pub mod traffic;
 
 pub use cost::{element_costs, evaluations_per_cycle, StepCosts};
+pub use distributed::{Distributed, StepError};
 pub use exchange::{exchange_nodes, exchange_pair_forces, forget_unowned};
 pub use halo::{HaloPlan, RankPlan};
 pub use rcb::bisection;
 pub use sfc_cuts::{contiguous_cuts, Partition, PartitionError, CUT_ALIGN};
-pub use survey::{survey, Method, Survey};
+pub use survey::{partition_for, survey, Method, Survey};
 pub use traffic::{traffic, RankTraffic, NODE_BYTES, PAIR_BYTES};

@@ -97,24 +97,23 @@ pub fn levels(s: &Solver) -> (Vec<u8>, Vec<u8>, Vec<u8>, usize) {
     }
 }
 
-/// Cut the solver's model for `ranks` ranks with evaluation prices `costs`,
-/// build and check the halo plan, and model the traffic. A failed check is
-/// a defect of the scheme, reported as an error naming the invariant.
-pub fn survey(
+/// The partition of solver `s`'s model for `ranks` ranks, with evaluation
+/// prices `costs`, cut by `method`.
+pub fn partition_for(
     s: &Solver,
     ranks: usize,
     costs: StepCosts,
     method: Method,
-) -> Result<Survey, String> {
+) -> Result<Partition, String> {
     let m = &s.model;
-    let (el, nl, pl, top) = levels(s);
+    let (el, _, pl, top) = levels(s);
     let pairs = &s.contact.pairs;
     let live: Vec<bool> = s.contact.live.iter().map(|&l| l != 0).collect();
     let cost = element_costs(&el, top, pairs, &pl, &live, costs);
     let imp = &m.impactor;
     let bead = imp.first_elem..imp.first_elem + imp.n_elems;
     let groups = std::slice::from_ref(&bead);
-    let partition = match method {
+    match method {
         Method::CurveCuts => contiguous_cuts(&cost, ranks, CUT_ALIGN, groups),
         Method::Bisection => {
             let x0 = &m.nodes.x0;
@@ -135,7 +134,23 @@ pub fn survey(
             bisection(&centroid, &cost, ranks, groups)
         }
     }
-    .map_err(|e: PartitionError| e.to_string())?;
+    .map_err(|e: PartitionError| e.to_string())
+}
+
+/// Cut the solver's model for `ranks` ranks with evaluation prices `costs`,
+/// build and check the halo plan, and model the traffic. A failed check is
+/// a defect of the scheme, reported as an error naming the invariant.
+pub fn survey(
+    s: &Solver,
+    ranks: usize,
+    costs: StepCosts,
+    method: Method,
+) -> Result<Survey, String> {
+    let m = &s.model;
+    let (el, nl, pl, top) = levels(s);
+    let pairs = &s.contact.pairs;
+    let live: Vec<bool> = s.contact.live.iter().map(|&l| l != 0).collect();
+    let partition = partition_for(s, ranks, costs, method)?;
     let plan = HaloPlan::build(&partition, &m.elems.nodes, m.n_nodes(), pairs, &live);
     plan.check(&m.elems.nodes, pairs, &live)?;
     let traffic = traffic(&plan, &el, &nl, &pl, top, bytes_per_element_step());

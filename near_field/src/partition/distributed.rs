@@ -1,0 +1,352 @@
+//! The global step on several ranks: each rank kicks and drifts the nodes
+//! it owns, evaluates the elements it needs and the pairs it owns, and
+//! exchanges the halo ([`super::exchange`]); the trajectory is the single
+//! process's bit for bit, whatever the rank count.
+//!
+//! Every rank holds the whole model (replicated arrays, as built by every
+//! rank from the same config) and updates its share of it; the rest goes
+//! stale until [`super::state_sync::synchronise`] brings it up to date. A
+//! step, in the single process's order ([`crate::solver::Solver::step`]):
+//!
+//! 1. the rigid bead's velocity from the sum of its nodes' forces, on the
+//!    rank owning the bead (indivisible), sent to all;
+//! 2. kick and drift of the owned nodes ([`crate::solver::NodeStep`]);
+//!    ghost nodes received;
+//! 3. the element stage on the evaluated elements;
+//! 4. the broad phase, when any rank's node has moved half its buffer: the
+//!    whole state synchronised, the same update on every rank, the halo
+//!    plan rebuilt on the new pairs (the element partition stays);
+//! 5. the contact stage on every pair whose first element is owned (the
+//!    pairs without live slots too, as the single process evaluates them);
+//!    owned pair sides sent where they load nodes;
+//! 6. the gather of the owned nodes' forces ([`crate::solver::gather_node`]),
+//!    dashpots on owned nodes;
+//! 7. the next step: the smallest stable step over all ranks (exact).
+//!
+//! Energies and counts are each rank's share, combined in rank order
+//! ([`Ranks::ordered_sum`]): the counts are exact, the energies differ from
+//! the single process's chunked sums in the last bits (a sum of `n` terms
+//! regrouped moves by at most `n` units of the last place of the largest
+//! partial; they are diagnostics and feed nothing back into the motion).
+//!
+//! For the free run only (no relaxation damping, bead not held): the
+//! gravity preload is done before, identically on every rank.
+
+use super::exchange::{exchange_nodes, exchange_pair_forces};
+use super::halo::HaloPlan;
+use super::sfc_cuts::Partition;
+use super::state_sync::synchronise;
+use crate::config::ImpactorModel;
+use crate::contact::{contact_stage_list, CurrentNodes};
+use crate::element_stage::element_stage_list;
+use crate::solver::{gather_node, BlowUp, NodeStep, Solver};
+use ranks::{RankError, Ranks};
+
+/// Why a distributed step stopped.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StepError {
+    /// An exchange failed (a peer stopped, plans disagree).
+    #[error(transparent)]
+    Rank(#[from] RankError),
+    /// The model blew up (on some rank; every rank reports it).
+    #[error("{0}")]
+    BlowUp(BlowUp),
+}
+
+/// One rank's share of a distributed global step.
+#[derive(Clone, Debug)]
+pub struct Distributed {
+    /// Which rank owns which element (fixed for the run).
+    pub partition: Partition,
+    /// Ghosts and exchange lists for the current pairs.
+    pub plan: HaloPlan,
+    /// Pairs whose first element this rank owns, live or not (sorted).
+    pub pairs: Vec<u32>,
+    /// Per node: owned by this rank.
+    owned: Vec<bool>,
+    /// Broad-phase updates seen (rebuilds, partial rebuilds).
+    seen: (usize, usize),
+}
+
+impl Distributed {
+    /// The share of rank `rank` under `partition` of solver `s`'s model.
+    /// Every rank must call this with the same solver state.
+    pub fn new(rank: usize, partition: Partition, s: &Solver) -> Distributed {
+        let mut d = Distributed {
+            partition,
+            plan: HaloPlan {
+                ranks: Vec::new(),
+                node_owner: Vec::new(),
+                pair_owner: Vec::new(),
+            },
+            pairs: Vec::new(),
+            owned: Vec::new(),
+            seen: (0, 0),
+        };
+        d.replan(rank, s);
+        d
+    }
+
+    fn replan(&mut self, rank: usize, s: &Solver) {
+        let m = &s.model;
+        let live: Vec<bool> = s.contact.live.iter().map(|&l| l != 0).collect();
+        self.plan = HaloPlan::build(
+            &self.partition,
+            &m.elems.nodes,
+            m.n_nodes(),
+            &s.contact.pairs,
+            &live,
+        );
+        self.pairs = s
+            .contact
+            .pairs
+            .iter()
+            .enumerate()
+            .filter(|(_, &(a, _))| self.partition.owner[a as usize] as usize == rank)
+            .map(|(p, _)| p as u32)
+            .collect();
+        self.owned = self
+            .plan
+            .node_owner
+            .iter()
+            .map(|&o| o as usize == rank)
+            .collect();
+        self.seen = (s.contact.rebuilds, s.contact.partial_rebuilds);
+    }
+
+    /// Advance `s` by one global step, this rank's share of it.
+    pub fn step(&mut self, ranks: &mut dyn Ranks, s: &mut Solver) -> Result<(), StepError> {
+        assert!(
+            s.damping == 0.0 && !s.impactor_frozen && s.local.is_none(),
+            "the distributed step is the free run's global step"
+        );
+        let me = ranks.rank();
+        let dt = s.dt;
+        let dt_avg = if s.step == 0 {
+            0.5 * dt
+        } else {
+            0.5 * (s.dt_prev + dt)
+        };
+        let g = s.gravity;
+        let imp = s.model.impactor.clone();
+        let rigid = imp.model == ImpactorModel::Rigid;
+        // 1. The bead's velocity, from its owner.
+        if rigid && imp.n_nodes > 0 {
+            let owner = self.plan.node_owner[imp.first_node] as usize;
+            let mine = if owner == me {
+                let fz: f64 = s.model.nodes.f[imp.first_node..imp.first_node + imp.n_nodes]
+                    .iter()
+                    .map(|f| f[2])
+                    .sum();
+                s.impactor_vz + dt_avg * fz / imp.mass
+            } else {
+                f64::NAN
+            };
+            s.impactor_vz = ranks.all_gather(&[mine])?[owner][0];
+        }
+        // 2. Owned nodes.
+        let rp = &self.plan.ranks[me];
+        let bad = {
+            let m = &mut s.model;
+            let nodes = &mut m.nodes;
+            let ns = NodeStep {
+                f: &nodes.f,
+                inertia: &nodes.inertia,
+                mass: &nodes.mass,
+                cons: &m.constraints,
+                cstart: &m.constraint_start,
+                first_imp: imp.first_node,
+                frozen: false,
+                rigid,
+                vz: s.impactor_vz,
+                alpha: 0.0,
+                dt,
+                dt_avg,
+                g,
+            };
+            let mut gw = 0.0;
+            let mut bad = usize::MAX;
+            for &n in &rp.owned_nodes {
+                let n = n as usize;
+                if !ns.advance(n, &mut nodes.v[n], &mut nodes.x[n], &mut gw) && bad == usize::MAX {
+                    bad = n;
+                }
+            }
+            s.energy.gravity_work += ranks.ordered_sum(&[gw])?;
+            bad
+        };
+        let bad = ranks.all_min(bad as f64)?;
+        if bad < usize::MAX as f64 {
+            let n = bad as usize;
+            let e = (s.model.node_elem_entries[s.model.node_elem_start[n] as usize] / 4) as usize;
+            return Err(StepError::BlowUp(
+                s.blow_up(e, format!("velocity of node {n} is not finite")),
+            ));
+        }
+        exchange_nodes(ranks, rp, &mut s.model.nodes.x, &mut s.model.nodes.v)?;
+        s.dt_prev = dt;
+        // 3. Elements.
+        let es = element_stage_list(&mut s.model, &rp.evaluated, &|_| dt, None);
+        let sums = ranks.all_gather(&[es.internal_work, es.viscous_work, es.eroded as f64])?;
+        for v in &sums {
+            s.energy.internal += v[0];
+            s.energy.viscous += v[1];
+            s.eroded += v[2] as usize;
+        }
+        // 4. Broad phase.
+        let moved = {
+            let c = &s.contact;
+            let x = &s.model.nodes.x;
+            c.x_build.len() != x.len()
+                || rp.owned_nodes.iter().any(|&n| {
+                    let n = n as usize;
+                    let d = crate::tet_geometry::sub(x[n], c.x_build[n]);
+                    crate::tet_geometry::dot(d, d) > c.half_buffer[n] * c.half_buffer[n]
+                })
+        };
+        if ranks.all_any(moved)? {
+            synchronise(ranks, &self.plan, &mut s.model)?;
+            s.contact.refresh(&s.model, s.dt.max(dt));
+            s.contact.mark_against_impactor(&mut s.model);
+            self.replan(me, s);
+        }
+        let rp = &self.plan.ranks[me];
+        // 5. Contact.
+        let cs = {
+            let view = CurrentNodes {
+                x: &s.model.nodes.x,
+                v: &s.model.nodes.v,
+            };
+            let mut elastic = vec![0.0; s.contact.pairs.len()];
+            contact_stage_list(
+                &s.model,
+                &mut s.contact,
+                &view,
+                &self.pairs,
+                &|_| dt,
+                &mut elastic,
+            )
+        };
+        let sums =
+            ranks.all_gather(&[cs.elastic, cs.friction, cs.plastic, cs.active_points as f64])?;
+        s.energy.contact_stored = 0.0;
+        s.contact_points = 0;
+        for v in &sums {
+            s.energy.contact_stored += v[0];
+            s.energy.friction_dissipated += v[1];
+            s.energy.debris_dissipated += v[2];
+            s.contact_points += v[3] as usize;
+        }
+        exchange_pair_forces(ranks, rp, &mut s.contact.forces)?;
+        // 6. Gather on the owned nodes.
+        let nn = s.model.n_nodes();
+        let first = s.contact_force.len() != nn;
+        if first {
+            s.contact_force = vec![[0.0; 3]; nn];
+        }
+        let mut work = 0.0;
+        let mut wd = 0.0;
+        {
+            let mut f = std::mem::take(&mut s.model.nodes.f);
+            let m = &s.model;
+            for &n in &rp.owned_nodes {
+                let n = n as usize;
+                f[n] = gather_node(
+                    m,
+                    &s.contact,
+                    n,
+                    g,
+                    false,
+                    s.dt_prev,
+                    &mut s.contact_force[n],
+                    &mut work,
+                );
+            }
+            for (n, hw) in m.held_load.iter().enumerate() {
+                if self.owned[n] {
+                    let v = m.nodes.v[n];
+                    wd -= (hw[0] * v[0] + hw[1] * v[1] + hw[2] * v[2]) * s.dt_prev;
+                }
+            }
+            for dp in &m.dashpots {
+                for &n in &dp.nodes {
+                    let n = n as usize;
+                    if !self.owned[n] {
+                        continue;
+                    }
+                    let v = m.nodes.v[n];
+                    let vn = v[0] * dp.n[0] + v[1] * dp.n[1] + v[2] * dp.n[2];
+                    let mut fd = [0.0; 3];
+                    for d in 0..3 {
+                        let vt = v[d] - vn * dp.n[d];
+                        fd[d] = -dp.area3 * (dp.zp * vn * dp.n[d] + dp.zs * vt);
+                    }
+                    for d in 0..3 {
+                        f[n][d] += fd[d];
+                    }
+                    wd -= (fd[0] * v[0] + fd[1] * v[1] + fd[2] * v[2]) * s.dt_prev;
+                }
+            }
+            s.model.nodes.f = f;
+        }
+        let w = ranks.all_gather(&[work, wd])?;
+        for v in &w {
+            if !first {
+                s.energy.contact -= v[0];
+            }
+            s.energy.dashpot_dissipated += v[1];
+        }
+        // 7. Time and the next step.
+        s.time += dt;
+        s.step += 1;
+        s.model.nodes.half_step_all = 0.5 * dt;
+        let h = 0.5 * s.dt_prev;
+        let ke: f64 = rp
+            .owned_nodes
+            .iter()
+            .map(|&n| {
+                let n = n as usize;
+                let w = s.model.velocity_after(n, h);
+                0.5 * s.model.nodes.mass[n] * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
+            })
+            .sum();
+        s.energy.kinetic = ranks.ordered_sum(&[ke])?;
+        let (mut dmin, mut emin) = (f64::INFINITY, usize::MAX);
+        for &e in &rp.evaluated {
+            let d = s.model.elems.dt_stable[e as usize];
+            if (d, e as usize) < (dmin, emin) {
+                (dmin, emin) = (d, e as usize);
+            }
+        }
+        let all = ranks.all_gather(&[dmin, emin as f64])?;
+        let (dt_all, el) =
+            all.iter()
+                .map(|v| (v[0], v[1]))
+                .fold((f64::INFINITY, f64::MAX), |a, b| {
+                    if (b.0, b.1) < a {
+                        b
+                    } else {
+                        a
+                    }
+                });
+        s.limiting.dt = dt_all;
+        s.limiting.element = if el < usize::MAX as f64 {
+            el as usize
+        } else {
+            0
+        };
+        s.dt = (s.safety * s.limiting.dt).min(s.dt_max);
+        if !s.limiting.dt.is_finite() || s.limiting.dt <= 0.0 {
+            let e = s.limiting.element.min(s.model.n_elems().saturating_sub(1));
+            return Err(StepError::BlowUp(
+                s.blow_up(e, format!("stable time step is {}", s.limiting.dt)),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Bring every rank's whole model up to date (before observers read it).
+    pub fn synchronise(&self, ranks: &mut dyn Ranks, s: &mut Solver) -> Result<(), RankError> {
+        synchronise(ranks, &self.plan, &mut s.model)
+    }
+}
