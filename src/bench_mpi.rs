@@ -10,8 +10,10 @@
 //! price of an element and a pair evaluation, [`StepCosts`]), then for each
 //! rank count cuts the element order ([`near_field::partition`]), checks the
 //! halo plan's invariants against the single-process pair list and models
-//! the traffic per cycle. The figures are those of the plan: the ranks do
-//! not step together yet, so no strong-scaling time is measured here.
+//! the traffic per cycle. Then the strong scaling: the ranks stepping
+//! together under `mpirun` on a smaller model with the global step (`cosim
+//! mpi-check`, 1 and 2 ranks of one thread each, the best of a few rounds).
+//! Local stepping does not run on several ranks yet.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -40,6 +42,50 @@ pub struct BenchMpiArgs {
     /// Also write the results as JSON to this file.
     #[arg(long)]
     pub json: Option<PathBuf>,
+    /// The strong-scaling model: the ranks step together on it under
+    /// `mpirun` (`cosim mpi-check`), 1 and 2 ranks, global step.
+    #[arg(long, default_value = "examples/avgr_pumice/quick.toml")]
+    pub scaling_config: PathBuf,
+    /// Global steps of each scaling run (0 skips the scaling runs).
+    #[arg(long, default_value_t = 200)]
+    pub scaling_steps: usize,
+    /// Rounds of the scaling runs (1 and 2 ranks alternating; the best of
+    /// each is kept: the least disturbed on a shared machine).
+    #[arg(long, default_value_t = 3)]
+    pub scaling_rounds: usize,
+}
+
+/// Wall time of `steps` distributed global steps on `ranks` ranks (one
+/// thread each), from `cosim mpi-check` under `mpirun`, s.
+fn scaling_run(config: &std::path::Path, steps: usize, ranks: usize) -> anyhow::Result<f64> {
+    let exe = std::env::current_exe().context("the cosim binary's path")?;
+    let out = std::process::Command::new("mpirun")
+        .args(["--oversubscribe", "-n", &ranks.to_string()])
+        .arg(&exe)
+        .args(["mpi-check", "--steps", &steps.to_string(), "--config"])
+        .arg(config)
+        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+        .env("RAYON_NUM_THREADS", "1")
+        .output()
+        .context("run mpirun (Open MPI's launcher; scripts/setup.sh installs openmpi-bin)")?;
+    let text = String::from_utf8_lossy(&out.stdout).to_string();
+    if !out.status.success() {
+        anyhow::bail!(
+            "mpirun -n {ranks} cosim mpi-check failed: {text}{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    // "... ({t} s on {n} ranks, ..."
+    let key = format!(" s on {ranks} ranks");
+    let line = text
+        .lines()
+        .find(|l| l.contains("distributed steps: every rank") && l.contains(&key))
+        .ok_or_else(|| anyhow::anyhow!("mpi-check printed no timing: {text}"))?;
+    let before = &line[..line.find(&key).unwrap()];
+    let t = before.rsplit('(').next().unwrap_or("").trim();
+    t.parse::<f64>()
+        .with_context(|| format!("read the time in: {line}"))
 }
 
 #[derive(Debug, Serialize)]
@@ -71,7 +117,16 @@ struct Report {
     element_seconds: f64,
     pair_seconds: f64,
     rows: Vec<Row>,
-    strong_scaling: &'static str,
+    strong_scaling: Option<Scaling>,
+}
+
+#[derive(Debug, Serialize)]
+struct Scaling {
+    config: String,
+    steps: usize,
+    one_rank_s: f64,
+    two_ranks_s: f64,
+    speedup: f64,
 }
 
 fn row(method: Method, ranks: usize, sv: &Survey) -> Row {
@@ -214,9 +269,28 @@ pub fn run(a: BenchMpiArgs) -> anyhow::Result<()> {
             100.0 * w.worst_rank_ratio
         );
     }
-    let strong =
-        "not measured: the ranks do not step together yet (the distributed run is not built)";
-    println!("strong scaling 1 -> 2 ranks: {strong}");
+    let mut strong = None;
+    if a.scaling_steps > 0 {
+        let (mut t1, mut t2) = (f64::INFINITY, f64::INFINITY);
+        for _ in 0..a.scaling_rounds {
+            t1 = t1.min(scaling_run(&a.scaling_config, a.scaling_steps, 1)?);
+            t2 = t2.min(scaling_run(&a.scaling_config, a.scaling_steps, 2)?);
+        }
+        println!(
+            "strong scaling, {} global steps of {} (best of {}): 1 rank {t1:.3} s, 2 ranks {t2:.3} s, speed-up {:.2}",
+            a.scaling_steps,
+            a.scaling_config.display(),
+            a.scaling_rounds,
+            t1 / t2
+        );
+        strong = Some(Scaling {
+            config: a.scaling_config.display().to_string(),
+            steps: a.scaling_steps,
+            one_rank_s: t1,
+            two_ranks_s: t2,
+            speedup: t1 / t2,
+        });
+    }
     if let Some(p) = &a.json {
         let rep = Report {
             config: a.config.display().to_string(),

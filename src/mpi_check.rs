@@ -9,18 +9,26 @@
 //! pairs that load its nodes over MPI ([`exchange_nodes`],
 //! [`exchange_pair_forces`]), and forms the load of every node it owns as
 //! the solver's gather does ([`node_load`]). Each load must equal the
-//! single process's bit for bit, and each ghost node its owner's; rank 0
-//! prints the totals, and the command fails when any rank differs.
+//! single process's bit for bit, and each ghost node its owner's.
+//!
+//! Then the ranks step together ([`Distributed`]): from the same launch, the
+//! same number of global steps, each rank its share, the halo over MPI;
+//! after a [`Distributed::synchronise`] every rank's whole model (positions,
+//! velocities, pressures, the next step) must be the single process's bit
+//! for bit. Rank 0 prints the totals and the wall time of both runs, and
+//! the command fails when any rank differs.
 
 use std::path::PathBuf;
 
 use near_field::config::Stepping;
 use near_field::partition::{
-    exchange_nodes, exchange_pair_forces, forget_unowned, survey, Method, StepCosts,
+    exchange_nodes, exchange_pair_forces, forget_unowned, partition_for, survey, Distributed,
+    Method, StepCosts,
 };
 use near_field::run::{build_meshes, build_solver};
 use near_field::solver::node_load;
 use ranks::{MpiRanks, Ranks};
+use std::time::Instant;
 
 /// How the check cuts the model.
 #[derive(clap::ValueEnum, Clone, Copy, Debug)]
@@ -58,17 +66,17 @@ pub fn run(a: MpiCheckArgs) -> anyhow::Result<()> {
         .map_err(|e| anyhow::anyhow!("{}: {e}", a.config.display()))?;
     let mut s = build_solver(&cfg, &meshes);
     s.launch_impactor(cfg.impactor.velocity, cfg.impactor.radius);
+    let start = s.clone();
+    let t0 = Instant::now();
     for _ in 0..a.steps {
         s.step().map_err(|b| anyhow::anyhow!("rank {me}: {b}"))?;
     }
+    let single_s = t0.elapsed().as_secs_f64();
     let method = match a.method {
         CheckMethod::Curve => Method::CurveCuts,
         CheckMethod::Bisection => Method::Bisection,
     };
-    let costs = StepCosts {
-        element: 1.0,
-        pair: 0.5,
-    };
+    let costs = StepCosts::measured_default();
     let sv = survey(&s, size, costs, method).map_err(|e| anyhow::anyhow!("rank {me}: {e}"))?;
     let rp = &sv.plan.ranks[me];
     let reference: Vec<[f64; 3]> = rp
@@ -121,7 +129,7 @@ pub fn run(a: MpiCheckArgs) -> anyhow::Result<()> {
         .collect();
     if me == 0 {
         println!(
-            "mpi-check: {size} ranks ({}), {} nodes owned, {} ghost nodes and {} pair forces received; imbalance {:.3}, {} of {} live pairs cut",
+            "mpi-check: {size} ranks ({}), {} nodes owned, {} ghost nodes and {} pair sides received; imbalance {:.3}, {} of {} live pairs cut",
             method.name(),
             total(0),
             total(2),
@@ -140,9 +148,56 @@ pub fn run(a: MpiCheckArgs) -> anyhow::Result<()> {
             );
         }
     }
-    if bad.is_empty() {
+    if !bad.is_empty() {
+        anyhow::bail!("rank {me}: the exchanged state differs from the single process's");
+    }
+    // The ranks stepping together from the same launch.
+    let part = partition_for(&start, size, costs, method)
+        .map_err(|e| anyhow::anyhow!("rank {me}: {e}"))?;
+    let mut d_s = start.clone();
+    let mut d = Distributed::new(me, part, &d_s);
+    let t0 = Instant::now();
+    for _ in 0..a.steps {
+        d.step(&mut world, &mut d_s)?;
+    }
+    let dist_s = t0.elapsed().as_secs_f64();
+    let tm = d.timers;
+    if me == 0 {
+        println!(
+            "mpi-check: rank 0's stages: nodes {:.3} s, elements {:.3} s, broad phase {:.3} s ({} updates, new plans {:.3} s), contact {:.3} s, halo {:.3} s, gather {:.3} s",
+            tm.nodes, tm.elements, tm.broad_phase, tm.refreshes, tm.replan, tm.contact, tm.exchange, tm.gather
+        );
+    }
+    d.synchronise(&mut world, &mut d_s)?;
+    let differ =
+        |x: &[[f64; 3]], y: &[[f64; 3]]| x.iter().zip(y).filter(|(p, q)| !same(p, q)).count();
+    let wrong = differ(&d_s.model.nodes.x, &s.model.nodes.x)
+        + differ(&d_s.model.nodes.v, &s.model.nodes.v)
+        + d_s
+            .model
+            .elems
+            .pressure
+            .iter()
+            .zip(&s.model.elems.pressure)
+            .filter(|(p, q)| p.to_bits() != q.to_bits())
+            .count()
+        + (d_s.dt.to_bits() != s.dt.to_bits()) as usize;
+    let all = world.all_gather(&[wrong as f64, dist_s])?;
+    let wrong_ranks: Vec<usize> = (0..size).filter(|&r| all[r][0] > 0.0).collect();
+    let slowest = all.iter().map(|v| v[1]).fold(0.0, f64::max);
+    if me == 0 {
+        if wrong_ranks.is_empty() {
+            println!(
+                "mpi-check: {} distributed steps: every rank's model is bitwise the single process's ({:.3} s on {size} ranks, {:.3} s on one process)",
+                a.steps, slowest, single_s
+            );
+        } else {
+            println!("mpi-check: {} distributed steps: ranks {wrong_ranks:?} differ from the single process", a.steps);
+        }
+    }
+    if wrong_ranks.is_empty() {
         Ok(())
     } else {
-        anyhow::bail!("rank {me}: the exchanged state differs from the single process's")
+        anyhow::bail!("rank {me}: the distributed steps differ from the single process's")
     }
 }

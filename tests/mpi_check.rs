@@ -1,9 +1,11 @@
-//! The domain decomposition's halo exchanges over real MPI, 1 to 4 ranks
-//! (oversubscribed on a 2-core machine), on the quick example's model:
+//! The domain decomposition over real MPI, 1 to 4 ranks (oversubscribed on
+//! a 2-core machine), on the quick example's model, both partitioners:
 //! `cosim mpi-check` under `mpirun` must report every owned node's load and
-//! every ghost node bitwise equal to the single process's (reference: the
-//! single process's own gather on the same state; exact equality, since the
-//! same additions are made in the same order), for both partitioners.
+//! every ghost node after the halo exchanges, and every rank's whole model
+//! after 20 global steps taken together, bitwise equal to the single
+//! process's (reference: the single process's own run of the same steps on
+//! each rank; exact equality, since the same operations are made in the
+//! same order).
 //!
 //! `mpirun` comes from Open MPI, which `scripts/setup.sh` installs: its
 //! absence is a set-up failure, not a skip.

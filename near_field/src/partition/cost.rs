@@ -20,6 +20,18 @@ pub struct StepCosts {
 }
 
 impl StepCosts {
+    /// The prices measured on this project's models (`cosim bench mpi`, 2
+    /// cores): a contact pair evaluation costs 4.2 element evaluations on
+    /// the quick example (246 against 58 ns) and 5.5 on the full-resolution
+    /// case (519 against 94 ns); 4 is used where a partition must not
+    /// depend on a timing (every rank must cut alike).
+    pub fn measured_default() -> StepCosts {
+        StepCosts {
+            element: 1.0,
+            pair: 4.0,
+        }
+    }
+
     /// Elements only: a pair costs nothing. For a partition of the element
     /// work alone, or a model without contact.
     pub fn elements_only() -> StepCosts {

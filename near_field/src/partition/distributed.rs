@@ -41,6 +41,7 @@ use crate::contact::{contact_stage_list, CurrentNodes};
 use crate::element_stage::element_stage_list;
 use crate::solver::{gather_node, BlowUp, NodeStep, Solver};
 use ranks::{RankError, Ranks};
+use std::time::Instant;
 
 /// Why a distributed step stopped.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -51,6 +52,27 @@ pub enum StepError {
     /// The model blew up (on some rank; every rank reports it).
     #[error("{0}")]
     BlowUp(BlowUp),
+}
+
+/// Wall time of each stage of the distributed step on this rank, s.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct DistributedTimers {
+    /// Kick and drift of the owned nodes.
+    pub nodes: f64,
+    /// Element stage on the evaluated elements.
+    pub elements: f64,
+    /// Broad-phase updates: the synchronisation, the update, the new plan.
+    pub broad_phase: f64,
+    /// Of which the new plans.
+    pub replan: f64,
+    /// Contact stage on the owned pairs.
+    pub contact: f64,
+    /// Gather of the owned nodes' forces.
+    pub gather: f64,
+    /// The halo exchanges and the small gathers (waiting for peers included).
+    pub exchange: f64,
+    /// Broad-phase updates done.
+    pub refreshes: u64,
 }
 
 /// One rank's share of a distributed global step.
@@ -64,8 +86,8 @@ pub struct Distributed {
     pub pairs: Vec<u32>,
     /// Per node: owned by this rank.
     owned: Vec<bool>,
-    /// Broad-phase updates seen (rebuilds, partial rebuilds).
-    seen: (usize, usize),
+    /// Stage timers.
+    pub timers: DistributedTimers,
 }
 
 impl Distributed {
@@ -81,7 +103,7 @@ impl Distributed {
             },
             pairs: Vec::new(),
             owned: Vec::new(),
-            seen: (0, 0),
+            timers: DistributedTimers::default(),
         };
         d.replan(rank, s);
         d
@@ -111,7 +133,6 @@ impl Distributed {
             .iter()
             .map(|&o| o as usize == rank)
             .collect();
-        self.seen = (s.contact.rebuilds, s.contact.partial_rebuilds);
     }
 
     /// Advance `s` by one global step, this rank's share of it.
@@ -130,6 +151,12 @@ impl Distributed {
         let g = s.gravity;
         let imp = s.model.impactor.clone();
         let rigid = imp.model == ImpactorModel::Rigid;
+        let mut clock = Instant::now();
+        let mut lap = || {
+            let t = clock.elapsed().as_secs_f64();
+            clock = Instant::now();
+            t
+        };
         // 1. The bead's velocity, from its owner.
         if rigid && imp.n_nodes > 0 {
             let owner = self.plan.node_owner[imp.first_node] as usize;
@@ -183,7 +210,9 @@ impl Distributed {
                 s.blow_up(e, format!("velocity of node {n} is not finite")),
             ));
         }
+        self.timers.nodes += lap();
         exchange_nodes(ranks, rp, &mut s.model.nodes.x, &mut s.model.nodes.v)?;
+        self.timers.exchange += lap();
         s.dt_prev = dt;
         // 3. Elements.
         let es = element_stage_list(&mut s.model, &rp.evaluated, &|_| dt, None);
@@ -193,6 +222,7 @@ impl Distributed {
             s.energy.viscous += v[1];
             s.eroded += v[2] as usize;
         }
+        self.timers.elements += lap();
         // 4. Broad phase.
         let moved = {
             let c = &s.contact;
@@ -208,8 +238,12 @@ impl Distributed {
             synchronise(ranks, &self.plan, &mut s.model)?;
             s.contact.refresh(&s.model, s.dt.max(dt));
             s.contact.mark_against_impactor(&mut s.model);
+            let t = Instant::now();
             self.replan(me, s);
+            self.timers.replan += t.elapsed().as_secs_f64();
+            self.timers.refreshes += 1;
         }
+        self.timers.broad_phase += lap();
         let rp = &self.plan.ranks[me];
         // 5. Contact.
         let cs = {
@@ -237,7 +271,9 @@ impl Distributed {
             s.energy.debris_dissipated += v[2];
             s.contact_points += v[3] as usize;
         }
+        self.timers.contact += lap();
         exchange_pair_forces(ranks, rp, &mut s.contact.forces)?;
+        self.timers.exchange += lap();
         // 6. Gather on the owned nodes.
         let nn = s.model.n_nodes();
         let first = s.contact_force.len() != nn;
@@ -336,6 +372,7 @@ impl Distributed {
             0
         };
         s.dt = (s.safety * s.limiting.dt).min(s.dt_max);
+        self.timers.gather += lap();
         if !s.limiting.dt.is_finite() || s.limiting.dt <= 0.0 {
             let e = s.limiting.element.min(s.model.n_elems().saturating_sub(1));
             return Err(StepError::BlowUp(

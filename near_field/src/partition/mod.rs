@@ -30,7 +30,7 @@ pub mod survey;
 pub mod traffic;
 
 pub use cost::{element_costs, evaluations_per_cycle, StepCosts};
-pub use distributed::{Distributed, StepError};
+pub use distributed::{Distributed, DistributedTimers, StepError};
 pub use exchange::{exchange_nodes, exchange_pair_forces, forget_unowned};
 pub use halo::{HaloPlan, RankPlan};
 pub use rcb::bisection;
