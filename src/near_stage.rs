@@ -208,6 +208,18 @@ pub fn run_near(
     out: &Path,
     sink: Option<&mut dyn CouplingSink>,
 ) -> anyhow::Result<NearOutcome> {
+    run_near_on(cfg, out, sink, &mut ranks::Solo)
+}
+
+/// [`run_near`] as rank 0 of `ranks` (the others run
+/// [`run_near_follower`]): the near field stepped on all of them, the run
+/// file and everything else written here.
+pub fn run_near_on(
+    cfg: &LoadedConfig,
+    out: &Path,
+    sink: Option<&mut dyn CouplingSink>,
+    ranks: &mut dyn ranks::Ranks,
+) -> anyhow::Result<NearOutcome> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let c = &cfg.config;
     let tty = std::io::stderr().is_terminal();
@@ -251,7 +263,7 @@ pub fn run_near(
     };
     obs.log(&mesh_line);
     let mut states = crate::preload_files::PreloadFiles::new(&c.gravity.state_dir);
-    let result = near_field::run::run(c, &meshes, &mut states, &mut obs);
+    let result = near_field::run::run_on(c, &meshes, &mut states, &mut obs, ranks);
     let begun = obs.begun;
     let out_run = match result {
         Ok(r) => r,
@@ -349,4 +361,18 @@ pub fn run_near(
         peak: out_run.peak,
         stats: out_run.stats,
     })
+}
+
+/// A rank other than 0 of a distributed near field: it steps its share with
+/// the others and writes nothing (rank 0 writes the run).
+pub fn run_near_follower(cfg: &LoadedConfig, ranks: &mut dyn ranks::Ranks) -> anyhow::Result<()> {
+    struct Quiet;
+    impl near_field::run::RunObserver for Quiet {}
+    let c = &cfg.config;
+    let meshes = build_meshes(c, &cfg.dir).map_err(|e| anyhow::anyhow!("{}: {e}", cfg.origin))?;
+    let mut states = crate::preload_files::PreloadFiles::new(&c.gravity.state_dir);
+    let me = ranks.rank();
+    near_field::run::run_on(c, &meshes, &mut states, &mut Quiet, ranks)
+        .map_err(|e| anyhow::anyhow!("{} (rank {me}): {e}", cfg.origin))?;
+    Ok(())
 }

@@ -62,8 +62,32 @@ pub struct RunArgs {
     pub exit_with_parent: bool,
 }
 
+/// The rank and size of this process's MPI job from the launcher's
+/// environment, when started by `mpirun` with more than one rank.
+fn mpi_job() -> Option<(usize, usize)> {
+    let get = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<usize>().ok());
+    let size = get("OMPI_COMM_WORLD_SIZE").or_else(|| get("PMI_SIZE"))?;
+    let rank = get("OMPI_COMM_WORLD_RANK").or_else(|| get("PMI_RANK"))?;
+    (size > 1).then_some((rank, size))
+}
+
+/// This process's place in the MPI job.
+fn mpi_ranks() -> anyhow::Result<ranks::MpiRanks> {
+    ranks::MpiRanks::init().ok_or_else(|| anyhow::anyhow!("MPI was initialised already"))
+}
+
 /// Run.
 pub fn run(a: RunArgs) -> anyhow::Result<()> {
+    if let Some((rank, _)) = mpi_job() {
+        if a.stage == "far" {
+            bail!("`--stage far` runs on one process: start it without mpirun");
+        }
+        if rank > 0 {
+            let cfg = config_file::load(a.config.as_deref())?;
+            let mut world = mpi_ranks()?;
+            return crate::near_stage::run_near_follower(&cfg, &mut world);
+        }
+    }
     match a.stage.as_str() {
         "far" => match (&a.replay, &a.live) {
             (Some(r), _) => crate::far_stage::run_replay(r, &a.out),
@@ -92,10 +116,10 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
                         "near field: streaming live as run {id:?}; start the far field (within {} min of the handshake, after the preload) with `cosim run --stage far --live {id}{config} --out DIR`",
                         HAND_STARTED_WAIT.as_secs() / 60
                     );
-                    crate::near_stage::run_near(&cfg, &a.out, Some(&mut sink))?;
+                    near_on_ranks(&cfg, &a.out, Some(&mut sink))?;
                 }
                 None => {
-                    crate::near_stage::run_near(&cfg, &a.out, None)?;
+                    near_on_ranks(&cfg, &a.out, None)?;
                 }
             }
             Ok(())
@@ -108,6 +132,19 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
             let id = a.live.clone().unwrap_or_else(unique_run_id);
             run_both(&cfg, a.config.as_deref(), &a.out, &id)
         }
+    }
+}
+
+/// The near field here, on the ranks of the MPI job when there is one (this
+/// process is then rank 0).
+fn near_on_ranks(
+    cfg: &LoadedConfig,
+    out: &Path,
+    sink: Option<&mut dyn crate::near_stage::CouplingSink>,
+) -> anyhow::Result<crate::near_stage::NearOutcome> {
+    match mpi_job() {
+        Some(_) => crate::near_stage::run_near_on(cfg, out, sink, &mut mpi_ranks()?),
+        None => crate::near_stage::run_near(cfg, out, sink),
     }
 }
 
@@ -178,11 +215,11 @@ fn run_both(cfg: &LoadedConfig, config: Option<&Path>, out: &Path, id: &str) -> 
             eprintln!(
                 "warning: {e:#}; running the near field alone, then the far field on its recording"
             );
-            let path = crate::near_stage::run_near(cfg, out, None)?.path;
+            let path = near_on_ranks(cfg, out, None)?.path;
             return crate::far_stage::run_replay(&path, out);
         }
     };
-    let near = crate::near_stage::run_near(cfg, out, Some(&mut sink));
+    let near = near_on_ranks(cfg, out, Some(&mut sink));
     // Release the services and tell a child still waiting for the handshake
     // that none will come.
     drop(sink);

@@ -29,6 +29,9 @@ pub enum NearFieldError {
     Setup(String),
     /// An observer (output writer, coupler) failed.
     Observer(String),
+    /// The ranks of a distributed run could not go on together (a peer
+    /// stopped, their plans disagree).
+    Ranks(String),
 }
 
 impl std::fmt::Display for NearFieldError {
@@ -37,6 +40,7 @@ impl std::fmt::Display for NearFieldError {
             NearFieldError::Mesh(e) => write!(f, "mesh: {e}"),
             NearFieldError::Setup(s) => write!(f, "{s}"),
             NearFieldError::Observer(s) => write!(f, "output: {s}"),
+            NearFieldError::Ranks(s) => write!(f, "ranks: {s}"),
         }
     }
 }
@@ -286,6 +290,33 @@ pub fn run(
     store: &mut dyn PreloadStore,
     obs: &mut dyn RunObserver,
 ) -> Result<RunOutput, NearFieldError> {
+    run_on(cfg, meshes, store, obs, &mut ranks::Solo)
+}
+
+/// [`run`] on the ranks of `ranks`, each rank calling it with the same
+/// config and meshes ([`crate::partition::Distributed`]: the global step
+/// only; local stepping on several ranks is refused). Every rank steps its
+/// share; before each observation the observed nodes and elements (the
+/// sensors' and coupling surfaces' elements and nodes, the bead's nodes)
+/// are brought up to date on every rank, before a snapshot and at the end
+/// the whole model, so every rank observes, and returns, the single
+/// process's run (energies: to the last bits, see the module docs of
+/// [`crate::partition::distributed`]). Only rank 0's observer should
+/// write.
+pub fn run_on(
+    cfg: &NearFieldConfig,
+    meshes: &Meshes,
+    store: &mut dyn PreloadStore,
+    obs: &mut dyn RunObserver,
+    ranks: &mut dyn ranks::Ranks,
+) -> Result<RunOutput, NearFieldError> {
+    if ranks.size() > 1 && cfg.time.stepping == crate::config::Stepping::Local {
+        return Err(NearFieldError::Setup(format!(
+            "time.stepping = \"local\" does not run on several ranks yet ({} ranks asked): run on one \
+             rank, or set time.stepping = \"global\"",
+            ranks.size()
+        )));
+    }
     let mut solver = build_solver(cfg, meshes);
     // Preload under gravity (impactor held still), then launch.
     let pre = match preload(&mut solver, cfg, store, |l| obs.log(l)) {
@@ -358,6 +389,38 @@ pub fn run(
         .iter()
         .map(|ps| ps.iter().map(|p| probe_values(&solver.model, p)).collect())
         .collect();
+    let mut dist = None;
+    let (mut obs_nodes, mut obs_elems) = (Vec::new(), Vec::new());
+    if ranks.size() > 1 {
+        use crate::partition::{partition_for, Distributed, Method, StepCosts};
+        let part = partition_for(
+            &solver,
+            ranks.size(),
+            StepCosts::measured_default(),
+            Method::Bisection,
+        )
+        .map_err(NearFieldError::Setup)?;
+        let d = Distributed::new(ranks.rank(), part, &solver);
+        for p in sensor_probes.iter().chain(surface_probes.iter().flatten()) {
+            obs_elems.push(p.element);
+            obs_nodes.extend_from_slice(&solver.model.elems.nodes[p.element as usize]);
+        }
+        let imp = &solver.model.impactor;
+        obs_nodes.extend((imp.first_node..imp.first_node + imp.n_nodes).map(|n| n as u32));
+        for v in [&mut obs_nodes, &mut obs_elems] {
+            v.sort_unstable();
+            v.dedup();
+        }
+        obs.log(&format!(
+            "distributed over {} ranks (recursive bisection): load imbalance {:.3} (largest rank's cost over the mean), this rank owns {} elements, {} ghost nodes; {} observed nodes kept up to date",
+            ranks.size(),
+            d.partition.imbalance(),
+            d.plan.ranks[ranks.rank()].owned_elems.len(),
+            d.plan.ranks[ranks.rank()].ghost_nodes.len(),
+            obs_nodes.len()
+        ));
+        dist = Some(d);
+    }
     let mut rec = Recording {
         sensors,
         sensor_sampler: Sampler::new(cfg.output.sensor_interval),
@@ -434,10 +497,20 @@ pub fn run(
     while solver.time < end - 1e-15 * end {
         // Do not step past the end by more than needed: the samplers
         // interpolate, so the last step may overshoot `end` slightly.
-        if let Err(b) = solver
-            .step()
-            .and_then(|_| solver.check_energy(e0, cfg.time.energy_error_limit))
-        {
+        let stepped = match dist.as_mut() {
+            None => solver.step(),
+            Some(d) => match d.step(ranks, &mut solver) {
+                Ok(()) => d
+                    .synchronise_subset(ranks, &mut solver, &obs_nodes, &obs_elems)
+                    .map_err(|e| NearFieldError::Ranks(e.to_string()))
+                    .map(|_| Ok(()))?,
+                Err(crate::partition::StepError::BlowUp(b)) => Err(b),
+                Err(crate::partition::StepError::Rank(e)) => {
+                    return Err(NearFieldError::Ranks(e.to_string()))
+                }
+            },
+        };
+        if let Err(b) = stepped.and_then(|_| solver.check_energy(e0, cfg.time.energy_error_limit)) {
             obs.log(&format!("STOPPED: {b}"));
             blow_up = Some(b);
             break;
@@ -451,6 +524,10 @@ pub fn run(
         }
         observe(&solver, &mut rec, obs)?;
         while snap_i < snapshots.len() && snapshots[snap_i] <= solver.time {
+            if let Some(d) = &dist {
+                d.synchronise(ranks, &mut solver)
+                    .map_err(|e| NearFieldError::Ranks(e.to_string()))?;
+            }
             obs.snapshot(solver.time, &solver)
                 .map_err(NearFieldError::Observer)?;
             snap_i += 1;
@@ -483,6 +560,10 @@ pub fn run(
         }
     }
     let wall = t_wall.elapsed().as_secs_f64();
+    if let Some(d) = &dist {
+        d.synchronise(ranks, &mut solver)
+            .map_err(|e| NearFieldError::Ranks(e.to_string()))?;
+    }
     stats.steps = solver.step;
     stats.wall_s = wall;
     stats.element_updates = solver.element_updates();
@@ -507,7 +588,24 @@ pub fn run(
     stats.outer_peak_pressure = crate::outer_continuum::outer_peak_pressure(&solver.model);
     stats.rebuilds = solver.contact.rebuilds;
     stats.partial_rebuilds = solver.contact.partial_rebuilds;
-    stats.stage_seconds = timers_map(&solver.timers);
+    stats.stage_seconds = match &dist {
+        None => timers_map(&solver.timers),
+        Some(d) => {
+            let t = &d.timers;
+            let mut m = std::collections::BTreeMap::new();
+            for (k, v) in [
+                ("nodes", t.nodes),
+                ("broad_phase", t.broad_phase),
+                ("elements", t.elements),
+                ("contact", t.contact),
+                ("gather", t.gather),
+                ("halo", t.exchange),
+            ] {
+                m.insert(k.to_string(), v);
+            }
+            m
+        }
+    };
     stats.outcome = crate::impact_outcome::measure(
         &solver.model,
         &pre_impact,

@@ -386,4 +386,22 @@ impl Distributed {
     pub fn synchronise(&self, ranks: &mut dyn Ranks, s: &mut Solver) -> Result<(), RankError> {
         synchronise(ranks, &self.plan, &mut s.model)
     }
+
+    /// Bring the listed nodes and elements up to date on every rank.
+    pub fn synchronise_subset(
+        &self,
+        ranks: &mut dyn Ranks,
+        s: &mut Solver,
+        nodes: &[u32],
+        elems: &[u32],
+    ) -> Result<(), RankError> {
+        super::state_sync::synchronise_subset(
+            ranks,
+            &self.plan,
+            &self.partition.owner,
+            &mut s.model,
+            nodes,
+            elems,
+        )
+    }
 }

@@ -87,6 +87,48 @@ fn unpack_elem(m: &mut Model, el: usize, b: &[f64]) -> usize {
     i
 }
 
+/// Gather the listed nodes (position, velocity, force) and elements (their
+/// whole state) from their owners to all ranks: what observers read (the
+/// sensors' and coupling surfaces' elements and their nodes, the bead's
+/// nodes), at a cost of the lists' size, every step. `elem_owner` gives
+/// each element's owner (the partition's).
+pub fn synchronise_subset(
+    ranks: &mut dyn Ranks,
+    plan: &HaloPlan,
+    elem_owner: &[u16],
+    m: &mut Model,
+    nodes: &[u32],
+    elems: &[u32],
+) -> Result<(), RankError> {
+    let me = ranks.rank() as u16;
+    let mut buf = Vec::new();
+    for &n in nodes.iter().filter(|&&n| plan.node_owner[n as usize] == me) {
+        let n = n as usize;
+        buf.extend_from_slice(&m.nodes.x[n]);
+        buf.extend_from_slice(&m.nodes.v[n]);
+        buf.extend_from_slice(&m.nodes.f[n]);
+    }
+    for &e in elems.iter().filter(|&&e| elem_owner[e as usize] == me) {
+        pack_elem(m, e as usize, &mut buf);
+    }
+    let all = ranks.all_gather(&buf)?;
+    for (r, b) in all.iter().enumerate() {
+        let r = r as u16;
+        let mut i = 0;
+        for &n in nodes.iter().filter(|&&n| plan.node_owner[n as usize] == r) {
+            let n = n as usize;
+            m.nodes.x[n].copy_from_slice(&b[i..i + 3]);
+            m.nodes.v[n].copy_from_slice(&b[i + 3..i + 6]);
+            m.nodes.f[n].copy_from_slice(&b[i + 6..i + 9]);
+            i += 9;
+        }
+        for &e in elems.iter().filter(|&&e| elem_owner[e as usize] == r) {
+            i += unpack_elem(m, e as usize, &b[i..]);
+        }
+    }
+    Ok(())
+}
+
 /// Gather every rank's owned nodes and elements to all ranks.
 pub fn synchronise(ranks: &mut dyn Ranks, plan: &HaloPlan, m: &mut Model) -> Result<(), RankError> {
     let me = ranks.rank();

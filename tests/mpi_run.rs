@@ -1,0 +1,139 @@
+//! `cosim run` under `mpirun`: the near field stepped by 2 and 3 ranks
+//! together writes the single process's run file (issue: identical results
+//! on any rank count).
+//!
+//! The case is the quick example with the global step (local stepping does
+//! not run on several ranks yet) cut to 25 us, with its snapshot moved into
+//! that window, near stage only. Reference: the same config on one process
+//! (no mpirun). Every numeric dataset of `run.h5` (sensors, coupling
+//! surfaces, peaks, crater, stable-step series) must be bitwise equal,
+//! except the energy series, which are each rank's share summed in rank
+//! order (`near_field::partition::distributed`): those within 1e-14
+//! relative, a few units of the last place.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn config(dir: &Path) -> PathBuf {
+    let quick = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/avgr_pumice/quick.toml"
+    ))
+    .unwrap();
+    let mut text = String::new();
+    let mut replaced = 0;
+    for line in quick.lines() {
+        let l = if line.starts_with("end = ") {
+            "end = 2.5e-5".to_string()
+        } else if line.starts_with("stepping = ") {
+            "stepping = \"global\"".to_string()
+        } else if line.starts_with("snapshots = ") {
+            "snapshots = [1.0e-5]".to_string()
+        } else {
+            text.push_str(line);
+            text.push('\n');
+            continue;
+        };
+        replaced += 1;
+        text.push_str(&l);
+        text.push('\n');
+    }
+    assert_eq!(
+        replaced, 3,
+        "quick.toml no longer has the keys this test sets"
+    );
+    let p = dir.join("quick_global.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn run(cfg: &Path, out: &Path, ranks: usize) {
+    let exe = env!("CARGO_BIN_EXE_cosim");
+    let mut cmd = if ranks > 1 {
+        let mut c = Command::new("mpirun");
+        c.args(["--oversubscribe", "-n", &ranks.to_string(), exe]);
+        c
+    } else {
+        Command::new(exe)
+    };
+    let o = cmd
+        .args(["run", "--stage", "near", "--config"])
+        .arg(cfg)
+        .arg("--out")
+        .arg(out)
+        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+        .env("RAYON_NUM_THREADS", "1")
+        .env("IOX2_LOG_LEVEL", "Error")
+        .output()
+        .expect("run cosim (under mpirun: Open MPI's launcher, which scripts/setup.sh installs)");
+    assert!(
+        o.status.success(),
+        "{ranks} ranks: {}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+/// Every f64 dataset of the file, by path.
+fn datasets(file: &Path) -> BTreeMap<String, Vec<f64>> {
+    fn walk(g: &hdf5::Group, prefix: &str, out: &mut BTreeMap<String, Vec<f64>>) {
+        for n in g.member_names().unwrap() {
+            let path = format!("{prefix}{n}");
+            if let Ok(sub) = g.group(&n) {
+                walk(&sub, &format!("{path}/"), out);
+            } else if let Ok(d) = g.dataset(&n) {
+                if let Ok(v) = d.read_raw::<f64>() {
+                    out.insert(path, v);
+                }
+            }
+        }
+    }
+    let f = hdf5::File::open(file).unwrap();
+    let mut out = BTreeMap::new();
+    walk(&f, "", &mut out);
+    out
+}
+
+#[test]
+fn two_and_three_ranks_write_the_single_process_run_file() {
+    let dir = std::env::temp_dir().join(format!("cosim-mpi-run-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = config(&dir);
+    run(&cfg, &dir.join("one"), 1);
+    let one = datasets(&dir.join("one/run.h5"));
+    assert!(
+        one.keys().any(|k| k.starts_with("sensors/")),
+        "no sensor datasets: {:?}",
+        one.keys()
+    );
+    for ranks in [2, 3] {
+        let out = dir.join(format!("r{ranks}"));
+        run(&cfg, &out, ranks);
+        let many = datasets(&out.join("run.h5"));
+        assert_eq!(
+            one.keys().collect::<Vec<_>>(),
+            many.keys().collect::<Vec<_>>(),
+            "{ranks} ranks: other datasets"
+        );
+        let mut energy = 0;
+        for (k, a) in &one {
+            let b = &many[k];
+            assert_eq!(a.len(), b.len(), "{ranks} ranks: {k} length");
+            if k.starts_with("energy/") {
+                energy += 1;
+                for (x, y) in a.iter().zip(b) {
+                    let rel = (x - y).abs() / x.abs().max(1e-300);
+                    assert!(rel < 1e-14 || x == y, "{ranks} ranks: {k}: {x} against {y}");
+                }
+            } else {
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(a), bits(b), "{ranks} ranks: {k} differs");
+            }
+        }
+        assert!(energy > 0, "no energy series compared");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
