@@ -6,10 +6,9 @@
 //! not run on several ranks yet) cut to 25 us, with its snapshot moved into
 //! that window, near stage only. Reference: the same config on one process
 //! (no mpirun). Every numeric dataset of `run.h5` (sensors, coupling
-//! surfaces, peaks, crater, stable-step series) must be bitwise equal,
-//! except the energy series, which are each rank's share summed in rank
-//! order (`near_field::partition::distributed`): those within 1e-14
-//! relative, a few units of the last place.
+//! surfaces, energies, peaks, crater) must be bitwise equal: energies are
+//! summed exactly on both sides and rounded once
+//! (`near_field::partition::distributed`).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -118,22 +117,18 @@ fn two_and_three_ranks_write_the_single_process_run_file() {
             many.keys().collect::<Vec<_>>(),
             "{ranks} ranks: other datasets"
         );
-        let mut energy = 0;
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         for (k, a) in &one {
-            let b = &many[k];
-            assert_eq!(a.len(), b.len(), "{ranks} ranks: {k} length");
-            if k.starts_with("energy/") {
-                energy += 1;
-                for (x, y) in a.iter().zip(b) {
-                    let rel = (x - y).abs() / x.abs().max(1e-300);
-                    assert!(rel < 1e-14 || x == y, "{ranks} ranks: {k}: {x} against {y}");
-                }
-            } else {
-                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-                assert_eq!(bits(a), bits(b), "{ranks} ranks: {k} differs");
-            }
+            assert_eq!(bits(a), bits(&many[k]), "{ranks} ranks: {k} differs");
         }
-        assert!(energy > 0, "no energy series compared");
+        assert!(
+            one.keys().any(|k| k.starts_with("energy/")),
+            "no energy series compared"
+        );
+        assert!(
+            one.keys().any(|k| k.starts_with("coupling/")),
+            "no coupling data compared"
+        );
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -52,28 +52,37 @@ use crate::material::{Attenuation, NeoHookean};
 use crate::model::{Body, MaterialSet, Model};
 use crate::tet_geometry::TetShape;
 use nalgebra::Matrix3;
+use ranks::ExactSum;
 use rayon::prelude::*;
 
-/// Per-element result of one evaluation, reduced deterministically.
-#[derive(Clone, Copy, Debug, Default)]
+/// Per-element result of one evaluation, summed exactly ([`ExactSum`]): the
+/// same whatever the thread count, the chunking or the share of the
+/// elements a rank evaluates.
+#[derive(Clone, Debug, Default)]
 pub struct ElementStageSums {
-    /// Stress power (without bulk viscosity) times dt, J.
+    /// Stress power (without bulk viscosity) times dt, J (rounded once).
     pub internal_work: f64,
-    /// Bulk-viscosity power times dt, J.
+    /// Bulk-viscosity power times dt, J (rounded once).
     pub viscous_work: f64,
     /// Newly eroded elements.
     pub eroded: usize,
+    /// `internal_work` before rounding.
+    pub internal_exact: ExactSum,
+    /// `viscous_work` before rounding.
+    pub viscous_exact: ExactSum,
 }
 
 impl ElementStageSums {
-    /// Sum per-chunk `(internal, viscous, eroded)` in chunk order.
-    fn from_parts(parts: Vec<(f64, f64, usize)>) -> Self {
+    /// Merge per-chunk `(internal, viscous, eroded)` sums.
+    fn from_parts(parts: Vec<(ExactSum, ExactSum, usize)>) -> Self {
         let mut out = ElementStageSums::default();
         for p in parts {
-            out.internal_work += p.0;
-            out.viscous_work += p.1;
+            out.internal_exact.merge(&p.0);
+            out.viscous_exact.merge(&p.1);
             out.eroded += p.2;
         }
+        out.internal_work = out.internal_exact.value();
+        out.viscous_work = out.viscous_exact.value();
         out
     }
 }
@@ -416,7 +425,7 @@ pub fn element_stage(model: &mut Model, dt: f64) -> ElementStageSums {
         atten: atten.as_ref(),
     };
     // One tuple per element; results are reduced in fixed chunks.
-    let parts: Vec<(f64, f64, usize)> = e
+    let parts: Vec<(ExactSum, ExactSum, usize)> = e
         .dev
         .par_chunks_mut(CHUNK)
         .zip(e.pressure.par_chunks_mut(CHUNK))
@@ -433,7 +442,7 @@ pub fn element_stage(model: &mut Model, dt: f64) -> ElementStageSums {
         .enumerate()
         .map(
             |(ci, (((((((((((dev, pr), q), em), pk), yl), ac), h), pm), sh), fo), dts))| {
-                let mut sums = (0.0, 0.0, 0usize);
+                let mut sums = (ExactSum::new(), ExactSum::new(), 0usize);
                 for k in 0..dev.len() {
                     let el = ci * CHUNK + k;
                     let (w, wv, er) = element_update(
@@ -459,8 +468,8 @@ pub fn element_stage(model: &mut Model, dt: f64) -> ElementStageSums {
                             dt_stable: &mut dts[k],
                         },
                     );
-                    sums.0 += w;
-                    sums.1 += wv;
+                    sums.0.add(w);
+                    sums.1.add(wv);
                     sums.2 += er as usize;
                 }
                 sums
@@ -513,10 +522,10 @@ pub fn element_stage_list(
     let shape = D::new(&mut e.shape);
     let force = D::new(&mut e.force);
     let dt_stable = D::new(&mut e.dt_stable);
-    let parts: Vec<(f64, f64, usize)> = list
+    let parts: Vec<(ExactSum, ExactSum, usize)> = list
         .par_chunks(CHUNK)
         .map(|chunk| {
-            let mut sums = (0.0, 0.0, 0usize);
+            let mut sums = (ExactSum::new(), ExactSum::new(), 0usize);
             for &el in chunk {
                 let el = el as usize;
                 let inp = ElemInput {
@@ -551,8 +560,8 @@ pub fn element_stage_list(
                     &grad0[el],
                     o,
                 );
-                sums.0 += w;
-                sums.1 += wv;
+                sums.0.add(w);
+                sums.1.add(wv);
                 sums.2 += er as usize;
             }
             sums

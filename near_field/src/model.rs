@@ -380,25 +380,36 @@ impl Model {
         self.without_constrained(n, [f[0] / m, f[1] / m, f[2] / m])
     }
 
+    /// Kinetic energy of node `n` with its velocity `h` after its stored
+    /// one ([`Model::velocity_after`]), J.
+    #[inline]
+    pub fn node_kinetic_energy(&self, n: usize, h: f64) -> f64 {
+        let w = self.velocity_after(n, h);
+        0.5 * self.nodes.mass[n] * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
+    }
+
     /// Kinetic energy from every node's velocity after `half_step(n)` of its
-    /// acceleration ([`Model::velocity_after`]), summed over fixed chunks
-    /// (the same for any thread count).
+    /// acceleration ([`Model::velocity_after`]), summed exactly
+    /// ([`ranks::ExactSum`]: the same for any thread or rank count).
     pub fn kinetic_energy(&self, half_step: &(dyn Fn(usize) -> f64 + Sync)) -> f64 {
         use rayon::prelude::*;
         const CHUNK: usize = crate::disjoint::CHUNK;
         let nn = self.n_nodes();
-        let parts: Vec<f64> = (0..nn.div_ceil(CHUNK))
+        let parts: Vec<ranks::ExactSum> = (0..nn.div_ceil(CHUNK))
             .into_par_iter()
             .map(|ci| {
-                let mut s = 0.0;
+                let mut s = ranks::ExactSum::new();
                 for n in ci * CHUNK..((ci + 1) * CHUNK).min(nn) {
-                    let w = self.velocity_after(n, half_step(n));
-                    s += 0.5 * self.nodes.mass[n] * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+                    s.add(self.node_kinetic_energy(n, half_step(n)));
                 }
                 s
             })
             .collect();
-        parts.iter().sum()
+        let mut total = ranks::ExactSum::new();
+        for p in &parts {
+            total.merge(p);
+        }
+        total.value()
     }
 
     /// The heap's outer continuum ([`crate::outer_continuum`]): [`Model::bonded`]

@@ -24,6 +24,7 @@ use crate::contact::{contact_stage, ContactState};
 use crate::element_stage::{element_stage, stable_step, StableStep, CHUNK};
 use crate::energy::EnergyLedger;
 use crate::model::{Body, Model};
+use ranks::ExactSum;
 use rayon::prelude::*;
 use std::time::{Duration, Instant};
 
@@ -94,12 +95,12 @@ pub(crate) fn gather_node(
     frozen: bool,
     dt_prev: f64,
     fcon_prev: &mut [f64; 3],
-    work: &mut f64,
+    work: &mut ExactSum,
 ) -> [f64; 3] {
     let (mut acc, con) = node_load(m, c, n);
     let v = m.nodes.v[n];
     for d in 0..3 {
-        *work += 0.5 * (con[d] + fcon_prev[d]) * v[d] * dt_prev;
+        work.add(0.5 * (con[d] + fcon_prev[d]) * v[d] * dt_prev);
     }
     *fcon_prev = con;
     if !(frozen && n >= m.impactor.first_node) {
@@ -145,7 +146,7 @@ impl NodeStep<'_> {
         n: usize,
         v: &mut [f64; 3],
         x: &mut [f64; 3],
-        gw: &mut f64,
+        gw: &mut ExactSum,
     ) -> bool {
         let (frozen, rigid, first_imp, dt, dt_avg, alpha, g) = (
             self.frozen,
@@ -180,7 +181,7 @@ impl NodeStep<'_> {
         for d in 0..3 {
             x[d] += dt * v[d];
             if !(frozen && n >= first_imp) {
-                *gw += mass * g[d] * dt * v[d];
+                gw.add(mass * g[d] * dt * v[d]);
             }
         }
         // Roller constraints (after the update: remove the normal components).
@@ -353,12 +354,12 @@ impl Solver {
             fcon = vec![[0.0; 3]; nn];
         }
         let dtp = self.dt_prev;
-        let work_parts: Vec<f64> = f
+        let work_parts: Vec<ExactSum> = f
             .par_chunks_mut(CHUNK)
             .zip(fcon.par_chunks_mut(CHUNK))
             .enumerate()
             .map(|(ci, (fc, fk))| {
-                let mut work = 0.0;
+                let mut work = ExactSum::new();
                 for k in 0..fc.len() {
                     let n = ci * CHUNK + k;
                     fc[k] = gather_node(m, c, n, g, frozen, dtp, &mut fk[k], &mut work);
@@ -367,15 +368,19 @@ impl Solver {
             })
             .collect();
         if !first {
-            self.energy.contact -= work_parts.iter().sum::<f64>();
+            let mut work = ExactSum::new();
+            for w in &work_parts {
+                work.merge(w);
+            }
+            self.energy.contact -= work.value();
         }
         self.contact_force = fcon;
         // Dashpots (few, sequential: fixed order), and the work of the held
         // loads (the walls' reactions and the preload's residual).
-        let mut wd = 0.0;
+        let mut wd = ExactSum::new();
         for (n, hw) in m.held_load.iter().enumerate() {
             let v = m.nodes.v[n];
-            wd -= (hw[0] * v[0] + hw[1] * v[1] + hw[2] * v[2]) * self.dt_prev;
+            wd.add(-(hw[0] * v[0] + hw[1] * v[1] + hw[2] * v[2]) * self.dt_prev);
         }
         for dp in &m.dashpots {
             for &n in &dp.nodes {
@@ -389,10 +394,10 @@ impl Solver {
                 for d in 0..3 {
                     f[n as usize][d] += fd[d];
                 }
-                wd -= (fd[0] * v[0] + fd[1] * v[1] + fd[2] * v[2]) * self.dt_prev;
+                wd.add(-(fd[0] * v[0] + fd[1] * v[1] + fd[2] * v[2]) * self.dt_prev);
             }
         }
-        self.energy.dashpot_dissipated += wd;
+        self.energy.dashpot_dissipated += wd.value();
         self.model.nodes.f = f;
     }
 
@@ -469,13 +474,13 @@ impl Solver {
             dt_avg,
             g,
         };
-        let gw_parts: Vec<(f64, usize)> = nodes
+        let gw_parts: Vec<(ExactSum, usize)> = nodes
             .v
             .par_chunks_mut(CHUNK)
             .zip(nodes.x.par_chunks_mut(CHUNK))
             .enumerate()
             .map(|(ci, (vc, xc))| {
-                let mut gw = 0.0;
+                let mut gw = ExactSum::new();
                 let mut bad = usize::MAX;
                 for k in 0..vc.len() {
                     let n = ci * CHUNK + k;
@@ -486,13 +491,13 @@ impl Solver {
                 (gw, bad)
             })
             .collect();
-        let mut gw = 0.0;
+        let mut gw = ExactSum::new();
         let mut bad = usize::MAX;
         for (w, b) in gw_parts {
-            gw += w;
+            gw.merge(&w);
             bad = bad.min(b);
         }
-        self.energy.gravity_work += gw;
+        self.energy.gravity_work += gw.value();
         if bad != usize::MAX {
             let s = self.model.node_elem_start[bad] as usize;
             let e = (self.model.node_elem_entries[s] / 4) as usize;

@@ -205,8 +205,8 @@ fn the_exchanged_halo_gives_the_single_process_loads_on_thread_ranks() {
 /// threads): after the same steps, every rank's owned nodes and elements are
 /// bitwise the single process's, and after `synchronise` every rank's whole
 /// model is (reference: the single process's run of the same steps; exact
-/// equality). Energies are compared to 1e-12 relative: they are each rank's
-/// share summed in rank order, not in the single process's chunks.
+/// equality), energies included (both sides sum them exactly and round
+/// once).
 fn distributed_matches_single(ranks: usize, method: Method, steps: usize) {
     use near_field::partition::{partition_for, Distributed};
     let mut s0 = discrete_impact_with(0.1, [0.0; 3], Some(0.07));

@@ -18,12 +18,14 @@
 //! peer ([`RankError`]), never a silent truncation.
 
 mod error;
+pub mod exact_sum;
 #[cfg(feature = "mpi")]
 mod mpi_ranks;
 mod solo;
 pub mod threads;
 
 pub use error::RankError;
+pub use exact_sum::ExactSum;
 #[cfg(feature = "mpi")]
 pub use mpi_ranks::MpiRanks;
 pub use solo::Solo;
@@ -65,6 +67,16 @@ pub trait Ranks {
             .all_gather(&[b as u8 as f64])?
             .iter()
             .any(|v| v[0] != 0.0))
+    }
+
+    /// The exact sum of every rank's `part`, the same on every rank and the
+    /// same whatever the rank count ([`ExactSum`]).
+    fn all_exact(&mut self, part: &ExactSum) -> Result<ExactSum, RankError> {
+        let mut total = ExactSum::new();
+        for v in self.all_gather(&part.to_parts())? {
+            total.merge(&ExactSum::from_parts(&v));
+        }
+        Ok(total)
     }
 
     /// The sum of every rank's `parts`, added one after the other in rank

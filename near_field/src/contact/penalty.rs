@@ -52,6 +52,7 @@ use super::slot_response::{forget_face_history, PointKind};
 use super::{ContactParams, ContactState};
 use crate::model::{Body, Model};
 use crate::tet_geometry::{dot, TetShape, FACE_VERTICES};
+use ranks::ExactSum;
 use rayon::prelude::*;
 
 /// Barycentric tolerance for points on a mirror (symmetry-plane) face.
@@ -70,8 +71,10 @@ pub const FACE_POINTS: [[f64; 3]; POINTS_PER_FACE] = [
     [1.0 / 6.0, 1.0 / 6.0, 2.0 / 3.0],
 ];
 
-/// Energies of the contact stage.
-#[derive(Clone, Copy, Debug, Default)]
+/// Energies of the contact stage: within a pair summed point by point, over
+/// pairs exactly ([`ExactSum`]), so that the totals are the same whatever
+/// the thread count or the share of the pairs a rank evaluates.
+#[derive(Clone, Debug, Default)]
 pub struct ContactSums {
     /// Stored elastic energy of the penalty springs (normal and stick), J.
     pub elastic: f64,
@@ -82,9 +85,20 @@ pub struct ContactSums {
     pub plastic: f64,
     /// Active contact points (quadrature points in contact).
     pub active_points: usize,
+    /// `elastic`, `friction` and `plastic` over the pairs, before rounding.
+    pub exact: [ExactSum; 3],
 }
 
 impl ContactSums {
+    /// Add one pair's sums (its points summed in their order) exactly.
+    #[inline]
+    pub fn absorb(&mut self, pair: &ContactSums) {
+        self.exact[0].add(pair.elastic);
+        self.exact[1].add(pair.friction);
+        self.exact[2].add(pair.plastic);
+        self.active_points += pair.active_points;
+    }
+
     /// Add one point's result: its stored energy, friction and plastic loss
     /// (J), and whether it is in contact.
     #[inline]
@@ -602,14 +616,18 @@ fn eroded_node_points<V: NodeView>(
     }
 }
 
+/// Merge per-chunk sums of pairs ([`ContactSums::absorb`]) and round.
 fn add_sums(parts: Vec<ContactSums>) -> ContactSums {
     let mut s = ContactSums::default();
     for p in parts {
-        s.elastic += p.elastic;
-        s.friction += p.friction;
-        s.plastic += p.plastic;
+        for k in 0..3 {
+            s.exact[k].merge(&p.exact[k]);
+        }
         s.active_points += p.active_points;
     }
+    s.elastic = s.exact[0].value();
+    s.friction = s.exact[1].value();
+    s.plastic = s.exact[2].value();
     s
 }
 
@@ -656,6 +674,7 @@ pub fn contact_stage(model: &Model, st: &mut ContactState, dt: f64) -> ContactSu
                 let ab = (pairs[pi].0 as usize, pairs[pi].1 as usize);
                 // SAFETY: chunk `ci` owns pairs ci*CHUNK.., one thread each.
                 let nh = has_normal.then(|| unsafe { normal.get(pi) });
+                let mut one = ContactSums::default();
                 pair_forces(
                     &cx,
                     ab,
@@ -664,8 +683,9 @@ pub fn contact_stage(model: &Model, st: &mut ContactState, dt: f64) -> ContactSu
                     &mut forces[k],
                     &mut tang[k],
                     nh,
-                    &mut sums,
+                    &mut one,
                 );
+                sums.absorb(&one);
             }
             sums
         })
@@ -725,10 +745,7 @@ pub fn contact_stage_list<V: NodeView>(
                 let mut one = ContactSums::default();
                 pair_forces(&cx, ab, live[pi], dt_of(pi), out, tang, nh, &mut one);
                 *el = one.elastic;
-                sums.elastic += one.elastic;
-                sums.friction += one.friction;
-                sums.plastic += one.plastic;
-                sums.active_points += one.active_points;
+                sums.absorb(&one);
             }
             sums
         })

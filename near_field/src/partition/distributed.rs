@@ -23,11 +23,10 @@
 //!    dashpots on owned nodes;
 //! 7. the next step: the smallest stable step over all ranks (exact).
 //!
-//! Energies and counts are each rank's share, combined in rank order
-//! ([`Ranks::ordered_sum`]): the counts are exact, the energies differ from
-//! the single process's chunked sums in the last bits (a sum of `n` terms
-//! regrouped moves by at most `n` units of the last place of the largest
-//! partial; they are diagnostics and feed nothing back into the motion).
+//! Energies are each rank's share summed exactly ([`ExactSum`]), the shares
+//! merged exactly ([`Ranks::all_exact`]) and rounded once, as the single
+//! process rounds its own exact sums: the same bits whatever the rank count.
+//! Counts are integers.
 //!
 //! For the free run only (no relaxation damping, bead not held): the
 //! gravity preload is done before, identically on every rank.
@@ -40,7 +39,7 @@ use crate::config::ImpactorModel;
 use crate::contact::{contact_stage_list, CurrentNodes};
 use crate::element_stage::element_stage_list;
 use crate::solver::{gather_node, BlowUp, NodeStep, Solver};
-use ranks::{RankError, Ranks};
+use ranks::{ExactSum, RankError, Ranks};
 use std::time::Instant;
 
 /// Why a distributed step stopped.
@@ -191,7 +190,7 @@ impl Distributed {
                 dt_avg,
                 g,
             };
-            let mut gw = 0.0;
+            let mut gw = ExactSum::new();
             let mut bad = usize::MAX;
             for &n in &rp.owned_nodes {
                 let n = n as usize;
@@ -199,7 +198,7 @@ impl Distributed {
                     bad = n;
                 }
             }
-            s.energy.gravity_work += ranks.ordered_sum(&[gw])?;
+            s.energy.gravity_work += ranks.all_exact(&gw)?.value();
             bad
         };
         let bad = ranks.all_min(bad as f64)?;
@@ -216,12 +215,13 @@ impl Distributed {
         s.dt_prev = dt;
         // 3. Elements.
         let es = element_stage_list(&mut s.model, &rp.evaluated, &|_| dt, None);
-        let sums = ranks.all_gather(&[es.internal_work, es.viscous_work, es.eroded as f64])?;
-        for v in &sums {
-            s.energy.internal += v[0];
-            s.energy.viscous += v[1];
-            s.eroded += v[2] as usize;
-        }
+        s.energy.internal += ranks.all_exact(&es.internal_exact)?.value();
+        s.energy.viscous += ranks.all_exact(&es.viscous_exact)?.value();
+        s.eroded += ranks
+            .all_gather(&[es.eroded as f64])?
+            .iter()
+            .map(|v| v[0] as usize)
+            .sum::<usize>();
         self.timers.elements += lap();
         // 4. Broad phase.
         let moved = {
@@ -261,16 +261,14 @@ impl Distributed {
                 &mut elastic,
             )
         };
-        let sums =
-            ranks.all_gather(&[cs.elastic, cs.friction, cs.plastic, cs.active_points as f64])?;
-        s.energy.contact_stored = 0.0;
-        s.contact_points = 0;
-        for v in &sums {
-            s.energy.contact_stored += v[0];
-            s.energy.friction_dissipated += v[1];
-            s.energy.debris_dissipated += v[2];
-            s.contact_points += v[3] as usize;
-        }
+        s.energy.contact_stored = ranks.all_exact(&cs.exact[0])?.value();
+        s.energy.friction_dissipated += ranks.all_exact(&cs.exact[1])?.value();
+        s.energy.debris_dissipated += ranks.all_exact(&cs.exact[2])?.value();
+        s.contact_points = ranks
+            .all_gather(&[cs.active_points as f64])?
+            .iter()
+            .map(|v| v[0] as usize)
+            .sum();
         self.timers.contact += lap();
         exchange_pair_forces(ranks, rp, &mut s.contact.forces)?;
         self.timers.exchange += lap();
@@ -280,8 +278,8 @@ impl Distributed {
         if first {
             s.contact_force = vec![[0.0; 3]; nn];
         }
-        let mut work = 0.0;
-        let mut wd = 0.0;
+        let mut work = ExactSum::new();
+        let mut wd = ExactSum::new();
         {
             let mut f = std::mem::take(&mut s.model.nodes.f);
             let m = &s.model;
@@ -301,7 +299,7 @@ impl Distributed {
             for (n, hw) in m.held_load.iter().enumerate() {
                 if self.owned[n] {
                     let v = m.nodes.v[n];
-                    wd -= (hw[0] * v[0] + hw[1] * v[1] + hw[2] * v[2]) * s.dt_prev;
+                    wd.add(-(hw[0] * v[0] + hw[1] * v[1] + hw[2] * v[2]) * s.dt_prev);
                 }
             }
             for dp in &m.dashpots {
@@ -320,33 +318,26 @@ impl Distributed {
                     for d in 0..3 {
                         f[n][d] += fd[d];
                     }
-                    wd -= (fd[0] * v[0] + fd[1] * v[1] + fd[2] * v[2]) * s.dt_prev;
+                    wd.add(-(fd[0] * v[0] + fd[1] * v[1] + fd[2] * v[2]) * s.dt_prev);
                 }
             }
             s.model.nodes.f = f;
         }
-        let w = ranks.all_gather(&[work, wd])?;
-        for v in &w {
-            if !first {
-                s.energy.contact -= v[0];
-            }
-            s.energy.dashpot_dissipated += v[1];
+        let work = ranks.all_exact(&work)?.value();
+        if !first {
+            s.energy.contact -= work;
         }
+        s.energy.dashpot_dissipated += ranks.all_exact(&wd)?.value();
         // 7. Time and the next step.
         s.time += dt;
         s.step += 1;
         s.model.nodes.half_step_all = 0.5 * dt;
         let h = 0.5 * s.dt_prev;
-        let ke: f64 = rp
-            .owned_nodes
-            .iter()
-            .map(|&n| {
-                let n = n as usize;
-                let w = s.model.velocity_after(n, h);
-                0.5 * s.model.nodes.mass[n] * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
-            })
-            .sum();
-        s.energy.kinetic = ranks.ordered_sum(&[ke])?;
+        let mut ke = ExactSum::new();
+        for &n in &rp.owned_nodes {
+            ke.add(s.model.node_kinetic_energy(n as usize, h));
+        }
+        s.energy.kinetic = ranks.all_exact(&ke)?.value();
         let (mut dmin, mut emin) = (f64::INFINITY, usize::MAX);
         for &e in &rp.evaluated {
             let d = s.model.elems.dt_stable[e as usize];
