@@ -7,7 +7,7 @@
 //! that window, near stage only. Reference: the same config on one process
 //! (no mpirun). Every numeric dataset of `run.h5` (sensors, coupling
 //! surfaces, energies, peaks, crater) must be bitwise equal: energies are
-//! summed exactly on both sides and rounded once
+//! summed in fixed point on both sides (order-free)
 //! (`near_field::partition::distributed`).
 
 use std::collections::BTreeMap;

@@ -52,10 +52,10 @@ use crate::material::{Attenuation, NeoHookean};
 use crate::model::{Body, MaterialSet, Model};
 use crate::tet_geometry::TetShape;
 use nalgebra::Matrix3;
-use ranks::ExactSum;
+use ranks::FixedSum;
 use rayon::prelude::*;
 
-/// Per-element result of one evaluation, summed exactly ([`ExactSum`]): the
+/// Per-element result of one evaluation, summed in fixed point ([`FixedSum`]): the
 /// same whatever the thread count, the chunking or the share of the
 /// elements a rank evaluates.
 #[derive(Clone, Debug, Default)]
@@ -67,14 +67,14 @@ pub struct ElementStageSums {
     /// Newly eroded elements.
     pub eroded: usize,
     /// `internal_work` before rounding.
-    pub internal_exact: ExactSum,
+    pub internal_exact: FixedSum,
     /// `viscous_work` before rounding.
-    pub viscous_exact: ExactSum,
+    pub viscous_exact: FixedSum,
 }
 
 impl ElementStageSums {
     /// Merge per-chunk `(internal, viscous, eroded)` sums.
-    fn from_parts(parts: Vec<(ExactSum, ExactSum, usize)>) -> Self {
+    fn from_parts(parts: Vec<(FixedSum, FixedSum, usize)>) -> Self {
         let mut out = ElementStageSums::default();
         for p in parts {
             out.internal_exact.merge(&p.0);
@@ -425,7 +425,7 @@ pub fn element_stage(model: &mut Model, dt: f64) -> ElementStageSums {
         atten: atten.as_ref(),
     };
     // One tuple per element; results are reduced in fixed chunks.
-    let parts: Vec<(ExactSum, ExactSum, usize)> = e
+    let parts: Vec<(FixedSum, FixedSum, usize)> = e
         .dev
         .par_chunks_mut(CHUNK)
         .zip(e.pressure.par_chunks_mut(CHUNK))
@@ -442,7 +442,7 @@ pub fn element_stage(model: &mut Model, dt: f64) -> ElementStageSums {
         .enumerate()
         .map(
             |(ci, (((((((((((dev, pr), q), em), pk), yl), ac), h), pm), sh), fo), dts))| {
-                let mut sums = (ExactSum::new(), ExactSum::new(), 0usize);
+                let mut sums = (FixedSum::new(), FixedSum::new(), 0usize);
                 for k in 0..dev.len() {
                     let el = ci * CHUNK + k;
                     let (w, wv, er) = element_update(
@@ -522,10 +522,10 @@ pub fn element_stage_list(
     let shape = D::new(&mut e.shape);
     let force = D::new(&mut e.force);
     let dt_stable = D::new(&mut e.dt_stable);
-    let parts: Vec<(ExactSum, ExactSum, usize)> = list
+    let parts: Vec<(FixedSum, FixedSum, usize)> = list
         .par_chunks(CHUNK)
         .map(|chunk| {
-            let mut sums = (ExactSum::new(), ExactSum::new(), 0usize);
+            let mut sums = (FixedSum::new(), FixedSum::new(), 0usize);
             for &el in chunk {
                 let el = el as usize;
                 let inp = ElemInput {

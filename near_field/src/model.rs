@@ -389,23 +389,23 @@ impl Model {
     }
 
     /// Kinetic energy from every node's velocity after `half_step(n)` of its
-    /// acceleration ([`Model::velocity_after`]), summed exactly
-    /// ([`ranks::ExactSum`]: the same for any thread or rank count).
+    /// acceleration ([`Model::velocity_after`]), summed in fixed point
+    /// ([`ranks::FixedSum`]: the same for any thread or rank count).
     pub fn kinetic_energy(&self, half_step: &(dyn Fn(usize) -> f64 + Sync)) -> f64 {
         use rayon::prelude::*;
         const CHUNK: usize = crate::disjoint::CHUNK;
         let nn = self.n_nodes();
-        let parts: Vec<ranks::ExactSum> = (0..nn.div_ceil(CHUNK))
+        let parts: Vec<ranks::FixedSum> = (0..nn.div_ceil(CHUNK))
             .into_par_iter()
             .map(|ci| {
-                let mut s = ranks::ExactSum::new();
+                let mut s = ranks::FixedSum::new();
                 for n in ci * CHUNK..((ci + 1) * CHUNK).min(nn) {
                     s.add(self.node_kinetic_energy(n, half_step(n)));
                 }
                 s
             })
             .collect();
-        let mut total = ranks::ExactSum::new();
+        let mut total = ranks::FixedSum::new();
         for p in &parts {
             total.merge(p);
         }

@@ -24,7 +24,7 @@ use crate::contact::{contact_stage, ContactState};
 use crate::element_stage::{element_stage, stable_step, StableStep, CHUNK};
 use crate::energy::EnergyLedger;
 use crate::model::{Body, Model};
-use ranks::ExactSum;
+use ranks::FixedSum;
 use rayon::prelude::*;
 use std::time::{Duration, Instant};
 
@@ -95,7 +95,7 @@ pub(crate) fn gather_node(
     frozen: bool,
     dt_prev: f64,
     fcon_prev: &mut [f64; 3],
-    work: &mut ExactSum,
+    work: &mut FixedSum,
 ) -> [f64; 3] {
     let (mut acc, con) = node_load(m, c, n);
     let v = m.nodes.v[n];
@@ -146,7 +146,7 @@ impl NodeStep<'_> {
         n: usize,
         v: &mut [f64; 3],
         x: &mut [f64; 3],
-        gw: &mut ExactSum,
+        gw: &mut FixedSum,
     ) -> bool {
         let (frozen, rigid, first_imp, dt, dt_avg, alpha, g) = (
             self.frozen,
@@ -354,12 +354,12 @@ impl Solver {
             fcon = vec![[0.0; 3]; nn];
         }
         let dtp = self.dt_prev;
-        let work_parts: Vec<ExactSum> = f
+        let work_parts: Vec<FixedSum> = f
             .par_chunks_mut(CHUNK)
             .zip(fcon.par_chunks_mut(CHUNK))
             .enumerate()
             .map(|(ci, (fc, fk))| {
-                let mut work = ExactSum::new();
+                let mut work = FixedSum::new();
                 for k in 0..fc.len() {
                     let n = ci * CHUNK + k;
                     fc[k] = gather_node(m, c, n, g, frozen, dtp, &mut fk[k], &mut work);
@@ -368,7 +368,7 @@ impl Solver {
             })
             .collect();
         if !first {
-            let mut work = ExactSum::new();
+            let mut work = FixedSum::new();
             for w in &work_parts {
                 work.merge(w);
             }
@@ -377,7 +377,7 @@ impl Solver {
         self.contact_force = fcon;
         // Dashpots (few, sequential: fixed order), and the work of the held
         // loads (the walls' reactions and the preload's residual).
-        let mut wd = ExactSum::new();
+        let mut wd = FixedSum::new();
         for (n, hw) in m.held_load.iter().enumerate() {
             let v = m.nodes.v[n];
             wd.add(-(hw[0] * v[0] + hw[1] * v[1] + hw[2] * v[2]) * self.dt_prev);
@@ -474,13 +474,13 @@ impl Solver {
             dt_avg,
             g,
         };
-        let gw_parts: Vec<(ExactSum, usize)> = nodes
+        let gw_parts: Vec<(FixedSum, usize)> = nodes
             .v
             .par_chunks_mut(CHUNK)
             .zip(nodes.x.par_chunks_mut(CHUNK))
             .enumerate()
             .map(|(ci, (vc, xc))| {
-                let mut gw = ExactSum::new();
+                let mut gw = FixedSum::new();
                 let mut bad = usize::MAX;
                 for k in 0..vc.len() {
                     let n = ci * CHUNK + k;
@@ -491,7 +491,7 @@ impl Solver {
                 (gw, bad)
             })
             .collect();
-        let mut gw = ExactSum::new();
+        let mut gw = FixedSum::new();
         let mut bad = usize::MAX;
         for (w, b) in gw_parts {
             gw.merge(&w);

@@ -18,14 +18,14 @@
 //! peer ([`RankError`]), never a silent truncation.
 
 mod error;
-pub mod exact_sum;
+pub mod fixed_sum;
 #[cfg(feature = "mpi")]
 mod mpi_ranks;
 mod solo;
 pub mod threads;
 
 pub use error::RankError;
-pub use exact_sum::ExactSum;
+pub use fixed_sum::FixedSum;
 #[cfg(feature = "mpi")]
 pub use mpi_ranks::MpiRanks;
 pub use solo::Solo;
@@ -70,11 +70,11 @@ pub trait Ranks {
     }
 
     /// The exact sum of every rank's `part`, the same on every rank and the
-    /// same whatever the rank count ([`ExactSum`]).
-    fn all_exact(&mut self, part: &ExactSum) -> Result<ExactSum, RankError> {
-        let mut total = ExactSum::new();
+    /// same whatever the rank count ([`FixedSum`]).
+    fn all_fixed_sum(&mut self, part: &FixedSum) -> Result<FixedSum, RankError> {
+        let mut total = FixedSum::new();
         for v in self.all_gather(&part.to_parts())? {
-            total.merge(&ExactSum::from_parts(&v));
+            total.merge(&FixedSum::from_parts(&v));
         }
         Ok(total)
     }

@@ -52,7 +52,7 @@ use super::slot_response::{forget_face_history, PointKind};
 use super::{ContactParams, ContactState};
 use crate::model::{Body, Model};
 use crate::tet_geometry::{dot, TetShape, FACE_VERTICES};
-use ranks::ExactSum;
+use ranks::FixedSum;
 use rayon::prelude::*;
 
 /// Barycentric tolerance for points on a mirror (symmetry-plane) face.
@@ -72,7 +72,7 @@ pub const FACE_POINTS: [[f64; 3]; POINTS_PER_FACE] = [
 ];
 
 /// Energies of the contact stage: within a pair summed point by point, over
-/// pairs exactly ([`ExactSum`]), so that the totals are the same whatever
+/// pairs in fixed point ([`FixedSum`]), so that the totals are the same whatever
 /// the thread count or the share of the pairs a rank evaluates.
 #[derive(Clone, Debug, Default)]
 pub struct ContactSums {
@@ -86,7 +86,7 @@ pub struct ContactSums {
     /// Active contact points (quadrature points in contact).
     pub active_points: usize,
     /// `elastic`, `friction` and `plastic` over the pairs, before rounding.
-    pub exact: [ExactSum; 3],
+    pub exact: [FixedSum; 3],
 }
 
 impl ContactSums {

@@ -23,9 +23,9 @@
 //!    dashpots on owned nodes;
 //! 7. the next step: the smallest stable step over all ranks (exact).
 //!
-//! Energies are each rank's share summed exactly ([`ExactSum`]), the shares
-//! merged exactly ([`Ranks::all_exact`]) and rounded once, as the single
-//! process rounds its own exact sums: the same bits whatever the rank count.
+//! Energies are each rank's share summed in fixed point ([`FixedSum`]), the shares
+//! merged exactly ([`Ranks::all_fixed_sum`]) and rounded once, as the single
+//! process rounds its own fixed-point sums: the same bits whatever the rank count.
 //! Counts are integers.
 //!
 //! For the free run only (no relaxation damping, bead not held): the
@@ -39,7 +39,7 @@ use crate::config::ImpactorModel;
 use crate::contact::{contact_stage_list, CurrentNodes};
 use crate::element_stage::element_stage_list;
 use crate::solver::{gather_node, BlowUp, NodeStep, Solver};
-use ranks::{ExactSum, RankError, Ranks};
+use ranks::{FixedSum, RankError, Ranks};
 use std::time::Instant;
 
 /// Why a distributed step stopped.
@@ -190,7 +190,7 @@ impl Distributed {
                 dt_avg,
                 g,
             };
-            let mut gw = ExactSum::new();
+            let mut gw = FixedSum::new();
             let mut bad = usize::MAX;
             for &n in &rp.owned_nodes {
                 let n = n as usize;
@@ -198,7 +198,7 @@ impl Distributed {
                     bad = n;
                 }
             }
-            s.energy.gravity_work += ranks.all_exact(&gw)?.value();
+            s.energy.gravity_work += ranks.all_fixed_sum(&gw)?.value();
             bad
         };
         let bad = ranks.all_min(bad as f64)?;
@@ -215,8 +215,8 @@ impl Distributed {
         s.dt_prev = dt;
         // 3. Elements.
         let es = element_stage_list(&mut s.model, &rp.evaluated, &|_| dt, None);
-        s.energy.internal += ranks.all_exact(&es.internal_exact)?.value();
-        s.energy.viscous += ranks.all_exact(&es.viscous_exact)?.value();
+        s.energy.internal += ranks.all_fixed_sum(&es.internal_exact)?.value();
+        s.energy.viscous += ranks.all_fixed_sum(&es.viscous_exact)?.value();
         s.eroded += ranks
             .all_gather(&[es.eroded as f64])?
             .iter()
@@ -261,9 +261,9 @@ impl Distributed {
                 &mut elastic,
             )
         };
-        s.energy.contact_stored = ranks.all_exact(&cs.exact[0])?.value();
-        s.energy.friction_dissipated += ranks.all_exact(&cs.exact[1])?.value();
-        s.energy.debris_dissipated += ranks.all_exact(&cs.exact[2])?.value();
+        s.energy.contact_stored = ranks.all_fixed_sum(&cs.exact[0])?.value();
+        s.energy.friction_dissipated += ranks.all_fixed_sum(&cs.exact[1])?.value();
+        s.energy.debris_dissipated += ranks.all_fixed_sum(&cs.exact[2])?.value();
         s.contact_points = ranks
             .all_gather(&[cs.active_points as f64])?
             .iter()
@@ -278,8 +278,8 @@ impl Distributed {
         if first {
             s.contact_force = vec![[0.0; 3]; nn];
         }
-        let mut work = ExactSum::new();
-        let mut wd = ExactSum::new();
+        let mut work = FixedSum::new();
+        let mut wd = FixedSum::new();
         {
             let mut f = std::mem::take(&mut s.model.nodes.f);
             let m = &s.model;
@@ -323,21 +323,21 @@ impl Distributed {
             }
             s.model.nodes.f = f;
         }
-        let work = ranks.all_exact(&work)?.value();
+        let work = ranks.all_fixed_sum(&work)?.value();
         if !first {
             s.energy.contact -= work;
         }
-        s.energy.dashpot_dissipated += ranks.all_exact(&wd)?.value();
+        s.energy.dashpot_dissipated += ranks.all_fixed_sum(&wd)?.value();
         // 7. Time and the next step.
         s.time += dt;
         s.step += 1;
         s.model.nodes.half_step_all = 0.5 * dt;
         let h = 0.5 * s.dt_prev;
-        let mut ke = ExactSum::new();
+        let mut ke = FixedSum::new();
         for &n in &rp.owned_nodes {
             ke.add(s.model.node_kinetic_energy(n as usize, h));
         }
-        s.energy.kinetic = ranks.all_exact(&ke)?.value();
+        s.energy.kinetic = ranks.all_fixed_sum(&ke)?.value();
         let (mut dmin, mut emin) = (f64::INFINITY, usize::MAX);
         for &e in &rp.evaluated {
             let d = s.model.elems.dt_stable[e as usize];
