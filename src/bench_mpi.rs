@@ -175,12 +175,7 @@ pub fn run(a: BenchMpiArgs) -> anyhow::Result<()> {
     let mut s = build_solver(&cfg, &meshes);
     s.launch_impactor(cfg.impactor.velocity, cfg.impactor.radius);
     if cfg.time.stepping == Stepping::Local {
-        let cap = cfg
-            .output
-            .sensor_interval
-            .min(cfg.coupling.interval)
-            .min(cfg.output.energy_interval);
-        s.enable_local_stepping(cfg.time.max_level, cap);
+        s.enable_local_stepping(cfg.time.max_level, near_field::run::cycle_cap(&cfg));
     }
     for _ in 0..a.cycles {
         s.step()

@@ -4,11 +4,10 @@
 //! Started under `mpirun -n N`, every rank builds the same model, launches
 //! the bead and takes the same global steps (each rank on the whole model:
 //! the ranks do not step together yet). Then each rank keeps only what it
-//! would hold in a distributed run ([`forget_unowned`]: everything else is
+//! would hold in a distributed run (everything else is
 //! overwritten with NaN), receives its ghost nodes and the forces of the
-//! pairs that load its nodes over MPI ([`exchange_nodes`],
-//! [`exchange_pair_forces`]), and forms the load of every node it owns as
-//! the solver's gather does ([`node_load`]). Each load must equal the
+//! pairs that load its nodes over MPI, and forms the load of every node it
+//! owns as the solver's gather does ([`halo_check`]). Each load must equal the
 //! single process's bit for bit, and each ghost node its owner's.
 //!
 //! Then the ranks step together ([`Distributed`]): from the same launch, the
@@ -21,12 +20,8 @@
 use std::path::PathBuf;
 
 use near_field::config::Stepping;
-use near_field::partition::{
-    exchange_nodes, exchange_pair_forces, forget_unowned, partition_for, survey, Distributed,
-    Method, StepCosts,
-};
+use near_field::partition::{halo_check, partition_for, survey, Distributed, Method, StepCosts};
 use near_field::run::{build_meshes, build_solver};
-use near_field::solver::node_load;
 use ranks::{MpiRanks, Ranks};
 use std::time::Instant;
 
@@ -79,42 +74,8 @@ pub fn run(a: MpiCheckArgs) -> anyhow::Result<()> {
     let costs = StepCosts::measured_default();
     let sv = survey(&s, size, costs, method).map_err(|e| anyhow::anyhow!("rank {me}: {e}"))?;
     let rp = &sv.plan.ranks[me];
-    let reference: Vec<[f64; 3]> = rp
-        .owned_nodes
-        .iter()
-        .map(|&n| node_load(&s.model, &s.contact, n as usize).0)
-        .collect();
-    let (x_ref, v_ref) = (s.model.nodes.x.clone(), s.model.nodes.v.clone());
-    // Keep only this rank's share, then fill in the halo over MPI.
-    let (mut m, mut c) = (s.model.clone(), s.contact.clone());
-    {
-        let nodes = &mut m.nodes;
-        forget_unowned(
-            rp,
-            &sv.plan.node_owner,
-            &mut nodes.x,
-            &mut nodes.v,
-            &mut m.elems.force,
-            &mut c.forces,
-        );
-    }
-    exchange_nodes(&mut world, rp, &mut m.nodes.x, &mut m.nodes.v)?;
-    exchange_pair_forces(&mut world, rp, &mut c.forces)?;
+    let (wrong_loads, wrong_ghosts) = halo_check(&mut world, &sv.plan, &s, false)?;
     let same = |a: &[f64; 3], b: &[f64; 3]| a.map(f64::to_bits) == b.map(f64::to_bits);
-    let mut wrong_loads = 0usize;
-    for (k, &n) in rp.owned_nodes.iter().enumerate() {
-        if !same(&node_load(&m, &c, n as usize).0, &reference[k]) {
-            wrong_loads += 1;
-        }
-    }
-    let wrong_ghosts = rp
-        .ghost_nodes
-        .iter()
-        .filter(|&&n| {
-            let n = n as usize;
-            !same(&m.nodes.x[n], &x_ref[n]) || !same(&m.nodes.v[n], &v_ref[n])
-        })
-        .count();
     let mine = [
         rp.owned_nodes.len() as f64,
         wrong_loads as f64,

@@ -259,6 +259,16 @@ pub struct RunOutput {
     pub solver: Solver,
 }
 
+/// The longest cycle of the local time stepping, s: observers only see
+/// synchronised states, so a cycle is no longer than their sampling
+/// intervals (sensors, coupling surfaces, energies).
+pub fn cycle_cap(cfg: &NearFieldConfig) -> f64 {
+    cfg.output
+        .sensor_interval
+        .min(cfg.coupling.interval)
+        .min(cfg.output.energy_interval)
+}
+
 /// Build the model and solver for a config and meshes (no preload).
 pub fn build_solver(cfg: &NearFieldConfig, meshes: &Meshes) -> Solver {
     let model = Model::build(cfg, &meshes.target, &meshes.impactor);
@@ -331,14 +341,7 @@ pub fn run_on(
     let pre_impact = crate::impact_outcome::PreImpact::record(&solver.model);
     let eps_max_at_contact = solver.model.elems.eps_max.clone();
     if cfg.time.stepping == crate::config::Stepping::Local {
-        // Observers only see synchronised states: a cycle is no longer
-        // than their sampling intervals.
-        let cap = cfg
-            .output
-            .sensor_interval
-            .min(cfg.coupling.interval)
-            .min(cfg.output.energy_interval);
-        solver.enable_local_stepping(cfg.time.max_level, cap);
+        solver.enable_local_stepping(cfg.time.max_level, cycle_cap(cfg));
         if let Some(mr) = solver.local.as_mut() {
             mr.eroded_base_step = cfg.time.eroded_base_step;
             mr.levels_never_climb = cfg.time.levels_never_climb;

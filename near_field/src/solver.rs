@@ -118,6 +118,31 @@ pub(crate) fn gather_node(
     acc
 }
 
+/// Add absorbing dashpot `dp`'s force on node `n` (Lysmer: normal and
+/// tangential impedances times the node's velocity, over its share of the
+/// wall's area) to `f[n]`, and its work over the last step to `wd`.
+#[inline]
+pub(crate) fn apply_dashpot(
+    m: &Model,
+    dp: &crate::model::Dashpot,
+    n: usize,
+    dt_prev: f64,
+    f: &mut [[f64; 3]],
+    wd: &mut FixedSum,
+) {
+    let v = m.nodes.v[n];
+    let vn = v[0] * dp.n[0] + v[1] * dp.n[1] + v[2] * dp.n[2];
+    let mut fd = [0.0; 3];
+    for d in 0..3 {
+        let vt = v[d] - vn * dp.n[d];
+        fd[d] = -dp.area3 * (dp.zp * vn * dp.n[d] + dp.zs * vt);
+    }
+    for d in 0..3 {
+        f[n][d] += fd[d];
+    }
+    wd.add(-(fd[0] * v[0] + fd[1] * v[1] + fd[2] * v[2]) * dt_prev);
+}
+
 /// What the node stage of the global step reads besides a node's own
 /// position and velocity.
 pub(crate) struct NodeStep<'a> {
@@ -384,17 +409,7 @@ impl Solver {
         }
         for dp in &m.dashpots {
             for &n in &dp.nodes {
-                let v = m.nodes.v[n as usize];
-                let vn = v[0] * dp.n[0] + v[1] * dp.n[1] + v[2] * dp.n[2];
-                let mut fd = [0.0; 3];
-                for d in 0..3 {
-                    let vt = v[d] - vn * dp.n[d];
-                    fd[d] = -dp.area3 * (dp.zp * vn * dp.n[d] + dp.zs * vt);
-                }
-                for d in 0..3 {
-                    f[n as usize][d] += fd[d];
-                }
-                wd.add(-(fd[0] * v[0] + fd[1] * v[1] + fd[2] * v[2]) * self.dt_prev);
+                apply_dashpot(m, dp, n as usize, self.dt_prev, &mut f, &mut wd);
             }
         }
         self.energy.dashpot_dissipated += wd.value();

@@ -154,39 +154,15 @@ fn every_node_sum_is_formed_from_its_ranks_share_under_local_stepping() {
 /// `node_load`; they must equal the single process's bit for bit. Skipping
 /// the pair exchange must be caught (the check can fail).
 fn exchanged_loads_match(s: &Solver, ranks: usize, skip_pairs: bool) -> bool {
-    use near_field::partition::{exchange_nodes, exchange_pair_forces, forget_unowned};
-    use near_field::solver::node_load;
     let costs = StepCosts {
         element: 1.0,
         pair: 0.5,
     };
     let sv = survey(s, ranks, costs, Method::Bisection).expect("plan");
-    let ok = ranks::threads::run_threads(ranks, |r| {
-        let rp = &sv.plan.ranks[ranks::Ranks::rank(r)];
-        let (mut m, mut c) = (s.model.clone(), s.contact.clone());
-        let nodes = &mut m.nodes;
-        forget_unowned(
-            rp,
-            &sv.plan.node_owner,
-            &mut nodes.x,
-            &mut nodes.v,
-            &mut m.elems.force,
-            &mut c.forces,
-        );
-        exchange_nodes(r, rp, &mut m.nodes.x, &mut m.nodes.v).expect("node halo");
-        if !skip_pairs {
-            exchange_pair_forces(r, rp, &mut c.forces).expect("pair halo");
-        }
-        rp.owned_nodes.iter().all(|&n| {
-            let n = n as usize;
-            node_load(&m, &c, n).0.map(f64::to_bits)
-                == node_load(&s.model, &s.contact, n).0.map(f64::to_bits)
-        }) && rp.ghost_nodes.iter().all(|&n| {
-            let n = n as usize;
-            m.nodes.x[n].map(f64::to_bits) == s.model.nodes.x[n].map(f64::to_bits)
-        })
+    let counts = ranks::threads::run_threads(ranks, |r| {
+        near_field::partition::halo_check(r, &sv.plan, s, skip_pairs).expect("halo")
     });
-    ok.iter().all(|&b| b)
+    counts.iter().all(|&c| c == (0, 0))
 }
 
 #[test]

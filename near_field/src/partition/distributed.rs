@@ -38,7 +38,7 @@ use super::state_sync::synchronise;
 use crate::config::ImpactorModel;
 use crate::contact::{contact_stage_list, CurrentNodes};
 use crate::element_stage::element_stage_list;
-use crate::solver::{gather_node, BlowUp, NodeStep, Solver};
+use crate::solver::{apply_dashpot, gather_node, BlowUp, NodeStep, Solver};
 use ranks::{FixedSum, RankError, Ranks};
 use std::time::Instant;
 
@@ -303,22 +303,8 @@ impl Distributed {
                 }
             }
             for dp in &m.dashpots {
-                for &n in &dp.nodes {
-                    let n = n as usize;
-                    if !self.owned[n] {
-                        continue;
-                    }
-                    let v = m.nodes.v[n];
-                    let vn = v[0] * dp.n[0] + v[1] * dp.n[1] + v[2] * dp.n[2];
-                    let mut fd = [0.0; 3];
-                    for d in 0..3 {
-                        let vt = v[d] - vn * dp.n[d];
-                        fd[d] = -dp.area3 * (dp.zp * vn * dp.n[d] + dp.zs * vt);
-                    }
-                    for d in 0..3 {
-                        f[n][d] += fd[d];
-                    }
-                    wd.add(-(fd[0] * v[0] + fd[1] * v[1] + fd[2] * v[2]) * s.dt_prev);
+                for &n in dp.nodes.iter().filter(|&&n| self.owned[n as usize]) {
+                    apply_dashpot(m, dp, n as usize, s.dt_prev, &mut f, &mut wd);
                 }
             }
             s.model.nodes.f = f;

@@ -128,6 +128,59 @@ pub fn forget_unowned(
     }
 }
 
+/// The exchanges checked on a replicated state: this rank keeps only its
+/// share of `s` ([`forget_unowned`]), receives its halo over `ranks`, and
+/// counts the owned nodes whose load ([`crate::solver::node_load`]) and the
+/// ghost nodes whose position or velocity are not `s`'s bit for bit:
+/// `(loads, ghosts)`, both 0 when the plan and the exchanges are right.
+/// `skip_pairs` leaves out the pair halo (to see the check fail).
+pub fn halo_check(
+    ranks: &mut dyn Ranks,
+    plan: &super::halo::HaloPlan,
+    s: &crate::solver::Solver,
+    skip_pairs: bool,
+) -> Result<(usize, usize), RankError> {
+    use crate::solver::node_load;
+    let rp = &plan.ranks[ranks.rank()];
+    let (mut m, mut c) = (s.model.clone(), s.contact.clone());
+    {
+        let nodes = &mut m.nodes;
+        forget_unowned(
+            rp,
+            &plan.node_owner,
+            &mut nodes.x,
+            &mut nodes.v,
+            &mut m.elems.force,
+            &mut c.forces,
+        );
+    }
+    exchange_nodes(ranks, rp, &mut m.nodes.x, &mut m.nodes.v)?;
+    if !skip_pairs {
+        exchange_pair_forces(ranks, rp, &mut c.forces)?;
+    }
+    let same = |a: &[f64; 3], b: &[f64; 3]| a.map(f64::to_bits) == b.map(f64::to_bits);
+    let loads = rp
+        .owned_nodes
+        .iter()
+        .filter(|&&n| {
+            let n = n as usize;
+            !same(
+                &node_load(&m, &c, n).0,
+                &node_load(&s.model, &s.contact, n).0,
+            )
+        })
+        .count();
+    let ghosts = rp
+        .ghost_nodes
+        .iter()
+        .filter(|&&n| {
+            let n = n as usize;
+            !same(&m.nodes.x[n], &s.model.nodes.x[n]) || !same(&m.nodes.v[n], &s.model.nodes.v[n])
+        })
+        .count();
+    Ok((loads, ghosts))
+}
+
 #[cfg(test)]
 mod tests {
     use super::super::halo::HaloPlan;

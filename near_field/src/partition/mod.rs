@@ -31,7 +31,7 @@ pub mod traffic;
 
 pub use cost::{element_costs, evaluations_per_cycle, StepCosts};
 pub use distributed::{Distributed, DistributedTimers, StepError};
-pub use exchange::{exchange_nodes, exchange_pair_forces, forget_unowned};
+pub use exchange::{exchange_nodes, exchange_pair_forces, forget_unowned, halo_check};
 pub use halo::{HaloPlan, RankPlan};
 pub use rcb::bisection;
 pub use sfc_cuts::{contiguous_cuts, Partition, PartitionError, CUT_ALIGN};
