@@ -118,29 +118,38 @@ pub(crate) fn gather_node(
     acc
 }
 
-/// Add absorbing dashpot `dp`'s force on node `n` (Lysmer: normal and
-/// tangential impedances times the node's velocity, over its share of the
-/// wall's area) to `f[n]`, and its work over the last step to `wd`.
-#[inline]
-pub(crate) fn apply_dashpot(
+/// The boundary's loads on the nodes `mine` accepts: each absorbing
+/// dashpot's force (Lysmer: normal and tangential impedances times the
+/// node's velocity, over its share of the wall's area) added to `f`, in the
+/// dashpots' order, and into `wd` the work over the last step of those
+/// forces and of the held loads (a released wall's reaction, the preload's
+/// residual).
+pub(crate) fn boundary_loads(
     m: &Model,
-    dp: &crate::model::Dashpot,
-    n: usize,
+    mine: &dyn Fn(usize) -> bool,
     dt_prev: f64,
     f: &mut [[f64; 3]],
     wd: &mut FixedSum,
 ) {
-    let v = m.nodes.v[n];
-    let vn = v[0] * dp.n[0] + v[1] * dp.n[1] + v[2] * dp.n[2];
-    let mut fd = [0.0; 3];
-    for d in 0..3 {
-        let vt = v[d] - vn * dp.n[d];
-        fd[d] = -dp.area3 * (dp.zp * vn * dp.n[d] + dp.zs * vt);
+    for (n, hw) in m.held_load.iter().enumerate().filter(|(n, _)| mine(*n)) {
+        let v = m.nodes.v[n];
+        wd.add(-(hw[0] * v[0] + hw[1] * v[1] + hw[2] * v[2]) * dt_prev);
     }
-    for d in 0..3 {
-        f[n][d] += fd[d];
+    for dp in &m.dashpots {
+        for n in dp.nodes.iter().map(|&n| n as usize).filter(|&n| mine(n)) {
+            let v = m.nodes.v[n];
+            let vn = v[0] * dp.n[0] + v[1] * dp.n[1] + v[2] * dp.n[2];
+            let mut fd = [0.0; 3];
+            for d in 0..3 {
+                let vt = v[d] - vn * dp.n[d];
+                fd[d] = -dp.area3 * (dp.zp * vn * dp.n[d] + dp.zs * vt);
+            }
+            for d in 0..3 {
+                f[n][d] += fd[d];
+            }
+            wd.add(-(fd[0] * v[0] + fd[1] * v[1] + fd[2] * v[2]) * dt_prev);
+        }
     }
-    wd.add(-(fd[0] * v[0] + fd[1] * v[1] + fd[2] * v[2]) * dt_prev);
 }
 
 /// What the node stage of the global step reads besides a node's own
@@ -403,15 +412,7 @@ impl Solver {
         // Dashpots (few, sequential: fixed order), and the work of the held
         // loads (the walls' reactions and the preload's residual).
         let mut wd = FixedSum::new();
-        for (n, hw) in m.held_load.iter().enumerate() {
-            let v = m.nodes.v[n];
-            wd.add(-(hw[0] * v[0] + hw[1] * v[1] + hw[2] * v[2]) * self.dt_prev);
-        }
-        for dp in &m.dashpots {
-            for &n in &dp.nodes {
-                apply_dashpot(m, dp, n as usize, self.dt_prev, &mut f, &mut wd);
-            }
-        }
+        boundary_loads(m, &|_| true, self.dt_prev, &mut f, &mut wd);
         self.energy.dashpot_dissipated += wd.value();
         self.model.nodes.f = f;
     }

@@ -38,7 +38,7 @@ use super::state_sync::synchronise;
 use crate::config::ImpactorModel;
 use crate::contact::{contact_stage_list, CurrentNodes};
 use crate::element_stage::element_stage_list;
-use crate::solver::{apply_dashpot, gather_node, BlowUp, NodeStep, Solver};
+use crate::solver::{boundary_loads, gather_node, BlowUp, NodeStep, Solver};
 use ranks::{FixedSum, RankError, Ranks};
 use std::time::Instant;
 
@@ -87,6 +87,9 @@ pub struct Distributed {
     owned: Vec<bool>,
     /// Stage timers.
     pub timers: DistributedTimers,
+    /// Per pair, the stored energy of its last evaluation (the contact
+    /// stage's output; kept to be reused, not read).
+    pair_elastic: Vec<f64>,
 }
 
 impl Distributed {
@@ -103,6 +106,7 @@ impl Distributed {
             pairs: Vec::new(),
             owned: Vec::new(),
             timers: DistributedTimers::default(),
+            pair_elastic: Vec::new(),
         };
         d.replan(rank, s);
         d
@@ -251,14 +255,14 @@ impl Distributed {
                 x: &s.model.nodes.x,
                 v: &s.model.nodes.v,
             };
-            let mut elastic = vec![0.0; s.contact.pairs.len()];
+            self.pair_elastic.resize(s.contact.pairs.len(), 0.0);
             contact_stage_list(
                 &s.model,
                 &mut s.contact,
                 &view,
                 &self.pairs,
                 &|_| dt,
-                &mut elastic,
+                &mut self.pair_elastic,
             )
         };
         s.energy.contact_stored = ranks.all_fixed_sum(&cs.exact[0])?.value();
@@ -296,17 +300,8 @@ impl Distributed {
                     &mut work,
                 );
             }
-            for (n, hw) in m.held_load.iter().enumerate() {
-                if self.owned[n] {
-                    let v = m.nodes.v[n];
-                    wd.add(-(hw[0] * v[0] + hw[1] * v[1] + hw[2] * v[2]) * s.dt_prev);
-                }
-            }
-            for dp in &m.dashpots {
-                for &n in dp.nodes.iter().filter(|&&n| self.owned[n as usize]) {
-                    apply_dashpot(m, dp, n as usize, s.dt_prev, &mut f, &mut wd);
-                }
-            }
+            let owned = &self.owned;
+            boundary_loads(m, &|n| owned[n], s.dt_prev, &mut f, &mut wd);
             s.model.nodes.f = f;
         }
         let work = ranks.all_fixed_sum(&work)?.value();

@@ -105,16 +105,25 @@ pub fn partition_for(
     costs: StepCosts,
     method: Method,
 ) -> Result<Partition, String> {
-    let m = &s.model;
     let (el, _, pl, top) = levels(s);
-    let pairs = &s.contact.pairs;
-    let live: Vec<bool> = s.contact.live.iter().map(|&l| l != 0).collect();
-    let cost = element_costs(&el, top, pairs, &pl, &live, costs);
+    let live = live_pairs(s);
+    let cost = element_costs(&el, top, &s.contact.pairs, &pl, &live, costs);
+    cut(s, &cost, ranks, method)
+}
+
+/// Which pairs have a live slot.
+fn live_pairs(s: &Solver) -> Vec<bool> {
+    s.contact.live.iter().map(|&l| l != 0).collect()
+}
+
+/// Cut `s`'s model for `ranks` ranks with element costs `cost`.
+fn cut(s: &Solver, cost: &[f64], ranks: usize, method: Method) -> Result<Partition, String> {
+    let m = &s.model;
     let imp = &m.impactor;
     let bead = imp.first_elem..imp.first_elem + imp.n_elems;
     let groups = std::slice::from_ref(&bead);
     match method {
-        Method::CurveCuts => contiguous_cuts(&cost, ranks, CUT_ALIGN, groups),
+        Method::CurveCuts => contiguous_cuts(cost, ranks, CUT_ALIGN, groups),
         Method::Bisection => {
             let x0 = &m.nodes.x0;
             let centroid: Vec<[f64; 3]> = m
@@ -131,7 +140,7 @@ pub fn partition_for(
                     c
                 })
                 .collect();
-            bisection(&centroid, &cost, ranks, groups)
+            bisection(&centroid, cost, ranks, groups)
         }
     }
     .map_err(|e: PartitionError| e.to_string())
@@ -149,8 +158,13 @@ pub fn survey(
     let m = &s.model;
     let (el, nl, pl, top) = levels(s);
     let pairs = &s.contact.pairs;
-    let live: Vec<bool> = s.contact.live.iter().map(|&l| l != 0).collect();
-    let partition = partition_for(s, ranks, costs, method)?;
+    let live = live_pairs(s);
+    let partition = cut(
+        s,
+        &element_costs(&el, top, pairs, &pl, &live, costs),
+        ranks,
+        method,
+    )?;
     let plan = HaloPlan::build(&partition, &m.elems.nodes, m.n_nodes(), pairs, &live);
     plan.check(&m.elems.nodes, pairs, &live)?;
     let traffic = traffic(&plan, &el, &nl, &pl, top, bytes_per_element_step());
