@@ -50,10 +50,12 @@
 //! versions did and why they were replaced): at a level interface a slower
 //! node answers a faster pair's impulse only at its own kick. On the quick
 //! example that leaves the shallow sensor H10 3.3 % (relative L2) from the
-//! converged trace where the global step is 0.6 % from it, an error that
-//! halving the step barely shrinks and that comes with the level changes
-//! (it goes away when levels never climb, at 26-70 % more element
-//! updates: `time.levels_never_climb = true`, off by default). The axis
+//! converged trace where the global step is 0.6 % from it. It is the
+//! level steps' own error on the Coulomb stick springs (without friction
+//! the elastic heap agrees to 0.7 %; level steps a quarter of the size
+//! bring H10 to 0.95 %), which levels that never climb also avoid, at
+//! 26-70 % more element updates (`time.levels_never_climb = true`, off by
+//! default; measurements in `docs/local_stepping.md`). The axis
 //! sensors from 15 cm are as close as the global step's own step error
 //! there. The delay is the price of exactness at rest: of the three
 //! orderings of a node's forces tried (both on the node's clock, as here;
