@@ -13,7 +13,8 @@
 //!   channel;
 //! - [`fit`], [`joint`], [`workflow`]: screening, refinement (one effect,
 //!   or two confounded ones together), naming;
-//! - [`report`]: `report.md`, `diagnosis.json`, `updated.toml`, PNGs;
+//! - [`report`]: `diagnosis.json`, `updated.toml`, and the calls that
+//!   write [`report_markdown`] (`report.md`) and [`report_figures`] (PNGs);
 //! - [`command`]: the two commands; [`synth`]: the data maker.
 
 pub mod channel_checks;
@@ -28,6 +29,8 @@ pub mod joint;
 pub mod observed;
 pub mod observed_features;
 pub mod report;
+pub mod report_figures;
+pub mod report_markdown;
 pub mod response;
 pub mod spectral;
 pub mod stations;
