@@ -192,7 +192,16 @@ pub struct ObservedFeatures {
 
 const COMPONENTS: [&str; 5] = ["x", "y", "z", "radial", "norm"];
 const QUANTITIES: [&str; 3] = ["acceleration", "velocity", "displacement"];
-const KINDS: [&str; 5] = ["arrival", "peak", "peak_ratio", "moveout", "late_velocity"];
+/// Each kind of feature with the optional keys it takes (`component`,
+/// `value` and `sigma` apply to every kind); any other key set on it is
+/// refused.
+const KIND_KEYS: [(&str, &[&str]); 5] = [
+    ("arrival", &["station", "pick"]),
+    ("peak", &["station", "quantity"]),
+    ("peak_ratio", &["station", "other", "quantity"]),
+    ("moveout", &["stations", "pick"]),
+    ("late_velocity", &["station", "from", "to"]),
+];
 
 impl ObservedFeatures {
     /// Read and check a features file.
@@ -280,61 +289,49 @@ impl ObservedFeatures {
                     "features file {name}: feature {k}: pick = {pick} must be a fraction in (0, 1)"
                 );
             }
-            let unused = |keys: &[(&str, bool)]| -> anyhow::Result<()> {
-                for (key, set) in keys {
-                    if *set {
-                        bail!(
-                            "features file {name}: feature {k}: `{key}` does not apply to kind {:?}",
-                            t.kind
-                        );
-                    }
-                }
-                Ok(())
+            let Some((_, allowed)) = KIND_KEYS.iter().find(|(kind, _)| *kind == t.kind) else {
+                bail!(
+                    "features file {name}: feature {k}: kind {:?} is not one of {}",
+                    t.kind,
+                    KIND_KEYS.map(|(kind, _)| kind).join(", ")
+                );
             };
+            let set = [
+                ("station", t.station.is_some()),
+                ("other", t.other.is_some()),
+                ("stations", t.stations.is_some()),
+                ("quantity", t.quantity.is_some()),
+                ("pick", t.pick.is_some()),
+                ("from", t.from.is_some()),
+                ("to", t.to.is_some()),
+            ];
+            if let Some((key, _)) = set.iter().find(|(key, on)| *on && !allowed.contains(key)) {
+                bail!(
+                    "features file {name}: feature {k}: `{key}` does not apply to kind {:?} (it takes {})",
+                    t.kind,
+                    allowed.join(", ")
+                );
+            }
             let st = t.station.as_deref().unwrap_or("");
             let comp = COMPONENTS[component];
             let (kind, label, amplitude) = match t.kind.as_str() {
-                "arrival" => {
-                    unused(&[
-                        ("other", t.other.is_some()),
-                        ("stations", t.stations.is_some()),
-                        ("quantity", t.quantity.is_some()),
-                        ("from", t.from.is_some()),
-                        ("to", t.to.is_some()),
-                    ])?;
-                    (
-                        Kind::Arrival {
-                            station: find(k, &t.station, "station")?,
-                            pick,
-                        },
-                        format!("arrival at {st} ({comp}, s)"),
-                        false,
-                    )
-                }
-                "peak" => {
-                    unused(&[
-                        ("other", t.other.is_some()),
-                        ("stations", t.stations.is_some()),
-                        ("pick", t.pick.is_some()),
-                        ("from", t.from.is_some()),
-                        ("to", t.to.is_some()),
-                    ])?;
-                    (
-                        Kind::Peak {
-                            station: find(k, &t.station, "station")?,
-                            quantity,
-                        },
-                        format!("peak {} at {st} ({comp})", QUANTITIES[quantity]),
-                        true,
-                    )
-                }
+                "arrival" => (
+                    Kind::Arrival {
+                        station: find(k, &t.station, "station")?,
+                        pick,
+                    },
+                    format!("arrival at {st} ({comp}, s)"),
+                    false,
+                ),
+                "peak" => (
+                    Kind::Peak {
+                        station: find(k, &t.station, "station")?,
+                        quantity,
+                    },
+                    format!("peak {} at {st} ({comp})", QUANTITIES[quantity]),
+                    true,
+                ),
                 "peak_ratio" => {
-                    unused(&[
-                        ("stations", t.stations.is_some()),
-                        ("pick", t.pick.is_some()),
-                        ("from", t.from.is_some()),
-                        ("to", t.to.is_some()),
-                    ])?;
                     let other = find(k, &t.other, "other")?;
                     (
                         Kind::PeakRatio {
@@ -351,13 +348,6 @@ impl ObservedFeatures {
                     )
                 }
                 "moveout" => {
-                    unused(&[
-                        ("station", t.station.is_some()),
-                        ("other", t.other.is_some()),
-                        ("quantity", t.quantity.is_some()),
-                        ("from", t.from.is_some()),
-                        ("to", t.to.is_some()),
-                    ])?;
                     let list = t.stations.as_ref().ok_or_else(|| {
                         anyhow!("features file {name}: feature {k}: a moveout needs `stations` (at least three)")
                     })?;
@@ -378,12 +368,6 @@ impl ObservedFeatures {
                     )
                 }
                 "late_velocity" => {
-                    unused(&[
-                        ("other", t.other.is_some()),
-                        ("stations", t.stations.is_some()),
-                        ("quantity", t.quantity.is_some()),
-                        ("pick", t.pick.is_some()),
-                    ])?;
                     let (Some(from), Some(to)) = (t.from, t.to) else {
                         bail!("features file {name}: feature {k}: a late_velocity needs `from` and `to` (s)");
                     };
@@ -400,10 +384,7 @@ impl ObservedFeatures {
                         true,
                     )
                 }
-                other => bail!(
-                    "features file {name}: feature {k}: kind {other:?} is not one of {}",
-                    KINDS.join(", ")
-                ),
+                other => unreachable!("kind {other:?} is in KIND_KEYS"),
             };
             features.push(Feature {
                 label,
@@ -635,5 +616,22 @@ sigma = 1.0
             "component = \"up\"\nvalue = 100.0",
         );
         assert!(e.contains("\"up\"") && e.contains("radial"), "{e}");
+        // A key the kind does not take: named with the kind and what it takes.
+        let e = bad("station = \"B\"", "station = \"B\"\nother = \"C\"");
+        assert!(
+            e.contains("feature 1")
+                && e.contains("`other`")
+                && e.contains("\"arrival\"")
+                && e.contains("station, pick"),
+            "{e}"
+        );
+        let e = bad(
+            "stations = [\"A\", \"B\", \"C\"]",
+            "stations = [\"A\", \"B\", \"C\"]\nquantity = \"velocity\"",
+        );
+        assert!(
+            e.contains("feature 2") && e.contains("`quantity`") && e.contains("moveout"),
+            "{e}"
+        );
     }
 }
