@@ -151,11 +151,10 @@ pub fn run(a: DiagnoseArgs) -> anyhow::Result<()> {
         .with_context(|| format!("cannot create {}", cache.display()))?;
     let cache = std::fs::canonicalize(&cache).unwrap_or(cache);
     // Dead and reversed channels, against the model as given.
-    let checks = {
-        let fwd = Forward::new(&base, &obs, &cache);
-        let m0 = fwd.run(&super::forward::base_values(&base.config))?;
-        channel_checks::check(&obs, &m0)
-    };
+    // The model-as-given run is kept in memory and reused by the workflow.
+    let first = Forward::remembering(&base, &obs, &cache);
+    let m0 = first.run(&super::forward::base_values(&base.config))?;
+    let checks = channel_checks::check(&obs, &m0);
     let obs = channel_checks::apply(&obs, &checks);
     if obs.usable().count() == 0 && obs.features.is_none() {
         bail!(
@@ -163,7 +162,7 @@ pub fn run(a: DiagnoseArgs) -> anyhow::Result<()> {
             obs.source
         );
     }
-    let fwd = Forward::new(&base, &obs, &cache);
+    let fwd = first.rebind(&obs);
     let tty = std::io::stderr().is_terminal();
     let start = Instant::now();
     let say = |s: &str| {

@@ -87,6 +87,11 @@ pub struct Forward<'a> {
     pub log: RefCell<RunLog>,
     /// Keys computed by [`Forward::prefetch`] and not yet asked for.
     fresh: RefCell<Vec<String>>,
+    /// Keep each run's records in memory (for [`Forward::rebind`]).
+    remember: bool,
+    /// Runs already made or read, with their records: a run asked for
+    /// again is taken from here, not counted twice.
+    memo: RefCell<Vec<(String, Vec<CachedSensor>)>>,
 }
 
 impl<'a> Forward<'a> {
@@ -98,6 +103,38 @@ impl<'a> Forward<'a> {
             cache: cache.to_path_buf(),
             log: RefCell::new(RunLog::default()),
             fresh: RefCell::new(Vec::new()),
+            remember: false,
+            memo: RefCell::new(Vec::new()),
+        }
+    }
+
+    /// As [`Forward::new`], keeping the records of its runs in memory, so
+    /// that [`Forward::rebind`] hands them on (for the few runs made before
+    /// the observed channels are settled: the channel checks).
+    pub fn remembering(base: &'a LoadedConfig, observed: &'a Observed, cache: &Path) -> Self {
+        Forward {
+            remember: true,
+            ..Forward::new(base, observed, cache)
+        }
+    }
+
+    /// This forward model seen through `observed` (the same stations and
+    /// sample times, channels flagged or corrected): the runs made so far,
+    /// their records and their counts carry over, and a run asked for again
+    /// is neither read again nor counted twice. Runs made from here on are
+    /// not kept in memory.
+    pub fn rebind<'b>(self, observed: &'b Observed) -> Forward<'b>
+    where
+        'a: 'b,
+    {
+        Forward {
+            base: self.base,
+            observed,
+            cache: self.cache,
+            log: self.log,
+            fresh: self.fresh,
+            remember: false,
+            memo: self.memo,
         }
     }
 
@@ -242,7 +279,15 @@ impl<'a> Forward<'a> {
                 dir.display()
             );
         }
-        let sensors: Vec<CachedSensor> = if series_path.is_file() {
+        let memo = {
+            let mut m = self.memo.borrow_mut();
+            m.iter()
+                .position(|(k, _)| *k == key)
+                .map(|i| m.swap_remove(i).1)
+        };
+        let sensors: Vec<CachedSensor> = if let Some(s) = memo {
+            s
+        } else if series_path.is_file() {
             hit(&mut self.log.borrow_mut());
             let text = std::fs::read_to_string(&series_path)
                 .with_context(|| format!("reading {}", series_path.display()))?;
@@ -257,6 +302,9 @@ impl<'a> Forward<'a> {
             l.wall_s += t0.elapsed().as_secs_f64();
             s
         };
+        if self.remember {
+            self.memo.borrow_mut().push((key.clone(), sensors.clone()));
+        }
         let channels = self
             .observed
             .channels
