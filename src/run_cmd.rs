@@ -60,7 +60,64 @@ pub struct RunArgs {
     /// closes before the handshake (the parent is gone).
     #[arg(long, hide = true)]
     pub exit_with_parent: bool,
+    /// Step the near field on this many processes (MPI ranks) together:
+    /// `cosim run` starts itself under `mpirun -n RANKS` (Open MPI's
+    /// launcher, which `scripts/setup.sh` installs) and waits for it, each
+    /// rank with its share of the cores (`RAYON_NUM_THREADS`, unless set).
+    /// The results are the single process's bit for bit. More than one rank
+    /// needs the global step (`time.stepping = "global"`); `docs/scale_out.md`
+    /// says more.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=4096))]
+    pub ranks: u32,
 }
+
+/// `cosim run --ranks N` (N > 1, not under a launcher already): the same
+/// command under `mpirun -n N`, waited for.
+fn run_under_mpirun(a: &RunArgs) -> anyhow::Result<()> {
+    if a.stage == "far" {
+        bail!("`--ranks` is for the near field: `--stage far` runs on one process");
+    }
+    let n = a.ranks as usize;
+    let exe = std::env::current_exe().context("the cosim binary's path")?;
+    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+    let mut cmd = Command::new("mpirun");
+    if n > cores {
+        // More ranks than cores: Open MPI refuses without this.
+        cmd.arg("--oversubscribe");
+    }
+    cmd.args(["-n", &n.to_string()]).arg(&exe).arg("run");
+    if let Some(c) = &a.config {
+        cmd.arg("--config").arg(c);
+    }
+    cmd.arg("--out").arg(&a.out).args(["--stage", &a.stage]);
+    if let Some(id) = &a.live {
+        cmd.args(["--live", id]);
+    }
+    if std::env::var_os("RAYON_NUM_THREADS").is_none() {
+        cmd.env("RAYON_NUM_THREADS", (cores / n).max(1).to_string());
+    }
+    let status = cmd.status().with_context(|| {
+        format!(
+            "cannot start `mpirun -n {n}` (Open MPI's launcher: `scripts/setup.sh` installs openmpi-bin; \
+             or run without `--ranks`)"
+        )
+    })?;
+    if !status.success() {
+        bail!(
+            "the near field on {n} ranks failed (`mpirun -n {n}` exited with {status}); the ranks' messages are above"
+        );
+    }
+    Ok(())
+}
+
+/// The launcher's variables that say a process is a rank of an MPI job
+/// (Open MPI's, and the PMI ones of MPICH-style launchers).
+const LAUNCHER_RANK_VARS: [&str; 4] = [
+    "OMPI_COMM_WORLD_SIZE",
+    "OMPI_COMM_WORLD_RANK",
+    "PMI_SIZE",
+    "PMI_RANK",
+];
 
 /// The rank and size of this process's MPI job from the launcher's
 /// environment, when started by `mpirun` with more than one rank.
@@ -78,7 +135,17 @@ fn mpi_ranks() -> anyhow::Result<ranks::MpiRanks> {
 
 /// Run.
 pub fn run(a: RunArgs) -> anyhow::Result<()> {
-    if let Some((rank, _)) = mpi_job() {
+    let job = mpi_job();
+    if a.ranks > 1 && job.is_none() {
+        return run_under_mpirun(&a);
+    }
+    if let Some((rank, size)) = job {
+        if a.ranks > 1 && a.ranks as usize != size {
+            bail!(
+                "`--ranks {}` under a launcher that started {size} ranks: leave `--ranks` out under mpirun",
+                a.ranks
+            );
+        }
         if a.stage == "far" {
             bail!("`--stage far` runs on one process: start it without mpirun");
         }
@@ -201,6 +268,11 @@ fn run_both(cfg: &LoadedConfig, config: Option<&Path>, out: &Path, id: &str) -> 
         let abs = std::fs::canonicalize(c)
             .with_context(|| format!("cannot find config file {}", c.display()))?;
         cmd.arg("--config").arg(abs);
+    }
+    // Under mpirun (this is rank 0) the child is no rank of the job: it must
+    // not read the launcher's rank variables as its own.
+    for k in LAUNCHER_RANK_VARS {
+        cmd.env_remove(k);
     }
     // Its stdin is a pipe from here: it closes when this process ends, however.
     cmd.stdin(Stdio::piped());

@@ -1,6 +1,7 @@
 //! `cosim run` under `mpirun`: the near field stepped by 2 and 3 ranks
 //! together writes the single process's run file (issue: identical results
-//! on any rank count).
+//! on any rank count). The 2 ranks are started by `mpirun` by hand, the 3 by
+//! `cosim run --ranks 3`, which starts `mpirun` itself.
 //!
 //! The case is the quick example with the global step (local stepping does
 //! not run on several ranks yet) cut to 25 us, with its snapshot moved into
@@ -47,17 +48,24 @@ fn config(dir: &Path) -> PathBuf {
     p
 }
 
-fn run(cfg: &Path, out: &Path, ranks: usize) {
+/// Run the near stage on `ranks` ranks: under `mpirun` by hand, or with
+/// `cosim run --ranks` when `flag`.
+fn run(cfg: &Path, out: &Path, ranks: usize, flag: bool) {
     let exe = env!("CARGO_BIN_EXE_cosim");
-    let mut cmd = if ranks > 1 {
+    let mut cmd = if ranks > 1 && !flag {
         let mut c = Command::new("mpirun");
         c.args(["--oversubscribe", "-n", &ranks.to_string(), exe]);
         c
     } else {
         Command::new(exe)
     };
+    if flag {
+        cmd.args(["run", "--ranks", &ranks.to_string()]);
+    } else {
+        cmd.arg("run");
+    }
     let o = cmd
-        .args(["run", "--stage", "near", "--config"])
+        .args(["--stage", "near", "--config"])
         .arg(cfg)
         .arg("--out")
         .arg(out)
@@ -101,7 +109,7 @@ fn two_and_three_ranks_write_the_single_process_run_file() {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let cfg = config(&dir);
-    run(&cfg, &dir.join("one"), 1);
+    run(&cfg, &dir.join("one"), 1, false);
     let one = datasets(&dir.join("one/run.h5"));
     assert!(
         one.keys().any(|k| k.starts_with("sensors/")),
@@ -110,7 +118,7 @@ fn two_and_three_ranks_write_the_single_process_run_file() {
     );
     for ranks in [2, 3] {
         let out = dir.join(format!("r{ranks}"));
-        run(&cfg, &out, ranks);
+        run(&cfg, &out, ranks, ranks == 3);
         let many = datasets(&out.join("run.h5"));
         assert_eq!(
             one.keys().collect::<Vec<_>>(),
@@ -131,4 +139,56 @@ fn two_and_three_ranks_write_the_single_process_run_file() {
         );
     }
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Both stages under `cosim run --ranks 2`: rank 0 starts the far field as
+/// its child, which is no rank of the job (it used to read the launcher's
+/// rank variables as its own and refuse to run). The source of a 25 us
+/// record is not valid (too short to resolve a band), so only the files'
+/// presence and the exit status are checked here.
+#[test]
+fn both_stages_run_with_ranks() {
+    let dir = std::env::temp_dir().join(format!("cosim-mpi-both-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = config(&dir);
+    let out = dir.join("both");
+    let o = Command::new(env!("CARGO_BIN_EXE_cosim"))
+        .args(["run", "--ranks", "2", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&out)
+        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+        .env("RAYON_NUM_THREADS", "1")
+        .env("IOX2_LOG_LEVEL", "Error")
+        .output()
+        .expect("run cosim");
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(o.status.success(), "{text}");
+    assert!(text.contains("far field: surface"), "{text}");
+    for f in ["run.h5", "far.h5", "source.png"] {
+        assert!(out.join(f).is_file(), "{f} missing: {text}");
+    }
+    let h = hdf5::File::open(out.join("run.h5")).unwrap();
+    assert!(h.group("source").is_ok(), "run.h5 has no /source");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `--ranks` with the far stage alone is refused before anything starts.
+#[test]
+fn ranks_with_the_far_stage_alone_is_refused() {
+    let o = Command::new(env!("CARGO_BIN_EXE_cosim"))
+        .args([
+            "run", "--ranks", "2", "--stage", "far", "--replay", "none.h5",
+        ])
+        .output()
+        .expect("run cosim");
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(e.contains("`--ranks` is for the near field"), "{e}");
 }
