@@ -83,6 +83,13 @@ fn run(cfg: &Path, out: &Path, ranks: usize, flag: bool) {
     );
 }
 
+/// The run file's stats (its `stats` attribute, JSON).
+fn stats(file: &Path) -> serde_json::Value {
+    let f = hdf5::File::open(file).unwrap();
+    let s: hdf5::types::VarLenUnicode = f.attr("stats").unwrap().read_scalar().unwrap();
+    serde_json::from_str(s.as_str()).unwrap()
+}
+
 /// Every f64 dataset of the file, by path.
 fn datasets(file: &Path) -> BTreeMap<String, Vec<f64>> {
     fn walk(g: &hdf5::Group, prefix: &str, out: &mut BTreeMap<String, Vec<f64>>) {
@@ -137,7 +144,27 @@ fn two_and_three_ranks_write_the_single_process_run_file() {
             one.keys().any(|k| k.starts_with("coupling/")),
             "no coupling data compared"
         );
+        // The run file says how the work was shared.
+        let stats = stats(&out.join("run.h5"));
+        let r = &stats["ranks"];
+        assert_eq!(r["count"].as_u64(), Some(ranks as u64), "{r}");
+        let owned: u64 = r["owned_elements"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_u64().unwrap())
+            .sum();
+        assert_eq!(Some(owned), stats["n_elements"].as_u64(), "{r}");
+        let m = r["measured_imbalance"].as_f64().unwrap();
+        assert!(
+            m >= 1.0 && r["busy_s"].as_array().unwrap().len() == ranks,
+            "{r}"
+        );
     }
+    assert!(
+        stats(&dir.join("one/run.h5")).get("ranks").is_none(),
+        "one process reports no ranks"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 

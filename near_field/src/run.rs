@@ -236,6 +236,34 @@ pub struct RunStats {
     /// crater radius, beta; [`crate::impact_outcome`]).
     #[serde(default)]
     pub outcome: crate::impact_outcome::ImpactOutcome,
+    /// How the near field was shared among ranks (absent on one process).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ranks: Option<RankStats>,
+}
+
+/// How a run on several ranks shared the work.
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
+pub struct RankStats {
+    /// Ranks.
+    pub count: usize,
+    /// The cutter (`"recursive bisection"`).
+    pub method: String,
+    /// The plan's load imbalance: the largest rank's estimated cost over the
+    /// mean (1 is perfect).
+    pub planned_imbalance: f64,
+    /// The measured one: the largest rank's busy time (every stage but the
+    /// halo exchanges) over the mean.
+    pub measured_imbalance: f64,
+    /// Per rank: elements owned.
+    pub owned_elements: Vec<usize>,
+    /// Per rank: ghost nodes received each step (under the plan at the end
+    /// of the run; it changes with the contact pairs).
+    pub ghost_nodes: Vec<usize>,
+    /// Per rank: busy time, s.
+    pub busy_s: Vec<f64>,
+    /// Per rank: time in the halo exchanges and small gathers (waiting for
+    /// peers included), s.
+    pub exchange_s: Vec<f64>,
 }
 
 /// Everything a run produced (besides what went to the observer).
@@ -566,6 +594,33 @@ pub fn run_on(
     if let Some(d) = &dist {
         d.synchronise(ranks, &mut solver)
             .map_err(|e| NearFieldError::Ranks(e.to_string()))?;
+        let t = &d.timers;
+        let busy = t.nodes + t.elements + t.broad_phase + t.contact + t.gather;
+        let all = ranks
+            .all_gather(&[busy, t.exchange])
+            .map_err(|e| NearFieldError::Ranks(e.to_string()))?;
+        let busy_s: Vec<f64> = all.iter().map(|v| v[0]).collect();
+        let mean = busy_s.iter().sum::<f64>() / busy_s.len() as f64;
+        let max = busy_s.iter().cloned().fold(0.0, f64::max);
+        stats.ranks = Some(RankStats {
+            count: ranks.size(),
+            method: "recursive bisection".into(),
+            planned_imbalance: d.partition.imbalance(),
+            measured_imbalance: if mean > 0.0 { max / mean } else { 1.0 },
+            owned_elements: d.plan.ranks.iter().map(|r| r.owned_elems.len()).collect(),
+            ghost_nodes: d.plan.ranks.iter().map(|r| r.ghost_nodes.len()).collect(),
+            busy_s,
+            exchange_s: all.iter().map(|v| v[1]).collect(),
+        });
+        if let Some(r) = &stats.ranks {
+            obs.log(&format!(
+                "ranks: measured load imbalance {:.3} (planned {:.3}); busy {} s, halo {} s per rank",
+                r.measured_imbalance,
+                r.planned_imbalance,
+                r.busy_s.iter().map(|v| format!("{v:.2}")).collect::<Vec<_>>().join(", "),
+                r.exchange_s.iter().map(|v| format!("{v:.2}")).collect::<Vec<_>>().join(", ")
+            ));
+        }
     }
     stats.steps = solver.step;
     stats.wall_s = wall;
