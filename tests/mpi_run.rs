@@ -219,3 +219,88 @@ fn ranks_with_the_far_stage_alone_is_refused() {
     assert!(!o.status.success());
     assert!(e.contains("`--ranks` is for the near field"), "{e}");
 }
+
+/// The pids of the live processes whose environment names them rank
+/// `rank` of an MPI job and whose command line mentions `marker`.
+fn rank_pids(rank: usize, marker: &str) -> Vec<u32> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir("/proc").unwrap().flatten() {
+        let Ok(pid) = e.file_name().to_string_lossy().parse::<u32>() else {
+            continue;
+        };
+        let (Ok(env), Ok(cmd)) = (
+            std::fs::read(e.path().join("environ")),
+            std::fs::read(e.path().join("cmdline")),
+        ) else {
+            continue;
+        };
+        let env = String::from_utf8_lossy(&env);
+        let cmd = String::from_utf8_lossy(&cmd);
+        let is_rank = env
+            .split('\0')
+            .any(|kv| kv == format!("OMPI_COMM_WORLD_RANK={rank}"));
+        if is_rank && cmd.contains(marker) && cmd.contains("cosim") {
+            out.push(pid);
+        }
+    }
+    out
+}
+
+/// A rank killed in the middle of a run ends the job: `cosim run --ranks 2`
+/// fails and says so, and no run file that looks complete is left (the
+/// file is written as `run.h5.partial` and renamed only at a clean end).
+#[test]
+fn a_rank_that_dies_ends_the_run_without_a_complete_file() {
+    let dir = std::env::temp_dir().join(format!("cosim-mpi-kill-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    // Long enough to be killed while stepping: 2.5 ms of the quick example.
+    let short = config(&dir);
+    let text = std::fs::read_to_string(&short)
+        .unwrap()
+        .replace("end = 2.5e-5", "end = 2.5e-3");
+    let cfg = dir.join("long.toml");
+    std::fs::write(&cfg, text).unwrap();
+    let out = dir.join("killed");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_cosim"))
+        .args(["run", "--ranks", "2", "--stage", "near", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&out)
+        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+        .env("RAYON_NUM_THREADS", "1")
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("run cosim");
+    // Wait until the ranks are stepping (near.log has a step line).
+    let t0 = std::time::Instant::now();
+    let marker = out.display().to_string();
+    let victim = loop {
+        let log = std::fs::read_to_string(out.join("near.log")).unwrap_or_default();
+        let pids = rank_pids(1, &marker);
+        if log.lines().any(|l| l.starts_with("step")) && !pids.is_empty() {
+            break pids[0];
+        }
+        assert!(
+            t0.elapsed().as_secs() < 120,
+            "the run did not start stepping within 120 s"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    };
+    let killed = Command::new("kill")
+        .args(["-9", &victim.to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success(), "could not kill rank 1 (pid {victim})");
+    let o = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "the run succeeded with a rank killed");
+    assert!(err.contains("the near field on 2 ranks failed"), "{err}");
+    assert!(
+        !out.join("run.h5").exists(),
+        "a run.h5 was left that looks complete"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
