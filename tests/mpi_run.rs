@@ -262,7 +262,7 @@ fn a_rank_that_dies_ends_the_run_without_a_complete_file() {
     let cfg = dir.join("long.toml");
     std::fs::write(&cfg, text).unwrap();
     let out = dir.join("killed");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_cosim"))
+    let child = Command::new(env!("CARGO_BIN_EXE_cosim"))
         .args(["run", "--ranks", "2", "--stage", "near", "--config"])
         .arg(&cfg)
         .arg("--out")
