@@ -48,16 +48,35 @@ fn config(dir: &Path) -> PathBuf {
     p
 }
 
+/// A fresh, empty temporary folder for test `name`.
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("cosim-mpi-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// `program` with the environment every run here wants: Open MPI allowed
+/// to run as root (CI runs as root), one thread a rank, iceoryx2 quiet.
+fn with_env(program: &str) -> Command {
+    let mut c = Command::new(program);
+    c.env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+        .env("RAYON_NUM_THREADS", "1")
+        .env("IOX2_LOG_LEVEL", "Error");
+    c
+}
+
 /// Run the near stage on `ranks` ranks: under `mpirun` by hand, or with
 /// `cosim run --ranks` when `flag`.
 fn run(cfg: &Path, out: &Path, ranks: usize, flag: bool) {
     let exe = env!("CARGO_BIN_EXE_cosim");
     let mut cmd = if ranks > 1 && !flag {
-        let mut c = Command::new("mpirun");
+        let mut c = with_env("mpirun");
         c.args(["--oversubscribe", "-n", &ranks.to_string(), exe]);
         c
     } else {
-        Command::new(exe)
+        with_env(exe)
     };
     if flag {
         cmd.args(["run", "--ranks", &ranks.to_string()]);
@@ -69,10 +88,6 @@ fn run(cfg: &Path, out: &Path, ranks: usize, flag: bool) {
         .arg(cfg)
         .arg("--out")
         .arg(out)
-        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
-        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
-        .env("RAYON_NUM_THREADS", "1")
-        .env("IOX2_LOG_LEVEL", "Error")
         .output()
         .expect("run cosim (under mpirun: Open MPI's launcher, which scripts/setup.sh installs)");
     assert!(
@@ -112,9 +127,7 @@ fn datasets(file: &Path) -> BTreeMap<String, Vec<f64>> {
 
 #[test]
 fn two_and_three_ranks_write_the_single_process_run_file() {
-    let dir = std::env::temp_dir().join(format!("cosim-mpi-run-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = temp_dir("run");
     let cfg = config(&dir);
     run(&cfg, &dir.join("one"), 1, false);
     let one = datasets(&dir.join("one/run.h5"));
@@ -175,20 +188,14 @@ fn two_and_three_ranks_write_the_single_process_run_file() {
 /// presence and the exit status are checked here.
 #[test]
 fn both_stages_run_with_ranks() {
-    let dir = std::env::temp_dir().join(format!("cosim-mpi-both-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = temp_dir("both");
     let cfg = config(&dir);
     let out = dir.join("both");
-    let o = Command::new(env!("CARGO_BIN_EXE_cosim"))
+    let o = with_env(env!("CARGO_BIN_EXE_cosim"))
         .args(["run", "--ranks", "2", "--config"])
         .arg(&cfg)
         .arg("--out")
         .arg(&out)
-        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
-        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
-        .env("RAYON_NUM_THREADS", "1")
-        .env("IOX2_LOG_LEVEL", "Error")
         .output()
         .expect("run cosim");
     let text = format!(
@@ -251,9 +258,7 @@ fn rank_pids(rank: usize, marker: &str) -> Vec<u32> {
 /// file is written as `run.h5.partial` and renamed only at a clean end).
 #[test]
 fn a_rank_that_dies_ends_the_run_without_a_complete_file() {
-    let dir = std::env::temp_dir().join(format!("cosim-mpi-kill-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = temp_dir("kill");
     // Long enough to be killed while stepping: 2.5 ms of the quick example.
     let short = config(&dir);
     let text = std::fs::read_to_string(&short)
@@ -262,14 +267,11 @@ fn a_rank_that_dies_ends_the_run_without_a_complete_file() {
     let cfg = dir.join("long.toml");
     std::fs::write(&cfg, text).unwrap();
     let out = dir.join("killed");
-    let child = Command::new(env!("CARGO_BIN_EXE_cosim"))
+    let child = with_env(env!("CARGO_BIN_EXE_cosim"))
         .args(["run", "--ranks", "2", "--stage", "near", "--config"])
         .arg(&cfg)
         .arg("--out")
         .arg(&out)
-        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
-        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
-        .env("RAYON_NUM_THREADS", "1")
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())
         .spawn()
