@@ -303,7 +303,12 @@ pub fn run_near_on(
     obs.log(&summary);
     let outcome_line = s.outcome.to_string();
     obs.log(&outcome_line);
-    let summary = format!("{summary}\n{outcome_line}");
+    let mut summary = format!("{summary}\n{outcome_line}");
+    if let Some(w) = preload_warning(&s.preload, &c.gravity) {
+        obs.log(&w);
+        summary.push('\n');
+        summary.push_str(&w);
+    }
     if s.outer_elements > 0 {
         obs.log(&format!(
             "outer continuum: {} elements share nodes (target.continuum_beyond), largest peak pressure there {:.3e} Pa (P_el {:.3e} Pa)",
@@ -375,4 +380,27 @@ pub fn run_near_follower(cfg: &LoadedConfig, ranks: &mut dyn ranks::Ranks) -> an
     near_field::run::run_on(c, &meshes, &mut states, &mut Quiet, ranks)
         .map_err(|e| anyhow::anyhow!("{} (rank {me}): {e}", cfg.origin))?;
     Ok(())
+}
+
+/// The warning a run whose gravity preload stopped at `gravity.relax_max_steps`
+/// before it converged gives (on the terminal, in `near.log`); `None` when the
+/// preload converged or there was none. The run goes on: its file records
+/// `stats.preload.converged = false` and the KE ratio reached.
+fn preload_warning(
+    p: &near_field::gravity_preload::PreloadInfo,
+    g: &near_field::config::GravityConfig,
+) -> Option<String> {
+    if !p.enabled || p.converged {
+        return None;
+    }
+    Some(format!(
+        "warning: the gravity preload did not converge: KE/peak {:.2e} after {} steps{} against \
+         gravity.relax_tolerance = {:.1e}, so the impact started from a heap still in motion; raise \
+         gravity.relax_max_steps (now {})",
+        p.ke_ratio,
+        p.steps,
+        if p.from_cache { " (relaxed state loaded from the cache)" } else { "" },
+        g.relax_tolerance,
+        g.relax_max_steps
+    ))
 }

@@ -106,7 +106,69 @@ fn quick_example_runs_and_shows_the_vertical_pulse() {
 #[test]
 fn the_source_case_runs_at_a_cut_record() {
     let out = tempfile::tempdir().unwrap();
-    let state = out.path().join("preload");
+    let cfg_path = cut_source_case(out.path(), &[]);
+    let o = Command::new(env!("CARGO_BIN_EXE_cosim"))
+        .env("IOX2_LOG_LEVEL", "Error")
+        .args(["run", "--config"])
+        .arg(&cfg_path)
+        .arg("--out")
+        .arg(out.path().join("run"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "cosim run failed: {err}");
+    assert!(err.contains("valid band: no valid band"), "{err}");
+    assert!(!err.contains("linearity:"), "{err}");
+    assert!(!err.contains("did not converge"), "{err}");
+    let f = hdf5::File::open(out.path().join("run/run.h5")).unwrap();
+    let g = f.group("source").unwrap();
+    let valid: i32 = g.attr("valid").unwrap().read_scalar().unwrap();
+    assert_eq!(valid, 0);
+    let v: hdf5::types::VarLenUnicode = g.attr("validity").unwrap().read_scalar().unwrap();
+    assert!(v.as_str().contains("linearity: passed"), "{}", v.as_str());
+}
+
+/// A gravity preload cut short by `gravity.relax_max_steps` is said on the
+/// terminal, with the figure reached and the key to raise, and the run file
+/// records it; the run itself goes on (a study may mean to start from a
+/// partly relaxed heap). Before, only `near.log` said so.
+#[test]
+fn a_preload_that_did_not_converge_is_warned_about() {
+    let out = tempfile::tempdir().unwrap();
+    let cfg_path = cut_source_case(out.path(), &[("relax_max_steps", "relax_max_steps = 30")]);
+    let o = Command::new(env!("CARGO_BIN_EXE_cosim"))
+        .env("IOX2_LOG_LEVEL", "Error")
+        .args(["run", "--stage", "near", "--config"])
+        .arg(&cfg_path)
+        .arg("--out")
+        .arg(out.path().join("run"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "cosim run failed: {err}");
+    assert!(
+        err.contains("warning: the gravity preload did not converge")
+            && err.contains("after 30 steps")
+            && err.contains("gravity.relax_max_steps (now 30)"),
+        "{err}"
+    );
+    let log = std::fs::read_to_string(out.path().join("run/near.log")).unwrap();
+    assert!(
+        log.contains("warning: the gravity preload did not converge"),
+        "{log}"
+    );
+    let f = hdf5::File::open(out.path().join("run/run.h5")).unwrap();
+    let stats: hdf5::types::VarLenUnicode = f.attr("stats").unwrap().read_scalar().unwrap();
+    let stats: serde_json::Value = serde_json::from_str(stats.as_str()).unwrap();
+    assert_eq!(stats["preload"]["converged"], serde_json::json!(false));
+    assert_eq!(stats["preload"]["steps"], serde_json::json!(30));
+}
+
+/// The source case cut to a coarse mesh and 1 ms of record, written into
+/// `dir` with its preload kept there; `overrides` replace the lines of the
+/// listed keys.
+fn cut_source_case(dir: &std::path::Path, overrides: &[(&str, &str)]) -> PathBuf {
+    let state = dir.join("preload");
     let text = std::fs::read_to_string(root().join("examples/source/cosim.toml"))
         .unwrap()
         .replace(
@@ -124,29 +186,15 @@ fn the_source_case_runs_at_a_cut_record() {
             "end" => "end = 1.0e-3".to_string(),
             "relax_tolerance" => "relax_tolerance = 1.0e-3".to_string(),
             "snapshots" => "snapshots = []".to_string(),
-            _ => line.to_string(),
+            _ => match overrides.iter().find(|(k, _)| *k == key) {
+                Some((_, l)) => l.to_string(),
+                None => line.to_string(),
+            },
         };
         cfg.push_str(&new);
         cfg.push('\n');
     }
-    let cfg_path = out.path().join("source.toml");
+    let cfg_path = dir.join("source.toml");
     std::fs::write(&cfg_path, cfg).unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_cosim"))
-        .env("IOX2_LOG_LEVEL", "Error")
-        .args(["run", "--config"])
-        .arg(&cfg_path)
-        .arg("--out")
-        .arg(out.path().join("run"))
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.success(), "cosim run failed: {err}");
-    assert!(err.contains("valid band: no valid band"), "{err}");
-    assert!(!err.contains("linearity:"), "{err}");
-    let f = hdf5::File::open(out.path().join("run/run.h5")).unwrap();
-    let g = f.group("source").unwrap();
-    let valid: i32 = g.attr("valid").unwrap().read_scalar().unwrap();
-    assert_eq!(valid, 0);
-    let v: hdf5::types::VarLenUnicode = g.attr("validity").unwrap().read_scalar().unwrap();
-    assert!(v.as_str().contains("linearity: passed"), "{}", v.as_str());
+    cfg_path
 }
