@@ -110,21 +110,20 @@ fn run_under_mpirun(a: &RunArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The launcher's variables that say a process is a rank of an MPI job
-/// (Open MPI's, and the PMI ones of MPICH-style launchers).
-const LAUNCHER_RANK_VARS: [&str; 4] = [
-    "OMPI_COMM_WORLD_SIZE",
-    "OMPI_COMM_WORLD_RANK",
-    "PMI_SIZE",
-    "PMI_RANK",
+/// The launcher's variables that say a process is a rank of an MPI job,
+/// `(size, rank)`, in the order they are read: Open MPI's, then the PMI ones
+/// of MPICH-style launchers.
+const LAUNCHER_RANK_VARS: [(&str, &str); 2] = [
+    ("OMPI_COMM_WORLD_SIZE", "OMPI_COMM_WORLD_RANK"),
+    ("PMI_SIZE", "PMI_RANK"),
 ];
 
 /// The rank and size of this process's MPI job from the launcher's
 /// environment, when started by `mpirun` with more than one rank.
 fn mpi_job() -> Option<(usize, usize)> {
     let get = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<usize>().ok());
-    let size = get("OMPI_COMM_WORLD_SIZE").or_else(|| get("PMI_SIZE"))?;
-    let rank = get("OMPI_COMM_WORLD_RANK").or_else(|| get("PMI_RANK"))?;
+    let size = LAUNCHER_RANK_VARS.iter().find_map(|(k, _)| get(k))?;
+    let rank = LAUNCHER_RANK_VARS.iter().find_map(|(_, k)| get(k))?;
     (size > 1).then_some((rank, size))
 }
 
@@ -271,8 +270,8 @@ fn run_both(cfg: &LoadedConfig, config: Option<&Path>, out: &Path, id: &str) -> 
     }
     // Under mpirun (this is rank 0) the child is no rank of the job: it must
     // not read the launcher's rank variables as its own.
-    for k in LAUNCHER_RANK_VARS {
-        cmd.env_remove(k);
+    for (size, rank) in LAUNCHER_RANK_VARS {
+        cmd.env_remove(size).env_remove(rank);
     }
     // Its stdin is a pipe from here: it closes when this process ends, however.
     cmd.stdin(Stdio::piped());

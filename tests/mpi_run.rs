@@ -90,12 +90,16 @@ fn run(cfg: &Path, out: &Path, ranks: usize, flag: bool) {
         .arg(out)
         .output()
         .expect("run cosim (under mpirun: Open MPI's launcher, which scripts/setup.sh installs)");
-    assert!(
-        o.status.success(),
-        "{ranks} ranks: {}{}",
+    assert!(o.status.success(), "{ranks} ranks: {}", output_text(&o));
+}
+
+/// A finished command's stdout and then its stderr, as text.
+fn output_text(o: &std::process::Output) -> String {
+    format!(
+        "{}{}",
         String::from_utf8_lossy(&o.stdout),
         String::from_utf8_lossy(&o.stderr)
-    );
+    )
 }
 
 /// The run file's stats (its `stats` attribute, JSON).
@@ -198,11 +202,7 @@ fn both_stages_run_with_ranks() {
         .arg(&out)
         .output()
         .expect("run cosim");
-    let text = format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
+    let text = output_text(&o);
     assert!(o.status.success(), "{text}");
     assert!(text.contains("far field: surface"), "{text}");
     for f in ["run.h5", "far.h5", "source.png"] {

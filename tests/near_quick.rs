@@ -107,16 +107,7 @@ fn quick_example_runs_and_shows_the_vertical_pulse() {
 fn the_source_case_runs_at_a_cut_record() {
     let out = tempfile::tempdir().unwrap();
     let cfg_path = cut_source_case(out.path(), &[]);
-    let o = Command::new(env!("CARGO_BIN_EXE_cosim"))
-        .env("IOX2_LOG_LEVEL", "Error")
-        .args(["run", "--config"])
-        .arg(&cfg_path)
-        .arg("--out")
-        .arg(out.path().join("run"))
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.success(), "cosim run failed: {err}");
+    let err = cosim_run(&cfg_path, &out.path().join("run"), &[]);
     assert!(err.contains("valid band: no valid band"), "{err}");
     assert!(!err.contains("linearity:"), "{err}");
     assert!(!err.contains("did not converge"), "{err}");
@@ -136,16 +127,7 @@ fn the_source_case_runs_at_a_cut_record() {
 fn a_preload_that_did_not_converge_is_warned_about() {
     let out = tempfile::tempdir().unwrap();
     let cfg_path = cut_source_case(out.path(), &[("relax_max_steps", "relax_max_steps = 30")]);
-    let o = Command::new(env!("CARGO_BIN_EXE_cosim"))
-        .env("IOX2_LOG_LEVEL", "Error")
-        .args(["run", "--stage", "near", "--config"])
-        .arg(&cfg_path)
-        .arg("--out")
-        .arg(out.path().join("run"))
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.success(), "cosim run failed: {err}");
+    let err = cosim_run(&cfg_path, &out.path().join("run"), &["--stage", "near"]);
     assert!(
         err.contains("warning: the gravity preload did not converge")
             && err.contains("after 30 steps")
@@ -164,9 +146,27 @@ fn a_preload_that_did_not_converge_is_warned_about() {
     assert_eq!(stats["preload"]["steps"], serde_json::json!(30));
 }
 
+/// `cosim run --config cfg --out out` with `extra` arguments; it must
+/// succeed. Its stderr (the summary lines).
+fn cosim_run(cfg: &std::path::Path, out: &std::path::Path, extra: &[&str]) -> String {
+    let o = Command::new(env!("CARGO_BIN_EXE_cosim"))
+        .env("IOX2_LOG_LEVEL", "Error")
+        .arg("run")
+        .args(extra)
+        .arg("--config")
+        .arg(cfg)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(o.status.success(), "cosim run failed: {err}");
+    err
+}
+
 /// The source case cut to a coarse mesh and 1 ms of record, written into
 /// `dir` with its preload kept there; `overrides` replace the lines of the
-/// listed keys.
+/// listed keys (over the cuts too).
 fn cut_source_case(dir: &std::path::Path, overrides: &[(&str, &str)]) -> PathBuf {
     let state = dir.join("preload");
     let text = std::fs::read_to_string(root().join("examples/source/cosim.toml"))
@@ -178,17 +178,17 @@ fn cut_source_case(dir: &std::path::Path, overrides: &[(&str, &str)]) -> PathBuf
     let mut cfg = String::new();
     for line in text.lines() {
         let key = line.split('=').next().unwrap_or("").trim();
-        let new = match key {
-            "h_min" => "h_min = 0.05".to_string(),
-            "h_max" => "h_max = 0.15".to_string(),
-            "growth" => "growth = 0.3".to_string(),
-            "h" => "h = 3.0e-3".to_string(),
-            "end" => "end = 1.0e-3".to_string(),
-            "relax_tolerance" => "relax_tolerance = 1.0e-3".to_string(),
-            "snapshots" => "snapshots = []".to_string(),
-            _ => match overrides.iter().find(|(k, _)| *k == key) {
-                Some((_, l)) => l.to_string(),
-                None => line.to_string(),
+        let new = match overrides.iter().find(|(k, _)| *k == key) {
+            Some((_, l)) => l.to_string(),
+            None => match key {
+                "h_min" => "h_min = 0.05".to_string(),
+                "h_max" => "h_max = 0.15".to_string(),
+                "growth" => "growth = 0.3".to_string(),
+                "h" => "h = 3.0e-3".to_string(),
+                "end" => "end = 1.0e-3".to_string(),
+                "relax_tolerance" => "relax_tolerance = 1.0e-3".to_string(),
+                "snapshots" => "snapshots = []".to_string(),
+                _ => line.to_string(),
             },
         };
         cfg.push_str(&new);
